@@ -1,0 +1,41 @@
+// SPDX-License-Identifier: MIT OR Apache-2.0
+// stochastic_hash.wgsl: the random vector xi of the stochastic shadow pass, a hash of the
+// fragment's world-space position and a per-frame seed.
+// Paper: McGuire & Enderton 2011, sec. 3.2: "xi is a vector of uniformly distributed random
+//   numbers on [0, 1], which we compute by a hash of the fragment's world-space position,
+//   following Enderton et al."
+// requires: none
+// provides:
+//   fn cssm_pcg3d(v: vec3u) -> vec3u
+//   fn cssm_xi(world_position: vec3f, seed: u32) -> vec3f
+// bindings: none (library module)
+// conventions:
+//   Integer arithmetic only (u32 wrap-around multiply, add, xor, shift), so the same input bits
+//   give bit-identical xi on every backend and vendor; no fract(sin(x)), whose precision varies.
+//   The position enters as its IEEE-754 bits, so xi is a pure function of (position, seed): a
+//   static scene with a fixed seed gives a stable, non-flickering map; change the seed per frame
+//   to integrate noise over time.
+//   Each component of xi is an independent uniform variate on [0, 1) with 2^-24 resolution, one
+//   per colour channel (CSSM1 draws one per wavelength, as the paper's xi_lambda).
+
+// PCG3D, the 3-D permuted congruential hash of Jarzynski & Olano, "Hash Functions for GPU
+// Rendering", JCGT 9(3), 2020: best quality per cost among the hashes tested there.
+fn cssm_pcg3d(v_in: vec3u) -> vec3u {
+    var v = v_in * 1664525u + vec3u(1013904223u);
+    v.x += v.y * v.z;
+    v.y += v.z * v.x;
+    v.z += v.x * v.y;
+    v ^= v >> vec3u(16u);
+    v.x += v.y * v.z;
+    v.y += v.z * v.x;
+    v.z += v.x * v.y;
+    return v;
+}
+
+// xi in [0, 1)^3 for a fragment at world_position in frame `seed`. Two PCG3D rounds with the
+// seed mixed in between, so neighbouring positions and consecutive seeds decorrelate.
+fn cssm_xi(world_position: vec3f, seed: u32) -> vec3f {
+    let h = cssm_pcg3d(cssm_pcg3d(bitcast<vec3u>(world_position)) ^ vec3u(seed, seed ^ 0x9e3779b9u, seed ^ 0x7f4a7c15u));
+    // The top 24 bits convert to f32 exactly, so xi < 1 always and xi = 0 is possible.
+    return vec3f(h >> vec3u(8u)) * (1.0 / 16777216.0);
+}
