@@ -25,15 +25,24 @@ fn collect(dir: &Path, root: &Path, out: &mut Vec<(String, PathBuf)>) {
 
 fn main() {
     let manifest = PathBuf::from(std::env::var("CARGO_MANIFEST_DIR").unwrap());
-    let root = manifest.join("../wgsl").canonicalize().expect("wgsl/ next to harness/");
+    let root = manifest
+        .join("../wgsl")
+        .canonicalize()
+        .expect("wgsl/ next to harness/");
     println!("cargo:rerun-if-changed={}", root.display());
     let mut files = Vec::new();
     collect(&root, &root, &mut files);
-    let mut code = String::from("/// Every WGSL file of the kit: (path relative to `wgsl/`, source).\n");
+    let mut code =
+        String::from("/// Every WGSL file of the kit: (path relative to `wgsl/`, source).\n");
     code.push_str("pub const KIT_FILES: &[(&str, &str)] = &[\n");
     for (name, path) in &files {
         println!("cargo:rerun-if-changed={}", path.display());
-        writeln!(code, "    ({name:?}, include_str!({:?})),", path.display().to_string()).unwrap();
+        writeln!(
+            code,
+            "    ({name:?}, include_str!({:?})),",
+            path.display().to_string()
+        )
+        .unwrap();
     }
     code.push_str("];\n");
     let out = PathBuf::from(std::env::var("OUT_DIR").unwrap()).join("kit_files.rs");

@@ -20,7 +20,10 @@ fn kit_has_the_modules_the_issue_names() {
         "cssm2_translucent.wgsl",
         "cssm2_lookup.wgsl",
     ] {
-        assert!(names.contains(&required), "wgsl/{required} is missing; kit has {names:?}");
+        assert!(
+            names.contains(&required),
+            "wgsl/{required} is missing; kit has {names:?}"
+        );
     }
 }
 
@@ -33,16 +36,35 @@ fn every_header_is_complete_and_library_modules_bind_nothing() {
             header.spdx
         );
         let source = kit::source(&name).unwrap();
-        let head: String = source.lines().take_while(|l| l.starts_with("//")).collect::<Vec<_>>().join("\n");
-        assert!(head.contains("Paper:"), "wgsl/{name}: header names no paper section or equation");
-        assert!(head.contains("conventions:"), "wgsl/{name}: header states no conventions");
+        let head: String = source
+            .lines()
+            .take_while(|l| l.starts_with("//"))
+            .collect::<Vec<_>>()
+            .join("\n");
+        assert!(
+            head.contains("Paper:"),
+            "wgsl/{name}: header names no paper section or equation"
+        );
+        assert!(
+            head.contains("conventions:"),
+            "wgsl/{name}: header states no conventions"
+        );
         if !header.is_pass {
-            let code: String = source.lines().filter(|l| !l.trim_start().starts_with("//")).collect();
-            assert!(!code.contains("@group("), "wgsl/{name}: a library module must not declare bindings");
+            let code: String = source
+                .lines()
+                .filter(|l| !l.trim_start().starts_with("//"))
+                .collect();
+            assert!(
+                !code.contains("@group("),
+                "wgsl/{name}: a library module must not declare bindings"
+            );
         }
         // Every listed function really exists in the file.
         for item in &header.provides {
-            if let Some(rest) = item.strip_prefix("fn ").or_else(|| item.split_once(" fn ").map(|(_, r)| r)) {
+            if let Some(rest) = item
+                .strip_prefix("fn ")
+                .or_else(|| item.split_once(" fn ").map(|(_, r)| r))
+            {
                 let fn_name = rest.split('(').next().unwrap().trim();
                 assert!(
                     source.contains(&format!("fn {fn_name}(")),
@@ -63,10 +85,17 @@ fn every_module_validates_with_naga_and_emits_all_backends() {
             Ok(report) => {
                 let header = kit::header(name).unwrap();
                 if header.is_pass {
-                    assert!(!report.entry_points.is_empty(), "wgsl/{name}: pass module without entry points");
+                    assert!(
+                        !report.entry_points.is_empty(),
+                        "wgsl/{name}: pass module without entry points"
+                    );
                     // GLSL ES 310 and 450 core for each entry point.
                     assert_eq!(
-                        report.outputs.iter().filter(|(f, _)| f.ends_with(".glsl")).count(),
+                        report
+                            .outputs
+                            .iter()
+                            .filter(|(f, _)| f.ends_with(".glsl"))
+                            .count(),
                         2 * report.entry_points.len()
                     );
                 }
@@ -78,7 +107,11 @@ fn every_module_validates_with_naga_and_emits_all_backends() {
             Err(e) => failures.push(format!("{e:#}")),
         }
     }
-    assert!(failures.is_empty(), "naga rejected kit modules:\n{}", failures.join("\n\n"));
+    assert!(
+        failures.is_empty(),
+        "naga rejected kit modules:\n{}",
+        failures.join("\n\n")
+    );
 }
 
 #[test]
@@ -98,7 +131,10 @@ fn every_module_compiles_with_tint() {
     let root = validate::repo_root();
     if let Err(why) = validate::tint_available(&root) {
         // In CI a missing node or package is a failure, not a skip (.ci/run installs both).
-        assert!(std::env::var_os("CI").is_none(), "Tint unavailable in CI: {why}");
+        assert!(
+            std::env::var_os("CI").is_none(),
+            "Tint unavailable in CI: {why}"
+        );
         eprintln!("SKIPPED: Tint check: {why}");
         return;
     }
@@ -106,9 +142,16 @@ fn every_module_compiles_with_tint() {
     assert_eq!(reports.len(), kit::files().count());
     let errors: Vec<String> = reports
         .iter()
-        .flat_map(|r| r.errors().map(move |m| format!("{} ({}): {}", m.location, r.name, m.message)))
+        .flat_map(|r| {
+            r.errors()
+                .map(move |m| format!("{} ({}): {}", m.location, r.name, m.message))
+        })
         .collect();
-    assert!(errors.is_empty(), "Tint rejected kit modules:\n{}", errors.join("\n"));
+    assert!(
+        errors.is_empty(),
+        "Tint rejected kit modules:\n{}",
+        errors.join("\n")
+    );
 }
 
 #[test]
@@ -133,6 +176,11 @@ fn tint_catches_derivatives_in_non_uniform_control_flow() {
         .current_dir(&root)
         .output()
         .unwrap();
-    assert_eq!(out.status.code(), Some(1), "{}", String::from_utf8_lossy(&out.stdout));
+    assert_eq!(
+        out.status.code(),
+        Some(1),
+        "{}",
+        String::from_utf8_lossy(&out.stdout)
+    );
     assert!(String::from_utf8_lossy(&out.stdout).contains("uniform control flow"));
 }

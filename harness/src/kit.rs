@@ -28,7 +28,11 @@ pub enum KitError {
     #[error("wgsl/{0}: no such kit file")]
     Missing(String),
     #[error("wgsl/{file}:{line}: {message}")]
-    Header { file: String, line: usize, message: String },
+    Header {
+        file: String,
+        line: usize,
+        message: String,
+    },
     #[error("wgsl/{0}: `requires:` forms a cycle through {1}")]
     Cycle(String, String),
 }
@@ -71,9 +75,14 @@ pub fn parse_header(name: &str, text: &str) -> Result<ModuleHeader, KitError> {
         let indented = body.starts_with("   ");
         let body = body.trim_start_matches(' ');
         if i == 0 {
-            spdx = body.strip_prefix("SPDX-License-Identifier:").map(|s| s.trim().to_string());
+            spdx = body
+                .strip_prefix("SPDX-License-Identifier:")
+                .map(|s| s.trim().to_string());
             if spdx.is_none() {
-                return Err(err(1, "the first line must be `// SPDX-License-Identifier: ...`"));
+                return Err(err(
+                    1,
+                    "the first line must be `// SPDX-License-Identifier: ...`",
+                ));
             }
             continue;
         }
@@ -94,19 +103,33 @@ pub fn parse_header(name: &str, text: &str) -> Result<ModuleHeader, KitError> {
             in_provides = false;
         }
     }
-    let requires = requires.ok_or_else(|| err(header_lines.max(1), "the header has no `requires:` line"))?;
+    let requires =
+        requires.ok_or_else(|| err(header_lines.max(1), "the header has no `requires:` line"))?;
     if provides.is_empty() {
-        return Err(err(header_lines.max(1), "the header has no `provides:` entries"));
+        return Err(err(
+            header_lines.max(1),
+            "the header has no `provides:` entries",
+        ));
     }
-    if !text.lines().take(header_lines).any(|l| l.contains("bindings:")) {
-        return Err(err(header_lines.max(1), "the header has no `bindings:` line"));
+    if !text
+        .lines()
+        .take(header_lines)
+        .any(|l| l.contains("bindings:"))
+    {
+        return Err(err(
+            header_lines.max(1),
+            "the header has no `bindings:` line",
+        ));
     }
     let code: String = text
         .lines()
         .filter(|l| !l.trim_start().starts_with("//"))
         .collect::<Vec<_>>()
         .join("\n");
-    let is_pass = code.contains("@group(") || code.contains("@vertex") || code.contains("@fragment") || code.contains("@compute");
+    let is_pass = code.contains("@group(")
+        || code.contains("@vertex")
+        || code.contains("@fragment")
+        || code.contains("@compute");
     Ok(ModuleHeader {
         name: name.to_string(),
         spdx: spdx.unwrap_or_default(),
@@ -189,5 +212,7 @@ pub fn compose(name: &str) -> Result<Composed, KitError> {
 
 /// Headers of all kit files, by path.
 pub fn all_headers() -> Result<BTreeMap<String, ModuleHeader>, KitError> {
-    files().map(|(n, _)| header(n).map(|h| (n.to_string(), h))).collect()
+    files()
+        .map(|(n, _)| header(n).map(|h| (n.to_string(), h)))
+        .collect()
 }

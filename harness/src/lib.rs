@@ -1,5 +1,12 @@
 //! Harness for the CSSM WGSL kit: validates the modules, runs them headless (lavapipe or any
 //! Vulkan adapter, falling back to GL) over OBJ scenes, and measures what they compute.
 
+pub mod gpu;
+pub mod gpu_scene;
+pub mod image_io;
 pub mod kit;
+pub mod methods;
+pub mod probe;
+pub mod render;
+pub mod scene;
 pub mod validate;

@@ -1,1 +1,313 @@
-fn main(){}
+//! `cssm`: validate the WGSL kit, render scenes with it headless, and probe its shadows.
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use anyhow::{bail, Context as _, Result};
+use clap::{Args, Parser, Subcommand};
+
+use cssm::gpu::GpuContext;
+use cssm::gpu_scene::GpuScene;
+use cssm::methods::{self, MethodOptions};
+use cssm::{image_io, kit, probe, render, scene, validate};
+
+#[derive(Parser)]
+#[command(
+    name = "cssm",
+    version,
+    about = "Colored Stochastic Shadow Maps (McGuire & Enderton 2011): WGSL kit harness",
+    long_about = "Validates the WGSL kit (naga and Tint), renders OBJ scenes headless with it on \
+                  lavapipe or any Vulkan adapter (wgpu's GL backend as the fallback), and probes \
+                  shadow visibility at points for accuracy work.\n\n\
+                  With no subcommand, renders scenes/default.toml into out/."
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Render the lit image, a picture of the shadow map and a report.
+    Render {
+        /// A scene file (.toml) or a bare .obj (white light straight down -Y, framed camera).
+        scene: PathBuf,
+        #[command(flatten)]
+        method: MethodArgs,
+        /// Output folder.
+        #[arg(long, default_value = "out")]
+        out: PathBuf,
+    },
+    /// Print the visibility I/L at world-space points as CSV: x,y,z,r,g,b,sr,sg,sb
+    /// (mean over seeds, then the standard deviation over seeds).
+    Probe {
+        scene: PathBuf,
+        /// CSV file of `x,y,z` lines (world-space points on surfaces).
+        #[arg(long)]
+        points: PathBuf,
+        #[command(flatten)]
+        method: MethodArgs,
+        /// Number of seeds to average (the scene's seed, seed + 1, ...).
+        #[arg(long, default_value_t = 1)]
+        seeds: u32,
+        /// Screen footprint handed to the lookup's jitter (eq. 4), in shadow-map texels per pixel.
+        #[arg(long, default_value_t = 1.0)]
+        footprint: f32,
+    },
+    /// Validate every WGSL module with naga (and Tint, when node and `npm ci` are there).
+    Validate,
+}
+
+#[derive(Args)]
+struct MethodArgs {
+    /// Shadow method.
+    #[arg(long, default_value = "cssm2", value_parser = clap::builder::PossibleValuesParser::new(methods::ALGOS))]
+    algo: String,
+    /// CSSM2 colour-target format.
+    #[arg(long, default_value = "rgba16float", value_parser = ["rgba16float", "rgb10a2unorm", "rgba32float"])]
+    format: String,
+    /// Override the scene's shadow-map resolution (texels per side).
+    #[arg(long)]
+    shadow_map_size: Option<u32>,
+    /// Override the scene's seed.
+    #[arg(long)]
+    seed: Option<u32>,
+}
+
+impl MethodArgs {
+    fn apply(&self, scene: &mut scene::Scene) -> Result<MethodOptions> {
+        if let Some(s) = self.shadow_map_size {
+            if s == 0 || s > scene::MAX_TEXTURE_SIDE {
+                bail!(
+                    "--shadow-map-size {s} is outside 1..={}",
+                    scene::MAX_TEXTURE_SIDE
+                );
+            }
+            scene.shadow_map_size = s;
+        }
+        if let Some(seed) = self.seed {
+            scene.seed = seed;
+        }
+        let color_format = match self.format.as_str() {
+            "rgb10a2unorm" => wgpu::TextureFormat::Rgb10a2Unorm,
+            "rgba32float" => wgpu::TextureFormat::Rgba32Float,
+            _ => wgpu::TextureFormat::Rgba16Float,
+        };
+        Ok(MethodOptions {
+            shadow_map_size: scene.shadow_map_size,
+            color_format,
+        })
+    }
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        None => {
+            let default = validate::repo_root().join("scenes/default.toml");
+            eprintln!(
+                "cssm: no subcommand; rendering the default scene {}",
+                default.display()
+            );
+            let method = MethodArgs {
+                algo: "cssm2".into(),
+                format: "rgba16float".into(),
+                shadow_map_size: None,
+                seed: None,
+            };
+            run_render(&default, &method, Path::new("out"))
+        }
+        Some(Command::Render { scene, method, out }) => run_render(&scene, &method, &out),
+        Some(Command::Probe {
+            scene,
+            points,
+            method,
+            seeds,
+            footprint,
+        }) => run_probe(&scene, &points, &method, seeds, footprint),
+        Some(Command::Validate) => run_validate(),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("cssm: error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn open(
+    scene_path: &Path,
+    method: &MethodArgs,
+) -> Result<(scene::Scene, MethodOptions, GpuContext)> {
+    eprintln!("cssm: loading {}", scene_path.display());
+    let mut scene = scene::config::load(scene_path)?;
+    let options = method.apply(&mut scene)?;
+    let ctx = GpuContext::new()?;
+    eprintln!("cssm: adapter {}", ctx.adapter_summary());
+    if ctx.info.backend != wgpu::Backend::Vulkan {
+        eprintln!(
+            "cssm: note: no Vulkan adapter; running on wgpu's {:?} backend",
+            ctx.info.backend
+        );
+    }
+    Ok((scene, options, ctx))
+}
+
+fn run_render(scene_path: &Path, method_args: &MethodArgs, out: &Path) -> Result<()> {
+    let (scene, options, ctx) = open(scene_path, method_args)?;
+    let gpu_scene = GpuScene::upload(&ctx, &scene)?;
+    let method = methods::create(&method_args.algo, &ctx, &gpu_scene, &options)?;
+    eprintln!(
+        "cssm: rendering {} triangles, {}x{} shadow map, {}x{} image with {}",
+        scene.triangle_count(),
+        scene.shadow_map_size,
+        scene.shadow_map_size,
+        scene.image_size.0,
+        scene.image_size.1,
+        method.name()
+    );
+    let output = render::render(&ctx, &scene, &gpu_scene, method.as_ref())?;
+    let algo = method.name();
+    let lit = out.join(format!("lit_{algo}.png"));
+    image_io::write_png(&lit, output.width, output.height, &output.image)?;
+    let (sw, sh, picture) = method.shadow_map_picture(&ctx)?;
+    let map = out.join(format!("shadow_map_{algo}.png"));
+    image_io::write_png(&map, sw, sh, &picture)?;
+
+    let mut report = String::new();
+    report.push_str(&format!(
+        "# cssm render report\n\n- scene: `{}`\n",
+        scene.source.display()
+    ));
+    report.push_str(&format!(
+        "- triangles: {} (degenerate dropped: {})\n",
+        scene.triangle_count(),
+        scene.dropped_degenerate
+    ));
+    report.push_str(&format!("- adapter: {}\n", ctx.adapter_summary()));
+    report.push_str(&format!("- method: {}\n", method.describe()));
+    report.push_str(&format!(
+        "- image: {}x{}, seed {}\n",
+        output.width, output.height, scene.seed
+    ));
+    let (c, s, m) = scene.depth_bias();
+    report.push_str(&format!(
+        "- depth bias: constant {c:.2e}, slope {s:.2e}, max {m:.2e} (light-depth units)\n"
+    ));
+    report.push_str(&format!(
+        "\n## Pass times ({})\n\nOne frame, not a benchmark: single run, no warm-up.\n\n| pass | ms |\n|---|---|\n",
+        if output.gpu_timestamps { "GPU timestamp queries" } else { "CPU clock around submit + wait" }
+    ));
+    for (name, ms) in &output.timings {
+        report.push_str(&format!("| {name} | {ms:.3} |\n"));
+    }
+    report.push_str(&format!(
+        "\n## Files\n\n- `{}`\n- `{}`\n",
+        lit.display(),
+        map.display()
+    ));
+    let report_path = out.join("report.md");
+    std::fs::write(&report_path, &report)
+        .with_context(|| format!("cannot write {}", report_path.display()))?;
+    println!("wrote {}", lit.display());
+    println!("wrote {}", map.display());
+    println!("wrote {}", report_path.display());
+    for (name, ms) in &output.timings {
+        println!("  {name}: {ms:.3} ms");
+    }
+    Ok(())
+}
+
+fn run_probe(
+    scene_path: &Path,
+    points_path: &Path,
+    method_args: &MethodArgs,
+    seeds: u32,
+    footprint: f32,
+) -> Result<()> {
+    let points = probe::read_points(points_path)?;
+    let (scene, options, ctx) = open(scene_path, method_args)?;
+    let gpu_scene = GpuScene::upload(&ctx, &scene)?;
+    let method = methods::create(&method_args.algo, &ctx, &gpu_scene, &options)?;
+    eprintln!(
+        "cssm: probing {} points over {seeds} seed(s) with {}",
+        points.len(),
+        method.name()
+    );
+    let result = probe::probe(
+        &ctx,
+        &scene,
+        &gpu_scene,
+        method.as_ref(),
+        &points,
+        &probe::ProbeOptions {
+            seeds,
+            footprint_texels: footprint,
+        },
+    )?;
+    print!("{}", result.to_csv());
+    Ok(())
+}
+
+fn run_validate() -> Result<()> {
+    let root = validate::repo_root();
+    let tint = match validate::tint_available(&root) {
+        Ok(()) => {
+            let scratch =
+                std::env::temp_dir().join(format!("cssm-validate-{}", std::process::id()));
+            let reports = validate::tint_check_all(&root, &scratch);
+            let _ = std::fs::remove_dir_all(&scratch);
+            Some(reports?)
+        }
+        Err(why) => {
+            eprintln!("cssm: Tint check skipped: {why}");
+            None
+        }
+    };
+    let mut failed = 0;
+    for (name, _) in kit::files() {
+        let naga = validate::naga_check(name);
+        let naga_word = match &naga {
+            Ok(r) => format!(
+                "naga ok ({} entry points, {} backend outputs)",
+                r.entry_points.len(),
+                r.outputs.len()
+            ),
+            Err(_) => "naga FAILED".into(),
+        };
+        let tint_report = tint
+            .as_ref()
+            .and_then(|t| t.iter().find(|r| r.name == name));
+        let tint_errors: Vec<String> = tint_report
+            .map(|r| {
+                r.errors()
+                    .map(|m| format!("{}: {}", m.location, m.message))
+                    .collect()
+            })
+            .unwrap_or_default();
+        let tint_word = match (&tint, tint_errors.is_empty()) {
+            (None, _) => "tint skipped",
+            (Some(_), true) => "tint ok",
+            (Some(_), false) => "tint FAILED",
+        };
+        let ok = naga.is_ok() && tint_errors.is_empty();
+        if !ok {
+            failed += 1;
+        }
+        println!(
+            "{} {name:<32} {naga_word}; {tint_word}",
+            if ok { "ok  " } else { "FAIL" }
+        );
+        if let Err(e) = naga {
+            println!("     {e:#}");
+        }
+        for e in tint_errors {
+            println!("     {e}");
+        }
+    }
+    if failed > 0 {
+        bail!("{failed} module(s) failed validation");
+    }
+    Ok(())
+}

@@ -22,7 +22,10 @@ pub struct NagaReport {
 /// carries naga's rendered message.
 pub fn naga_module(composed: &Composed) -> Result<(naga::Module, naga::valid::ModuleInfo)> {
     let module = naga::front::wgsl::parse_str(&composed.source).map_err(|e| {
-        let line = e.location(&composed.source).map(|l| l.line_number as usize).unwrap_or(1);
+        let line = e
+            .location(&composed.source)
+            .map(|l| l.line_number as usize)
+            .unwrap_or(1);
         anyhow::anyhow!(
             "{}: naga could not parse wgsl/{}:\n{}",
             composed.locate(line),
@@ -30,9 +33,15 @@ pub fn naga_module(composed: &Composed) -> Result<(naga::Module, naga::valid::Mo
             e.emit_to_string_with_path(&composed.source, &composed.name)
         )
     })?;
-    let mut validator = naga::valid::Validator::new(naga::valid::ValidationFlags::all(), naga::valid::Capabilities::default());
+    let mut validator = naga::valid::Validator::new(
+        naga::valid::ValidationFlags::all(),
+        naga::valid::Capabilities::default(),
+    );
     let info = validator.validate(&module).map_err(|e| {
-        let line = e.location(&composed.source).map(|l| l.line_number as usize).unwrap_or(1);
+        let line = e
+            .location(&composed.source)
+            .map(|l| l.line_number as usize)
+            .unwrap_or(1);
         anyhow::anyhow!(
             "{}: naga validation failed for wgsl/{}:\n{}",
             composed.locate(line),
@@ -47,14 +56,23 @@ pub fn naga_module(composed: &Composed) -> Result<(naga::Module, naga::valid::Mo
 pub fn naga_check(name: &str) -> Result<NagaReport> {
     let composed = kit::compose(name)?;
     let (module, info) = naga_module(&composed)?;
-    let (module, info) = naga::back::pipeline_constants::process_overrides(&module, &info, None, &Default::default())
-        .with_context(|| format!("wgsl/{name}: naga could not resolve pipeline overrides"))?;
+    let (module, info) = naga::back::pipeline_constants::process_overrides(
+        &module,
+        &info,
+        None,
+        &Default::default(),
+    )
+    .with_context(|| format!("wgsl/{name}: naga could not resolve pipeline overrides"))?;
     let stem = name.trim_end_matches(".wgsl").replace('/', "__");
     let mut outputs = Vec::new();
 
-    let spv = naga::back::spv::write_vec(&module, &info, &naga::back::spv::Options::default(), None)
-        .with_context(|| format!("wgsl/{name}: naga SPIR-V output failed"))?;
-    outputs.push((format!("{stem}.spv.txt"), format!("{} SPIR-V words\n", spv.len())));
+    let spv =
+        naga::back::spv::write_vec(&module, &info, &naga::back::spv::Options::default(), None)
+            .with_context(|| format!("wgsl/{name}: naga SPIR-V output failed"))?;
+    outputs.push((
+        format!("{stem}.spv.txt"),
+        format!("{} SPIR-V words\n", spv.len()),
+    ));
 
     let (msl, _) = naga::back::msl::write_string(
         &module,
@@ -75,7 +93,11 @@ pub fn naga_check(name: &str) -> Result<NagaReport> {
     .with_context(|| format!("wgsl/{name}: naga HLSL output failed"))?;
     outputs.push((format!("{stem}.hlsl"), hlsl));
 
-    let entry_points: Vec<_> = module.entry_points.iter().map(|e| (e.stage, e.name.clone())).collect();
+    let entry_points: Vec<_> = module
+        .entry_points
+        .iter()
+        .map(|e| (e.stage, e.name.clone()))
+        .collect();
     for (stage, entry) in &entry_points {
         for (version, tag) in [
             (naga::back::glsl::Version::new_gles(310), "es310"),
@@ -91,9 +113,18 @@ pub fn naga_check(name: &str) -> Result<NagaReport> {
                 multiview: None,
             };
             let mut glsl = String::new();
-            naga::back::glsl::Writer::new(&mut glsl, &module, &info, &options, &pipeline, naga::proc::BoundsCheckPolicies::default())
-                .and_then(|mut w| w.write())
-                .with_context(|| format!("wgsl/{name}: naga GLSL {tag} output failed for entry point {entry}"))?;
+            naga::back::glsl::Writer::new(
+                &mut glsl,
+                &module,
+                &info,
+                &options,
+                &pipeline,
+                naga::proc::BoundsCheckPolicies::default(),
+            )
+            .and_then(|mut w| w.write())
+            .with_context(|| {
+                format!("wgsl/{name}: naga GLSL {tag} output failed for entry point {entry}")
+            })?;
             outputs.push((format!("{stem}.{entry}.{tag}.glsl"), glsl));
         }
     }
@@ -111,7 +142,8 @@ pub fn write_composed(dir: &Path) -> Result<Vec<(String, PathBuf)>> {
     for (name, _) in kit::files() {
         let composed = kit::compose(name)?;
         let path = dir.join(name.replace('/', "__"));
-        std::fs::write(&path, &composed.source).with_context(|| format!("cannot write {}", path.display()))?;
+        std::fs::write(&path, &composed.source)
+            .with_context(|| format!("cannot write {}", path.display()))?;
         out.push((name.to_string(), path));
     }
     Ok(out)
@@ -142,7 +174,9 @@ impl TintReport {
 /// Why Tint could not run at all.
 #[derive(Debug, thiserror::Error)]
 pub enum TintUnavailable {
-    #[error("node is not on PATH (Tint runs through Dawn for Node: install Node.js, then `npm ci`)")]
+    #[error(
+        "node is not on PATH (Tint runs through Dawn for Node: install Node.js, then `npm ci`)"
+    )]
     NoNode,
     #[error("node_modules/webgpu is missing under {0}: run `npm ci` there")]
     NoPackage(String),
@@ -176,7 +210,10 @@ pub fn tint_check_all(root: &Path, scratch: &Path) -> Result<Vec<TintReport>> {
         .output()
         .with_context(|| format!("cannot run node {}", script.display()))?;
     if output.status.code() == Some(2) || output.status.code().is_none() {
-        bail!("Tint check could not start: {}", String::from_utf8_lossy(&output.stderr));
+        bail!(
+            "Tint check could not start: {}",
+            String::from_utf8_lossy(&output.stderr)
+        );
     }
     let stdout = String::from_utf8_lossy(&output.stdout);
     let mut reports = Vec::new();
@@ -224,5 +261,11 @@ struct TintJsonMessage {
 /// Reads one line printed by tests/tint/check.mjs.
 fn parse_tint_line(line: &str) -> Option<Vec<(String, String, usize)>> {
     let parsed: TintLine = serde_json::from_str(line).ok()?;
-    Some(parsed.messages.into_iter().map(|m| (m.kind, m.message, m.line_num)).collect())
+    Some(
+        parsed
+            .messages
+            .into_iter()
+            .map(|m| (m.kind, m.message, m.line_num))
+            .collect(),
+    )
 }

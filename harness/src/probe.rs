@@ -1,0 +1,296 @@
+//! `cssm probe`: the method's real WGSL lookup evaluated at world-space points on the GPU, with
+//! the mean and standard deviation over seeds. The accuracy tests go through this same path.
+
+use anyhow::{bail, Context as _, Result};
+use glam::Vec3;
+use wgpu::util::DeviceExt as _;
+
+use crate::gpu::{GpuContext, PassTimer};
+use crate::gpu_scene::{uniform_layout_entry, GpuScene};
+use crate::methods::ShadowMethod;
+use crate::scene::Scene;
+
+/// `ProbeParams` of the probe pass modules (96 bytes with WGSL's padding).
+#[repr(C)]
+#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+struct ProbeParams {
+    light_from_world: [[f32; 4]; 4],
+    ds_dx: [f32; 2],
+    ds_dy: [f32; 2],
+    depth_bias: f32,
+    count: u32,
+    _pad: [u32; 2],
+}
+
+#[derive(Clone, Debug)]
+pub struct ProbeOptions {
+    /// Seeds scene.seed, scene.seed + 1, ... are averaged.
+    pub seeds: u32,
+    /// Screen-space footprint handed to the lookup's explicit-derivative entry, in shadow-map
+    /// texels per pixel along x and y (a compute shader has no dpdx). 1 = one texel per pixel.
+    pub footprint_texels: f32,
+}
+
+impl Default for ProbeOptions {
+    fn default() -> Self {
+        Self {
+            seeds: 1,
+            footprint_texels: 1.0,
+        }
+    }
+}
+
+/// Visibility I / L per point: mean over seeds and the sample standard deviation over seeds
+/// (n - 1 in the denominator; 0 for a single seed).
+#[derive(Clone, Debug)]
+pub struct ProbeResult {
+    pub points: Vec<Vec3>,
+    pub mean: Vec<Vec3>,
+    pub std_dev: Vec<Vec3>,
+    pub seeds: u32,
+}
+
+impl ProbeResult {
+    /// Standard error of the mean at point i.
+    pub fn std_error(&self, i: usize) -> Vec3 {
+        self.std_dev[i] / (self.seeds as f32).sqrt()
+    }
+
+    /// The stable CSV of `cssm probe`: x,y,z,r,g,b,sr,sg,sb per point, in input order.
+    pub fn to_csv(&self) -> String {
+        let mut s = String::new();
+        for i in 0..self.points.len() {
+            let (p, m, d) = (self.points[i], self.mean[i], self.std_dev[i]);
+            s.push_str(&format!(
+                "{},{},{},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6}\n",
+                p.x, p.y, p.z, m.x, m.y, m.z, d.x, d.y, d.z
+            ));
+        }
+        s
+    }
+}
+
+/// Reads `x,y,z` lines (blank lines and `#` comments skipped). Errors name the file and line.
+pub fn read_points(path: &std::path::Path) -> Result<Vec<Vec3>> {
+    let text = std::fs::read_to_string(path)
+        .with_context(|| format!("{}: cannot read the points file", path.display()))?;
+    parse_points(&path.display().to_string(), &text)
+}
+
+pub fn parse_points(name: &str, text: &str) -> Result<Vec<Vec3>> {
+    let mut out = Vec::new();
+    for (i, line) in text.lines().enumerate() {
+        let line_t = line.trim();
+        if line_t.is_empty() || line_t.starts_with('#') {
+            continue;
+        }
+        let fields: Vec<&str> = line_t.split(',').map(str::trim).collect();
+        if fields.len() != 3 {
+            bail!(
+                "{name}:{}: expected `x,y,z`, found {} fields",
+                i + 1,
+                fields.len()
+            );
+        }
+        let mut v = [0f32; 3];
+        for (k, f) in fields.iter().enumerate() {
+            v[k] = f
+                .parse()
+                .map_err(|_| anyhow::anyhow!("{name}:{}: `{f}` is not a number", i + 1))?;
+            if !v[k].is_finite() {
+                bail!("{name}:{}: `{f}` is not finite", i + 1);
+            }
+        }
+        out.push(Vec3::from(v));
+    }
+    if out.is_empty() {
+        bail!("{name}: no points");
+    }
+    Ok(out)
+}
+
+pub fn probe(
+    ctx: &GpuContext,
+    scene: &Scene,
+    gpu_scene: &GpuScene,
+    method: &dyn ShadowMethod,
+    points: &[Vec3],
+    options: &ProbeOptions,
+) -> Result<ProbeResult> {
+    if points.is_empty() {
+        bail!("probe: no points");
+    }
+    if options.seeds == 0 {
+        bail!("probe: --seeds must be at least 1");
+    }
+    if !(options.footprint_texels.is_finite() && options.footprint_texels >= 0.0) {
+        bail!("probe: the footprint must be finite and >= 0");
+    }
+    let max_points = (ctx.device.limits().max_storage_buffer_binding_size / 16) as usize;
+    if points.len() > max_points {
+        bail!(
+            "probe: {} points exceed this device's limit of {max_points} per call",
+            points.len()
+        );
+    }
+    let (module, entry) = method.probe_module();
+    let shader = ctx.shader(module)?;
+    let storage = |binding, read_only| wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::COMPUTE,
+        ty: wgpu::BindingType::Buffer {
+            ty: wgpu::BufferBindingType::Storage { read_only },
+            has_dynamic_offset: false,
+            min_binding_size: None,
+        },
+        count: None,
+    };
+    let mut entries = vec![
+        uniform_layout_entry(0, wgpu::ShaderStages::COMPUTE),
+        storage(1, true),
+        storage(2, false),
+    ];
+    entries.extend(method.lookup_layout_entries(3, wgpu::ShaderStages::COMPUTE));
+
+    let light_from_world = scene.light_from_world();
+    let size = scene.shadow_map_size as f32;
+    let f = options.footprint_texels / size;
+    let params = ProbeParams {
+        light_from_world: light_from_world.to_cols_array_2d(),
+        ds_dx: [f, 0.0],
+        ds_dy: [0.0, f],
+        depth_bias: scene.depth_bias().0,
+        count: points.len() as u32,
+        _pad: [0; 2],
+    };
+    let point_data: Vec<[f32; 4]> = points.iter().map(|p| [p.x, p.y, p.z, 1.0]).collect();
+    let out_size = (points.len() * 16) as u64;
+
+    let (pipeline, bind_group, out_buffer) =
+        ctx.checked(&format!("probe pipeline (wgsl/{module})"), || {
+            let layout = ctx
+                .device
+                .create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+                    label: Some("probe"),
+                    entries: &entries,
+                });
+            let pipeline_layout =
+                ctx.device
+                    .create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                        label: Some("probe"),
+                        bind_group_layouts: &[Some(&layout)],
+                        immediate_size: 0,
+                    });
+            let pipeline = ctx
+                .device
+                .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                    label: Some("probe"),
+                    layout: Some(&pipeline_layout),
+                    module: &shader,
+                    entry_point: Some(entry),
+                    compilation_options: Default::default(),
+                    cache: None,
+                });
+            let params_buffer = ctx
+                .device
+                .create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                    label: Some("ProbeParams"),
+                    contents: bytemuck::bytes_of(&params),
+                    usage: wgpu::BufferUsages::UNIFORM,
+                });
+            let points_buffer = ctx
+                .device
+                .create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                    label: Some("probe points"),
+                    contents: bytemuck::cast_slice(&point_data),
+                    usage: wgpu::BufferUsages::STORAGE,
+                });
+            let out_buffer = ctx.device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("probe visibility"),
+                size: out_size,
+                usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+                mapped_at_creation: false,
+            });
+            let mut bind_entries = vec![
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: params_buffer.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: points_buffer.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 2,
+                    resource: out_buffer.as_entire_binding(),
+                },
+            ];
+            bind_entries.extend(method.lookup_entries(3));
+            let bind_group = ctx.device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("probe"),
+                layout: &layout,
+                entries: &bind_entries,
+            });
+            (pipeline, bind_group, out_buffer)
+        })?;
+
+    let n = points.len();
+    let mut mean = vec![[0f64; 3]; n];
+    let mut m2 = vec![[0f64; 3]; n];
+    let mut timer = PassTimer::disabled();
+    for k in 0..options.seeds {
+        method.generate(
+            ctx,
+            gpu_scene,
+            light_from_world,
+            scene.seed.wrapping_add(k),
+            &mut timer,
+        )?;
+        ctx.checked("probe dispatch", || {
+            let mut encoder = ctx.device.create_command_encoder(&Default::default());
+            {
+                let mut pass = encoder.begin_compute_pass(&Default::default());
+                pass.set_pipeline(&pipeline);
+                pass.set_bind_group(0, &bind_group, &[]);
+                pass.dispatch_workgroups((n as u32).div_ceil(64), 1, 1);
+            }
+            ctx.queue.submit([encoder.finish()]);
+        })?;
+        let bytes = ctx.read_buffer(&out_buffer, out_size)?;
+        let values: &[[f32; 4]] = bytemuck::cast_slice(&bytes);
+        // Welford's update, in f64, so many seeds do not lose precision.
+        let count = (k + 1) as f64;
+        for i in 0..n {
+            for c in 0..3 {
+                let x = values[i][c] as f64;
+                let d = x - mean[i][c];
+                mean[i][c] += d / count;
+                m2[i][c] += d * (x - mean[i][c]);
+            }
+        }
+    }
+    let denom = (options.seeds.max(2) - 1) as f64;
+    let std_dev = m2
+        .iter()
+        .map(|v| {
+            if options.seeds > 1 {
+                Vec3::new(
+                    (v[0] / denom).sqrt() as f32,
+                    (v[1] / denom).sqrt() as f32,
+                    (v[2] / denom).sqrt() as f32,
+                )
+            } else {
+                Vec3::ZERO
+            }
+        })
+        .collect();
+    Ok(ProbeResult {
+        points: points.to_vec(),
+        mean: mean
+            .iter()
+            .map(|v| Vec3::new(v[0] as f32, v[1] as f32, v[2] as f32))
+            .collect(),
+        std_dev,
+        seeds: options.seeds,
+    })
+}

@@ -1,0 +1,324 @@
+//! `cssm render`: the camera view lit by one shadow-casting light through a method's lookup
+//! (harness/lit_receiver.wgsl for CSSM2), the shadow-map picture and the pass timings.
+
+use anyhow::Result;
+use wgpu::util::DeviceExt as _;
+
+use crate::gpu::{GpuContext, PassTimer};
+use crate::gpu_scene::{self, GpuScene};
+use crate::image_io;
+use crate::methods::ShadowMethod;
+use crate::scene::{LightKind, Scene};
+
+/// `FrameUniforms` of harness/lit_receiver.wgsl (208 bytes).
+#[repr(C)]
+#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+struct FrameUniforms {
+    clip_from_world: [[f32; 4]; 4],
+    light_from_world: [[f32; 4]; 4],
+    light_color: [f32; 4],
+    light_position: [f32; 4],
+    spot_direction: [f32; 4],
+    ambient: [f32; 4],
+    bias: [f32; 4],
+}
+
+const HDR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
+const CAMERA_DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
+
+/// What one render produced.
+pub struct RenderOutput {
+    pub width: u32,
+    pub height: u32,
+    /// sRGB RGBA8, top row first.
+    pub image: Vec<u8>,
+    /// (pass name, milliseconds), shadow passes first.
+    pub timings: Vec<(String, f64)>,
+    /// Whether the timings come from GPU timestamp queries (else the CPU clock).
+    pub gpu_timestamps: bool,
+}
+
+/// The camera pipelines of one method's lit module.
+pub struct LitPipelines {
+    frame_layout: wgpu::BindGroupLayout,
+    opaque: wgpu::RenderPipeline,
+    transmit: wgpu::RenderPipeline,
+    reflect_add: wgpu::RenderPipeline,
+}
+
+impl LitPipelines {
+    pub fn new(ctx: &GpuContext, gpu_scene: &GpuScene, method: &dyn ShadowMethod) -> Result<Self> {
+        let module = method.lit_module();
+        let shader = ctx.shader(module)?;
+        let mut entries = vec![gpu_scene::uniform_layout_entry(
+            0,
+            wgpu::ShaderStages::VERTEX_FRAGMENT,
+        )];
+        entries.extend(method.lookup_layout_entries(1, wgpu::ShaderStages::FRAGMENT));
+        ctx.checked(&format!("camera pipelines (wgsl/{module})"), || {
+            let frame_layout =
+                ctx.device
+                    .create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+                        label: Some("FrameUniforms"),
+                        entries: &entries,
+                    });
+            let layout = ctx
+                .device
+                .create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                    label: Some("camera"),
+                    bind_group_layouts: &[
+                        Some(&frame_layout),
+                        Some(&gpu_scene.draw_layout),
+                        Some(&gpu_scene.material_layout),
+                    ],
+                    immediate_size: 0,
+                });
+            let make =
+                |label: &str, entry: &str, blend: Option<wgpu::BlendState>, depth_write: bool| {
+                    ctx.device
+                        .create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                            label: Some(label),
+                            layout: Some(&layout),
+                            vertex: wgpu::VertexState {
+                                module: &shader,
+                                entry_point: Some("vs_lit"),
+                                compilation_options: Default::default(),
+                                buffers: &[Some(gpu_scene::vertex_layout())],
+                            },
+                            primitive: Default::default(),
+                            depth_stencil: Some(wgpu::DepthStencilState {
+                                format: CAMERA_DEPTH_FORMAT,
+                                depth_write_enabled: Some(depth_write),
+                                depth_compare: Some(wgpu::CompareFunction::Less),
+                                stencil: Default::default(),
+                                bias: Default::default(),
+                            }),
+                            multisample: Default::default(),
+                            fragment: Some(wgpu::FragmentState {
+                                module: &shader,
+                                entry_point: Some(entry),
+                                compilation_options: Default::default(),
+                                targets: &[Some(wgpu::ColorTargetState {
+                                    format: HDR_FORMAT,
+                                    blend,
+                                    write_mask: wgpu::ColorWrites::ALL,
+                                })],
+                            }),
+                            multiview_mask: None,
+                            cache: None,
+                        })
+                };
+            let multiply = wgpu::BlendComponent {
+                src_factor: wgpu::BlendFactor::Zero,
+                dst_factor: wgpu::BlendFactor::Src,
+                operation: wgpu::BlendOperation::Add,
+            };
+            let add = wgpu::BlendComponent {
+                src_factor: wgpu::BlendFactor::One,
+                dst_factor: wgpu::BlendFactor::One,
+                operation: wgpu::BlendOperation::Add,
+            };
+            let keep_alpha = wgpu::BlendComponent {
+                src_factor: wgpu::BlendFactor::Zero,
+                dst_factor: wgpu::BlendFactor::One,
+                operation: wgpu::BlendOperation::Add,
+            };
+            Self {
+                opaque: make("camera opaque", "fs_lit_reflect", None, true),
+                transmit: make(
+                    "camera transmit",
+                    "fs_lit_transmit",
+                    Some(wgpu::BlendState {
+                        color: multiply,
+                        alpha: keep_alpha,
+                    }),
+                    false,
+                ),
+                reflect_add: make(
+                    "camera reflect",
+                    "fs_lit_reflect",
+                    Some(wgpu::BlendState {
+                        color: add,
+                        alpha: keep_alpha,
+                    }),
+                    false,
+                ),
+                frame_layout,
+            }
+        })
+    }
+}
+
+fn frame_uniforms(scene: &Scene) -> FrameUniforms {
+    let (constant, slope, max) = scene.depth_bias();
+    let spot = match scene.light.kind {
+        LightKind::Spot {
+            direction,
+            cone_angle_deg,
+            ..
+        } => {
+            let d = direction.normalize();
+            [d.x, d.y, d.z, (cone_angle_deg.to_radians() * 0.5).cos()]
+        }
+        LightKind::Directional { .. } => [0.0, -1.0, 0.0, -1.0],
+    };
+    FrameUniforms {
+        clip_from_world: scene.clip_from_world().to_cols_array_2d(),
+        light_from_world: scene.light_from_world().to_cols_array_2d(),
+        light_color: scene.light.color.extend(1.0).to_array(),
+        light_position: scene.light_position_uniform(),
+        spot_direction: spot,
+        ambient: scene.ambient.extend(0.0).to_array(),
+        bias: [constant, slope, max, 0.0],
+    }
+}
+
+/// Generates the method's shadow data and renders the lit camera view.
+pub fn render(
+    ctx: &GpuContext,
+    scene: &Scene,
+    gpu_scene: &GpuScene,
+    method: &dyn ShadowMethod,
+) -> Result<RenderOutput> {
+    let pipelines = LitPipelines::new(ctx, gpu_scene, method)?;
+    let mut timer = PassTimer::new(ctx, 8);
+    method.generate(
+        ctx,
+        gpu_scene,
+        scene.light_from_world(),
+        scene.seed,
+        &mut timer,
+    )?;
+
+    let (width, height) = scene.image_size;
+    let max = ctx.device.limits().max_texture_dimension_2d;
+    if width > max || height > max {
+        anyhow::bail!(
+            "image {width}x{height} exceeds this device's max_texture_dimension_2d {max}"
+        );
+    }
+    let uniforms = frame_uniforms(scene);
+    let start = std::time::Instant::now();
+    let target = ctx.checked("camera pass", || {
+        let frame_buffer = ctx
+            .device
+            .create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("FrameUniforms"),
+                contents: bytemuck::bytes_of(&uniforms),
+                usage: wgpu::BufferUsages::UNIFORM,
+            });
+        let mut entries = vec![wgpu::BindGroupEntry {
+            binding: 0,
+            resource: frame_buffer.as_entire_binding(),
+        }];
+        entries.extend(method.lookup_entries(1));
+        let frame_bind_group = ctx.device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("FrameUniforms"),
+            layout: &pipelines.frame_layout,
+            entries: &entries,
+        });
+        let extent = wgpu::Extent3d {
+            width,
+            height,
+            depth_or_array_layers: 1,
+        };
+        let texture = |label, format, usage| {
+            ctx.device.create_texture(&wgpu::TextureDescriptor {
+                label: Some(label),
+                size: extent,
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format,
+                usage,
+                view_formats: &[],
+            })
+        };
+        let target = texture(
+            "camera HDR",
+            HDR_FORMAT,
+            wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+        );
+        let depth = texture(
+            "camera depth",
+            CAMERA_DEPTH_FORMAT,
+            wgpu::TextureUsages::RENDER_ATTACHMENT,
+        );
+        let target_view = target.create_view(&Default::default());
+        let depth_view = depth.create_view(&Default::default());
+
+        // Translucent surfaces far to near (appendix: strict depth order for transmission).
+        let eye = scene.camera.position;
+        let mut translucent: Vec<_> = gpu_scene.translucent().collect();
+        translucent.sort_by(|a, b| {
+            (b.centroid - eye)
+                .length()
+                .total_cmp(&(a.centroid - eye).length())
+        });
+
+        let mut encoder = ctx.device.create_command_encoder(&Default::default());
+        {
+            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("camera"),
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                    view: &target_view,
+                    depth_slice: None,
+                    resolve_target: None,
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(wgpu::Color {
+                            r: 0.02,
+                            g: 0.02,
+                            b: 0.025,
+                            a: 1.0,
+                        }),
+                        store: wgpu::StoreOp::Store,
+                    },
+                })],
+                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                    view: &depth_view,
+                    depth_ops: Some(wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(1.0),
+                        store: wgpu::StoreOp::Discard,
+                    }),
+                    stencil_ops: None,
+                }),
+                timestamp_writes: timer.render_writes("camera (lit, 13-tap lookup)"),
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            pass.set_bind_group(0, &frame_bind_group, &[]);
+            gpu_scene.bind_geometry(&mut pass, 1);
+            pass.set_pipeline(&pipelines.opaque);
+            for d in gpu_scene.opaque() {
+                gpu_scene.draw(&mut pass, d, Some(2));
+            }
+            for d in translucent {
+                pass.set_pipeline(&pipelines.transmit);
+                gpu_scene.draw(&mut pass, d, Some(2));
+                pass.set_pipeline(&pipelines.reflect_add);
+                gpu_scene.draw(&mut pass, d, Some(2));
+            }
+        }
+        ctx.queue.submit([encoder.finish()]);
+        target
+    })?;
+    if timer.wants_cpu_timing() {
+        ctx.wait("camera pass")?;
+        timer.record_cpu(start.elapsed().as_secs_f64() * 1e3);
+    }
+    let timings = timer.finish(ctx)?;
+    let bytes = ctx.read_texture(&target, 8)?;
+    let texels = image_io::decode_rgba(HDR_FORMAT, &bytes)?;
+    let mut image = Vec::with_capacity(texels.len() * 4);
+    for t in texels {
+        image.extend_from_slice(&image_io::to_srgb8([t[0], t[1], t[2]]));
+        image.push(255);
+    }
+    Ok(RenderOutput {
+        width,
+        height,
+        image,
+        timings,
+        gpu_timestamps: !timer.wants_cpu_timing(),
+    })
+}

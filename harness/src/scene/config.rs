@@ -1,0 +1,213 @@
+//! TOML scene files: name the OBJ and set the light, camera, shadow map, image and seed.
+//!
+//! ```toml
+//! obj = "panes.obj"              # relative to this file
+//! seed = 1                       # per-frame seed of the stochastic pass
+//! shadow_map_size = 1024         # texels per side
+//! image_size = [960, 540]
+//! ambient = [0.08, 0.08, 0.08]
+//!
+//! [light]
+//! type = "directional"           # or "spot"
+//! direction = [0.0, -1.0, 0.0]   # the way the light travels
+//! color = [1.0, 1.0, 1.0]        # L, linear
+//! # spot only: position = [x, y, z], cone_angle_deg = 60
+//!
+//! [camera]                       # optional: framed on the bounds when absent
+//! position = [0.0, 8.0, 12.0]
+//! target = [0.0, 0.0, 0.0]
+//! fov_y_deg = 45
+//!
+//! [shadow]                       # optional
+//! depth_bias = 0.002             # light-depth units
+//! slope_bias = 0.001             # times tan(incidence angle)
+//! ```
+
+use std::path::Path;
+
+use anyhow::{bail, Context as _, Result};
+use glam::Vec3;
+use serde::Deserialize;
+
+use super::{obj, BiasSettings, Camera, Light, LightKind, Scene, MAX_TEXTURE_SIDE};
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SceneFile {
+    obj: String,
+    seed: Option<u32>,
+    shadow_map_size: Option<u32>,
+    image_size: Option<[u32; 2]>,
+    ambient: Option<[f32; 3]>,
+    light: Option<LightFile>,
+    camera: Option<CameraFile>,
+    shadow: Option<ShadowFile>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct LightFile {
+    #[serde(rename = "type")]
+    kind: String,
+    direction: Option<[f32; 3]>,
+    position: Option<[f32; 3]>,
+    cone_angle_deg: Option<f32>,
+    color: Option<[f32; 3]>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct CameraFile {
+    position: [f32; 3],
+    target: [f32; 3],
+    up: Option<[f32; 3]>,
+    fov_y_deg: Option<f32>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ShadowFile {
+    depth_bias: Option<f32>,
+    slope_bias: Option<f32>,
+}
+
+fn finite(path: &Path, what: &str, v: &[f32]) -> Result<()> {
+    if v.iter().any(|x| !x.is_finite()) {
+        bail!("{}: `{what}` must be finite, found {v:?}", path.display());
+    }
+    Ok(())
+}
+
+fn side(path: &Path, what: &str, v: u32) -> Result<u32> {
+    if v == 0 || v > MAX_TEXTURE_SIDE {
+        bail!("{}: `{what}` = {v} is outside 1..={MAX_TEXTURE_SIDE} (the largest texture side the harness asks of a device)", path.display());
+    }
+    Ok(v)
+}
+
+/// Loads a scene: a `.toml` scene file, or a bare `.obj` with defaults.
+pub fn load(path: &Path) -> Result<Scene> {
+    match path.extension().and_then(|e| e.to_str()) {
+        Some("obj") => obj::load_bare(path),
+        Some("toml") => load_toml(path),
+        _ => bail!(
+            "{}: a scene is a `.toml` scene file or an `.obj` file",
+            path.display()
+        ),
+    }
+}
+
+fn load_toml(path: &Path) -> Result<Scene> {
+    let text = std::fs::read_to_string(path)
+        .with_context(|| format!("{}: cannot read the scene file", path.display()))?;
+    let file: SceneFile = toml::from_str(&text).map_err(|e| {
+        let line = e
+            .span()
+            .map(|s| text[..s.start].lines().count().max(1))
+            .unwrap_or(1);
+        anyhow::anyhow!("{}:{line}: {}", path.display(), e.message())
+    })?;
+    let dir = path.parent().unwrap_or(Path::new("."));
+    let mut scene = obj::load_bare(&dir.join(&file.obj))
+        .with_context(|| format!("{}: loading `obj`", path.display()))?;
+    scene.source = path.to_path_buf();
+    if let Some(seed) = file.seed {
+        scene.seed = seed;
+    }
+    if let Some(s) = file.shadow_map_size {
+        scene.shadow_map_size = side(path, "shadow_map_size", s)?;
+    }
+    if let Some([w, h]) = file.image_size {
+        scene.image_size = (
+            side(path, "image_size[0]", w)?,
+            side(path, "image_size[1]", h)?,
+        );
+    }
+    if let Some(a) = file.ambient {
+        finite(path, "ambient", &a)?;
+        scene.ambient = Vec3::from(a);
+    }
+    if let Some(l) = file.light {
+        let color = l.color.unwrap_or([1.0; 3]);
+        finite(path, "light.color", &color)?;
+        let unit = |what: &str, v: Option<[f32; 3]>, default: Vec3| -> Result<Vec3> {
+            let v = v.map(Vec3::from).unwrap_or(default);
+            finite(path, what, &v.to_array())?;
+            if v.length() < 1e-6 {
+                bail!("{}: `{what}` must not be zero", path.display());
+            }
+            Ok(v.normalize())
+        };
+        let kind = match l.kind.as_str() {
+            "directional" => LightKind::Directional {
+                direction: unit("light.direction", l.direction, Vec3::NEG_Y)?,
+            },
+            "spot" => {
+                let position = l.position.with_context(|| {
+                    format!("{}: a spot light needs `light.position`", path.display())
+                })?;
+                finite(path, "light.position", &position)?;
+                let cone = l.cone_angle_deg.unwrap_or(60.0);
+                if !(1.0..=170.0).contains(&cone) {
+                    bail!(
+                        "{}: `light.cone_angle_deg` = {cone} is outside 1..=170",
+                        path.display()
+                    );
+                }
+                LightKind::Spot {
+                    position: Vec3::from(position),
+                    direction: unit("light.direction", l.direction, Vec3::NEG_Y)?,
+                    cone_angle_deg: cone,
+                }
+            }
+            other => bail!(
+                "{}: `light.type` = {other:?}: expected \"directional\" or \"spot\"",
+                path.display()
+            ),
+        };
+        scene.light = Light {
+            kind,
+            color: Vec3::from(color),
+        };
+    }
+    if let Some(c) = file.camera {
+        finite(path, "camera.position", &c.position)?;
+        finite(path, "camera.target", &c.target)?;
+        let fov = c.fov_y_deg.unwrap_or(45.0);
+        if !(1.0..=170.0).contains(&fov) {
+            bail!(
+                "{}: `camera.fov_y_deg` = {fov} is outside 1..=170",
+                path.display()
+            );
+        }
+        if (Vec3::from(c.position) - Vec3::from(c.target)).length() < 1e-6 {
+            bail!(
+                "{}: `camera.position` and `camera.target` coincide",
+                path.display()
+            );
+        }
+        scene.camera = Camera {
+            position: Vec3::from(c.position),
+            target: Vec3::from(c.target),
+            up: c.up.map(Vec3::from).unwrap_or(Vec3::Y),
+            fov_y_deg: fov,
+        };
+    }
+    if let Some(s) = file.shadow {
+        for (what, v) in [
+            ("shadow.depth_bias", s.depth_bias),
+            ("shadow.slope_bias", s.slope_bias),
+        ] {
+            if let Some(v) = v {
+                if !v.is_finite() || v < 0.0 {
+                    bail!("{}: `{what}` = {v} must be finite and >= 0", path.display());
+                }
+            }
+        }
+        scene.bias = BiasSettings {
+            constant: s.depth_bias,
+            slope: s.slope_bias,
+        };
+    }
+    Ok(scene)
+}

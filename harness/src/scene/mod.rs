@@ -1,0 +1,306 @@
+//! The one scene model every method renders: triangle meshes with translucency materials, one
+//! shadow-casting light, a camera and the shadow settings. Loaded from an OBJ + MTL (obj.rs),
+//! optionally through a TOML scene file (config.rs).
+
+pub mod config;
+pub mod lint;
+pub mod obj;
+
+use glam::{Mat4, Vec3};
+
+/// One vertex of the kit's interleaved stream (shadow_caster.wgsl): 32 bytes.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct Vertex {
+    pub position: [f32; 3],
+    pub normal: [f32; 3],
+    pub uv: [f32; 2],
+}
+
+/// A texture decoded to linear RGBA8 rows, top row first (UV origin top-left).
+#[derive(Clone, Debug)]
+pub struct TextureImage {
+    pub path: std::path::PathBuf,
+    pub width: u32,
+    pub height: u32,
+    pub rgba8: Vec<u8>,
+    /// True for colour textures (map_Kd), stored as sRGB; false for data (map_d).
+    pub srgb: bool,
+}
+
+/// Translucency and reflectance of a surface (paper sec. 3.1).
+#[derive(Clone, Debug)]
+pub struct Material {
+    pub name: String,
+    /// Diffuse albedo (MTL Kd), linear.
+    pub albedo: Vec3,
+    pub albedo_map: Option<TextureImage>,
+    /// Transmission t per channel (MTL Tf), in [0, 1].
+    pub transmission: Vec3,
+    /// Coverage alpha (MTL d, or 1 - Tr), in [0, 1].
+    pub alpha: f32,
+    /// Coverage texture (MTL map_d), multiplied with alpha.
+    pub alpha_map: Option<TextureImage>,
+}
+
+impl Default for Material {
+    fn default() -> Self {
+        Self {
+            name: "default".into(),
+            albedo: Vec3::splat(0.8),
+            albedo_map: None,
+            transmission: Vec3::ZERO,
+            alpha: 1.0,
+            alpha_map: None,
+        }
+    }
+}
+
+impl Material {
+    /// Opaque casters go to the depth pass; everything that lets any light through is translucent.
+    pub fn is_translucent(&self) -> bool {
+        self.alpha < 1.0 || self.transmission.max_element() > 0.0 || self.alpha_map.is_some()
+    }
+
+    /// Eq. 1 for this material's uniform parts: rho = (1 - t) * alpha.
+    pub fn rho(&self) -> Vec3 {
+        (Vec3::ONE - self.transmission) * self.alpha
+    }
+}
+
+#[derive(Clone, Debug)]
+pub struct Mesh {
+    pub name: String,
+    pub vertices: Vec<Vertex>,
+    pub indices: Vec<u32>,
+    pub material: usize,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum LightKind {
+    /// Light travelling along `direction` (unit), e.g. (0, -1, 0) for a sun straight overhead.
+    Directional { direction: Vec3 },
+    /// A spot at `position` pointing along `direction`, with full cone angle `cone_angle_deg`.
+    Spot {
+        position: Vec3,
+        direction: Vec3,
+        cone_angle_deg: f32,
+    },
+}
+
+#[derive(Clone, Copy, Debug)]
+pub struct Light {
+    pub kind: LightKind,
+    /// Colour L (linear RGB).
+    pub color: Vec3,
+}
+
+#[derive(Clone, Copy, Debug)]
+pub struct Camera {
+    pub position: Vec3,
+    pub target: Vec3,
+    pub up: Vec3,
+    pub fov_y_deg: f32,
+}
+
+/// Depth bias in light-depth units (see cssm2_lookup.wgsl). `None` fields are derived from the
+/// shadow map's texel size and the depth range.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct BiasSettings {
+    pub constant: Option<f32>,
+    pub slope: Option<f32>,
+}
+
+#[derive(Clone, Debug)]
+pub struct Scene {
+    /// Where it came from (for messages and reports).
+    pub source: std::path::PathBuf,
+    pub meshes: Vec<Mesh>,
+    pub materials: Vec<Material>,
+    pub light: Light,
+    pub camera: Camera,
+    pub ambient: Vec3,
+    pub shadow_map_size: u32,
+    pub image_size: (u32, u32),
+    pub seed: u32,
+    pub bias: BiasSettings,
+    /// Degenerate (zero-area) triangles dropped while loading.
+    pub dropped_degenerate: usize,
+}
+
+/// Largest shadow map or image side the harness accepts (wgpu's default max texture size).
+pub const MAX_TEXTURE_SIDE: u32 = 8192;
+
+impl Scene {
+    /// Axis-aligned bounds of all vertices.
+    pub fn bounds(&self) -> (Vec3, Vec3) {
+        let mut lo = Vec3::splat(f32::INFINITY);
+        let mut hi = Vec3::splat(f32::NEG_INFINITY);
+        for m in &self.meshes {
+            for v in &m.vertices {
+                let p = Vec3::from(v.position);
+                lo = lo.min(p);
+                hi = hi.max(p);
+            }
+        }
+        if !lo.is_finite() {
+            return (Vec3::splat(-1.0), Vec3::splat(1.0));
+        }
+        (lo, hi)
+    }
+
+    pub fn triangle_count(&self) -> usize {
+        self.meshes.iter().map(|m| m.indices.len() / 3).sum()
+    }
+
+    pub fn has_translucent(&self) -> bool {
+        self.meshes
+            .iter()
+            .any(|m| self.materials[m.material].is_translucent())
+    }
+
+    pub fn has_opaque(&self) -> bool {
+        self.meshes
+            .iter()
+            .any(|m| !self.materials[m.material].is_translucent())
+    }
+
+    /// The light's view-projection (`light_from_world`, shadow_space.wgsl conventions), fitted to
+    /// the scene bounds so the depth range is as tight (and precise) as the scene allows.
+    pub fn light_from_world(&self) -> Mat4 {
+        let (lo, hi) = self.bounds();
+        let center = (lo + hi) * 0.5;
+        let radius = ((hi - lo).length() * 0.5).max(1e-3);
+        let corners: Vec<Vec3> = (0..8)
+            .map(|i| {
+                Vec3::new(
+                    if i & 1 == 0 { lo.x } else { hi.x },
+                    if i & 2 == 0 { lo.y } else { hi.y },
+                    if i & 4 == 0 { lo.z } else { hi.z },
+                )
+            })
+            .collect();
+        match self.light.kind {
+            LightKind::Directional { direction } => {
+                let dir = direction.normalize();
+                let eye = center - dir * radius * 2.0;
+                let view = Mat4::look_at_rh(eye, center, any_up(dir));
+                let (mut vlo, mut vhi) =
+                    (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
+                for c in &corners {
+                    let p = view.transform_point3(*c);
+                    vlo = vlo.min(p);
+                    vhi = vhi.max(p);
+                }
+                // A small margin keeps surfaces on the bounds off the map's border and clip planes.
+                let margin = (vhi - vlo).max_element() * 0.01 + 1e-3;
+                let proj = Mat4::orthographic_rh(
+                    vlo.x - margin,
+                    vhi.x + margin,
+                    vlo.y - margin,
+                    vhi.y + margin,
+                    -vhi.z - margin,
+                    -vlo.z + margin,
+                );
+                proj * view
+            }
+            LightKind::Spot {
+                position,
+                direction,
+                cone_angle_deg,
+            } => {
+                let dir = direction.normalize();
+                let view = Mat4::look_at_rh(position, position + dir, any_up(dir));
+                let mut far: f32 = 1e-3;
+                for c in &corners {
+                    far = far.max(-view.transform_point3(*c).z);
+                }
+                let far = far * 1.01 + 1e-3;
+                let near = (far * 1e-3).max(1e-3);
+                let fov = cone_angle_deg.clamp(1.0, 170.0).to_radians();
+                Mat4::perspective_rh(fov, 1.0, near, far) * view
+            }
+        }
+    }
+
+    /// Unit vector towards the light (directional) for shading, or the spot's position.
+    pub fn light_position_uniform(&self) -> [f32; 4] {
+        match self.light.kind {
+            LightKind::Directional { direction } => {
+                let d = -direction.normalize();
+                [d.x, d.y, d.z, 0.0]
+            }
+            LightKind::Spot { position, .. } => [position.x, position.y, position.z, 1.0],
+        }
+    }
+
+    /// (constant, slope-scaled, max) depth bias in light-depth units. Defaults: 4 Rgba16Float
+    /// steps near depth 1 (2^-11 each) so quantisation never self-shadows, and 1.5 texels of
+    /// world-space footprint per unit of tan(incidence) for sloped receivers.
+    pub fn depth_bias(&self) -> (f32, f32, f32) {
+        let constant = self.bias.constant.unwrap_or(4.0 / 2048.0);
+        let slope = self.bias.slope.unwrap_or_else(|| {
+            let light_from_world = self.light_from_world();
+            let (lo, hi) = self.bounds();
+            let extent = (hi - lo).max_element().max(1e-3);
+            // Depth units per world unit along the light, times one texel's world size.
+            let c = (lo + hi) * 0.5;
+            let dz = (light_from_world
+                .project_point3(c + self.light_direction_at(c) * extent)
+                .z
+                - light_from_world.project_point3(c).z)
+                .abs()
+                / extent;
+            1.5 * dz * extent / self.shadow_map_size as f32
+        });
+        (constant, slope, constant + 8.0 * slope)
+    }
+
+    /// Unit direction the light travels at point `p`.
+    pub fn light_direction_at(&self, p: Vec3) -> Vec3 {
+        match self.light.kind {
+            LightKind::Directional { direction } => direction.normalize(),
+            LightKind::Spot { position, .. } => (p - position).normalize_or(Vec3::NEG_Y),
+        }
+    }
+
+    /// The camera's clip_from_world for the scene's image aspect.
+    pub fn clip_from_world(&self) -> Mat4 {
+        let (w, h) = self.image_size;
+        let (lo, hi) = self.bounds();
+        let reach = (self.camera.position - (lo + hi) * 0.5).length() + (hi - lo).length();
+        let near = (reach * 1e-4).max(1e-3);
+        let view = Mat4::look_at_rh(self.camera.position, self.camera.target, self.camera.up);
+        Mat4::perspective_rh(
+            self.camera.fov_y_deg.to_radians(),
+            w as f32 / h as f32,
+            near,
+            reach * 2.0,
+        ) * view
+    }
+
+    /// A camera that frames the bounds from above and to the side (used for bare OBJ files).
+    pub fn framing_camera(lo: Vec3, hi: Vec3) -> Camera {
+        let center = (lo + hi) * 0.5;
+        let radius = ((hi - lo).length() * 0.5).max(1e-3);
+        let fov_y_deg: f32 = 45.0;
+        let distance = radius / (fov_y_deg.to_radians() * 0.5).sin() * 1.05;
+        let dir = Vec3::new(0.45, 0.75, 1.0).normalize();
+        Camera {
+            position: center + dir * distance,
+            target: center,
+            up: Vec3::Y,
+            fov_y_deg,
+        }
+    }
+}
+
+/// An up vector not parallel to `dir`. For a light straight down, -Z keeps +X to the right of
+/// the shadow map, as a camera looking towards -Z sees it.
+fn any_up(dir: Vec3) -> Vec3 {
+    if dir.y.abs() > 0.99 {
+        Vec3::NEG_Z
+    } else {
+        Vec3::Y
+    }
+}
