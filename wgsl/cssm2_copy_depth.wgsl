@@ -11,11 +11,11 @@
 //   @group(0) @binding(0) var opaque_depth: texture_2d<f32>   (fragment; the opaque pass's depth
 //                          texture bound with sample type unfilterable-float, which WebGPU allows
 //                          for depth formats; unlike texture_depth_2d it also translates to GLSL)
-// pipeline: 3 vertices, no blending (plain replace). The opaque depth texture may stay attached as
-//   a read-only depth attachment of the same render pass (WebGPU allows a read-only depth
-//   attachment to be sampled), with depth compare Always and depth write off, so the copy and the
-//   translucent draws share one pass. Colour target Rgba16Float by default (Rgb10a2Unorm,
-//   Rgba32Float also work), same size as the depth buffer.
+// pipeline: 3 vertices, no blending (plain replace), no depth attachment: run it in a render pass
+//   of its own, after the opaque pass and before the translucent one. (WebGPU allows sampling a
+//   depth texture that is attached read-only, which would merge this pass into the translucent
+//   one, but wgpu's GL backend refuses it.) Colour target Rgba16Float by default (Rgb10a2Unorm,
+//   Rgba32Float also work), the same size as the depth buffer.
 // conventions: see shadow_space.wgsl. One fragment per texel: frag_coord.xy is the texel centre.
 
 @group(0) @binding(0) var opaque_depth: texture_2d<f32>;

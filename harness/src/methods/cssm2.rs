@@ -1,7 +1,9 @@
 //! CSSM2 (paper sec. 3.3): the three depth buffers of CSSM1 packed into one RGB colour target.
-//! Passes: opaque depth (wgsl/shadow_depth_opaque.wgsl), then one render pass that copies the
-//! depth into all colour channels (wgsl/cssm2_copy_depth.wgsl) and min-blends the translucent
-//! casters over it (wgsl/cssm2_translucent.wgsl), with the depth buffer attached read-only.
+//! Passes: opaque depth (wgsl/shadow_depth_opaque.wgsl); a full-screen copy of that depth into all
+//! colour channels (wgsl/cssm2_copy_depth.wgsl); the translucent casters min-blended over it
+//! (wgsl/cssm2_translucent.wgsl) with the depth buffer attached read-only. The copy has a pass
+//! of its own: sampling a depth texture while it is attached, even read-only, is refused by
+//! wgpu's GL backend.
 //! Passes the scene does not need are skipped: without opaque casters there is no depth pass and
 //! no copy (the colour target is cleared to 1.0); without translucent casters no blending draws.
 
@@ -145,15 +147,7 @@ impl Cssm2 {
                             buffers: &[],
                         },
                         primitive: Default::default(),
-                        // The depth buffer stays attached read-only so the translucent draws of the same
-                        // pass can test against it; the copy itself ignores it.
-                        depth_stencil: Some(wgpu::DepthStencilState {
-                            format: SHADOW_DEPTH_FORMAT,
-                            depth_write_enabled: Some(false),
-                            depth_compare: Some(wgpu::CompareFunction::Always),
-                            stencil: Default::default(),
-                            bias: Default::default(),
-                        }),
+                        depth_stencil: None,
                         multisample: Default::default(),
                         fragment: Some(wgpu::FragmentState {
                             module: &copy_shader,
@@ -216,6 +210,59 @@ impl Cssm2 {
         })
     }
 
+    /// One render pass into the colour target. `depth`: None for no depth attachment (the copy),
+    /// Some(None) for the opaque depth attached read-only, Some(Some(ops)) for a cleared one.
+    /// The colour target is cleared when this pass is the first to write it and loaded otherwise.
+    fn color_pass(
+        &self,
+        ctx: &GpuContext,
+        timer: &mut PassTimer,
+        name: &str,
+        depth: Option<Option<wgpu::Operations<f32>>>,
+        record: impl FnOnce(&mut wgpu::RenderPass<'_>),
+    ) -> Result<()> {
+        let first_write = !matches!(depth, Some(None));
+        let start = std::time::Instant::now();
+        ctx.checked(&format!("{name} pass"), || {
+            let mut encoder = ctx.device.create_command_encoder(&Default::default());
+            {
+                let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                    label: Some(name),
+                    color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                        view: &self.color_view,
+                        depth_slice: None,
+                        resolve_target: None,
+                        ops: wgpu::Operations {
+                            load: if first_write {
+                                wgpu::LoadOp::Clear(wgpu::Color::WHITE)
+                            } else {
+                                wgpu::LoadOp::Load
+                            },
+                            store: wgpu::StoreOp::Store,
+                        },
+                    })],
+                    depth_stencil_attachment: depth.map(|depth_ops| {
+                        wgpu::RenderPassDepthStencilAttachment {
+                            view: &self.depth_view,
+                            depth_ops,
+                            stencil_ops: None,
+                        }
+                    }),
+                    timestamp_writes: timer.render_writes(name),
+                    occlusion_query_set: None,
+                    multiview_mask: None,
+                });
+                record(&mut pass);
+            }
+            ctx.queue.submit([encoder.finish()]);
+        })?;
+        if timer.wants_cpu_timing() {
+            ctx.wait(name)?;
+            timer.record_cpu(start.elapsed().as_secs_f64() * 1e3);
+        }
+        Ok(())
+    }
+
     /// The CSSM2 colour target (what the lookup reads).
     pub fn color_view(&self) -> &wgpu::TextureView {
         &self.color_view
@@ -271,66 +318,28 @@ impl ShadowMethod for Cssm2 {
                 timer.record_cpu(start.elapsed().as_secs_f64() * 1e3);
             }
         }
-        let name = if has_opaque {
-            "cssm2 copy depth + translucent"
-        } else {
-            "cssm2 translucent"
-        };
-        let start = std::time::Instant::now();
-        ctx.checked(&format!("{name} pass"), || {
-            let mut encoder = ctx.device.create_command_encoder(&Default::default());
-            {
-                let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-                    label: Some(name),
-                    color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                        view: &self.color_view,
-                        depth_slice: None,
-                        resolve_target: None,
-                        ops: wgpu::Operations {
-                            // Overwritten by the copy where there are opaque casters; 1.0 (no
-                            // occluder) where there are none.
-                            load: wgpu::LoadOp::Clear(wgpu::Color {
-                                r: 1.0,
-                                g: 1.0,
-                                b: 1.0,
-                                a: 1.0,
-                            }),
-                            store: wgpu::StoreOp::Store,
-                        },
-                    })],
-                    depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                        view: &self.depth_view,
-                        // Read-only when the opaque pass filled it (so the copy may sample it);
-                        // otherwise a cleared buffer that no translucent draw writes.
-                        depth_ops: (!has_opaque).then_some(wgpu::Operations {
-                            load: wgpu::LoadOp::Clear(1.0),
-                            store: wgpu::StoreOp::Discard,
-                        }),
-                        stencil_ops: None,
-                    }),
-                    timestamp_writes: timer.render_writes(name),
-                    occlusion_query_set: None,
-                    multiview_mask: None,
-                });
-                if has_opaque {
-                    pass.set_pipeline(&self.copy_pipeline);
-                    pass.set_bind_group(0, &self.copy_bind_group, &[]);
-                    pass.draw(0..3, 0..1);
+        if has_opaque {
+            self.color_pass(ctx, timer, "cssm2 copy depth", None, |pass| {
+                pass.set_pipeline(&self.copy_pipeline);
+                pass.set_bind_group(0, &self.copy_bind_group, &[]);
+                pass.draw(0..3, 0..1);
+            })?;
+        }
+        if scene.translucent().next().is_some() || !has_opaque {
+            // Without opaque casters nothing filled the depth buffer: clear it here (to 1.0, the
+            // far plane) along with the colour target (1.0: no occluder in any channel).
+            let depth_ops = (!has_opaque).then_some(wgpu::Operations {
+                load: wgpu::LoadOp::Clear(1.0),
+                store: wgpu::StoreOp::Discard,
+            });
+            self.color_pass(ctx, timer, "cssm2 translucent", Some(depth_ops), |pass| {
+                pass.set_pipeline(&self.translucent_pipeline);
+                pass.set_bind_group(0, &self.shadow_pass.bind_group, &[]);
+                scene.bind_geometry(pass, 1);
+                for d in scene.translucent() {
+                    scene.draw(pass, d, Some(2));
                 }
-                if scene.translucent().next().is_some() {
-                    pass.set_pipeline(&self.translucent_pipeline);
-                    pass.set_bind_group(0, &self.shadow_pass.bind_group, &[]);
-                    scene.bind_geometry(&mut pass, 1);
-                    for d in scene.translucent() {
-                        scene.draw(&mut pass, d, Some(2));
-                    }
-                }
-            }
-            ctx.queue.submit([encoder.finish()]);
-        })?;
-        if timer.wants_cpu_timing() {
-            ctx.wait(name)?;
-            timer.record_cpu(start.elapsed().as_secs_f64() * 1e3);
+            })?;
         }
         Ok(())
     }

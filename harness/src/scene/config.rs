@@ -103,7 +103,7 @@ fn load_toml(path: &Path) -> Result<Scene> {
     let file: SceneFile = toml::from_str(&text).map_err(|e| {
         let line = e
             .span()
-            .map(|s| text[..s.start].lines().count().max(1))
+            .map(|s| text[..s.start].matches('\n').count() + 1)
             .unwrap_or(1);
         anyhow::anyhow!("{}:{line}: {}", path.display(), e.message())
     })?;

@@ -1,0 +1,9 @@
+#!/usr/bin/env bash
+# The main job: render the default scene (scenes/default.toml) into out/ with the lit image, the
+# shadow-map picture and report.md. Extra arguments go to `cssm` (try `--help`).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bash scripts/setup.sh --vulkan
+export XDG_RUNTIME_DIR="${XDG_RUNTIME_DIR:-/tmp/xdg-runtime-$(id -u)}"
+mkdir -p "$XDG_RUNTIME_DIR" && chmod 700 "$XDG_RUNTIME_DIR"
+exec cargo run --release -- "$@"

@@ -1,0 +1,206 @@
+//! Bad input gets a clear error that names the file and line (or the limit), never a panic.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+
+use cssm::scene::config::load;
+
+fn dir(name: &str) -> PathBuf {
+    let d = Path::new(env!("CARGO_TARGET_TMPDIR"))
+        .join("bad_input")
+        .join(name);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn write(d: &Path, file: &str, text: &str) -> PathBuf {
+    let p = d.join(file);
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+fn load_err(path: &Path) -> String {
+    match load(path) {
+        Ok(_) => panic!("{} loaded, but it is broken", path.display()),
+        Err(e) => format!("{e:#}"),
+    }
+}
+
+const QUAD: &str = "v 0 0 0\nv 1 0 0\nv 1 0 1\nf 1 2 3\n";
+
+#[test]
+fn nan_vertex_names_file_and_line() {
+    let d = dir("nan");
+    let p = write(&d, "a.obj", "v 0 0 0\nv 1 NaN 0\nv 1 0 1\nf 1 2 3\n");
+    let e = load_err(&p);
+    assert!(e.contains("a.obj:2") && e.contains("not finite"), "{e}");
+}
+
+#[test]
+fn face_index_out_of_range_names_file_and_line() {
+    let d = dir("index");
+    let p = write(&d, "a.obj", "v 0 0 0\nv 1 0 0\nv 1 0 1\nf 1 2 9\n");
+    let e = load_err(&p);
+    assert!(e.contains("a.obj:4") && e.contains("v 9"), "{e}");
+}
+
+#[test]
+fn missing_material_library_names_file_and_line() {
+    let d = dir("mtllib");
+    let p = write(&d, "a.obj", &format!("mtllib nowhere.mtl\n{QUAD}"));
+    let e = load_err(&p);
+    assert!(
+        e.contains("a.obj:1") && e.contains("nowhere.mtl") && e.contains("does not exist"),
+        "{e}"
+    );
+}
+
+#[test]
+fn transmission_out_of_range_names_the_mtl_line() {
+    let d = dir("tf");
+    write(&d, "a.mtl", "newmtl glass\nKd 1 1 1\nTf 1.5 0.2 0.2\n");
+    let p = write(&d, "a.obj", &format!("mtllib a.mtl\nusemtl glass\n{QUAD}"));
+    let e = load_err(&p);
+    assert!(e.contains("a.mtl:3") && e.contains("Tf"), "{e}");
+}
+
+#[test]
+fn missing_texture_names_the_mtl_line() {
+    let d = dir("tex_missing");
+    write(&d, "a.mtl", "newmtl leaf\nmap_d leaf_alpha.png\n");
+    let p = write(&d, "a.obj", &format!("mtllib a.mtl\nusemtl leaf\n{QUAD}"));
+    let e = load_err(&p);
+    assert!(
+        e.contains("a.mtl:2") && e.contains("leaf_alpha.png") && e.contains("does not exist"),
+        "{e}"
+    );
+}
+
+#[test]
+fn undecodable_texture_names_the_mtl_line() {
+    let d = dir("tex_corrupt");
+    write(&d, "leaf.png", "this is not a png");
+    write(&d, "a.mtl", "newmtl leaf\nmap_d leaf.png\n");
+    let p = write(&d, "a.obj", &format!("mtllib a.mtl\nusemtl leaf\n{QUAD}"));
+    let e = load_err(&p);
+    assert!(
+        e.contains("a.mtl:2") && e.contains("cannot decode texture"),
+        "{e}"
+    );
+}
+
+#[test]
+fn only_degenerate_triangles_is_an_error_and_mixed_ones_are_counted() {
+    let d = dir("degenerate");
+    let p = write(&d, "flat.obj", "v 0 0 0\nv 1 0 0\nv 2 0 0\nf 1 2 3\n");
+    let e = load_err(&p);
+    assert!(e.contains("flat.obj") && e.contains("non-zero area"), "{e}");
+    let p = write(
+        &d,
+        "mixed.obj",
+        "v 0 0 0\nv 1 0 0\nv 2 0 0\nv 0 0 1\nf 1 2 3\nf 1 2 4\n",
+    );
+    let scene = load(&p).unwrap();
+    assert_eq!((scene.triangle_count(), scene.dropped_degenerate), (1, 1));
+}
+
+#[test]
+fn scene_file_errors_name_file_and_line() {
+    let d = dir("toml");
+    write(&d, "a.obj", QUAD);
+    let p = write(
+        &d,
+        "unknown.toml",
+        "obj = \"a.obj\"\nseed = 1\ncolour = 3\n",
+    );
+    let e = load_err(&p);
+    assert!(e.contains("unknown.toml:3") && e.contains("colour"), "{e}");
+    let p = write(
+        &d,
+        "huge.toml",
+        "obj = \"a.obj\"\nshadow_map_size = 100000\n",
+    );
+    let e = load_err(&p);
+    assert!(
+        e.contains("huge.toml") && e.contains("shadow_map_size") && e.contains("8192"),
+        "{e}"
+    );
+    let p = write(
+        &d,
+        "nan.toml",
+        "obj = \"a.obj\"\n[light]\ntype = \"directional\"\ndirection = [0.0, nan, 0.0]\n",
+    );
+    let e = load_err(&p);
+    assert!(
+        e.contains("nan.toml") && e.contains("light.direction"),
+        "{e}"
+    );
+    let p = write(
+        &d,
+        "spot.toml",
+        "obj = \"a.obj\"\n[light]\ntype = \"spot\"\n",
+    );
+    let e = load_err(&p);
+    assert!(e.contains("light.position"), "{e}");
+}
+
+#[test]
+fn probe_points_errors_name_file_and_line() {
+    let e = cssm::probe::parse_points("p.csv", "1,2,3\n# note\n4,five,6\n")
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("p.csv:3") && e.contains("five"), "{e}");
+    let e = cssm::probe::parse_points("p.csv", "1,2\n")
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("p.csv:1") && e.contains("x,y,z"), "{e}");
+    let e = cssm::probe::parse_points("p.csv", "1,inf,2\n")
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("p.csv:1") && e.contains("not finite"), "{e}");
+}
+
+#[test]
+fn wgpu_validation_errors_become_errors_that_name_the_pass() {
+    let ctx = common::context();
+    // MAP_READ may only be combined with COPY_DST: wgpu rejects this buffer.
+    let r = ctx.checked("deliberately invalid buffer", || {
+        ctx.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("invalid"),
+            size: 64,
+            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::STORAGE,
+            mapped_at_creation: false,
+        })
+    });
+    let e = format!("{:#}", r.err().expect("wgpu must reject the buffer"));
+    assert!(e.starts_with("deliberately invalid buffer:"), "{e}");
+}
+
+#[test]
+fn absurd_shadow_map_size_is_refused_with_the_limit() {
+    let ctx = common::context();
+    let scene = common::load("scenes/analytic/analytic.toml");
+    let gpu_scene = cssm::gpu_scene::GpuScene::upload(&ctx, &scene).unwrap();
+    let options = cssm::methods::MethodOptions {
+        shadow_map_size: 1 << 20,
+        ..Default::default()
+    };
+    let e = format!(
+        "{:#}",
+        cssm::methods::create("cssm2", &ctx, &gpu_scene, &options)
+            .err()
+            .expect("refused")
+    );
+    assert!(
+        e.contains("1048576") && e.contains("max_texture_dimension_2d"),
+        "{e}"
+    );
+    let e = format!(
+        "{:#}",
+        cssm::methods::create("nope", &ctx, &gpu_scene, &Default::default())
+            .err()
+            .expect("refused")
+    );
+    assert!(e.contains("unknown --algo") && e.contains("cssm2"), "{e}");
+}
