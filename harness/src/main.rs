@@ -105,6 +105,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         None => {
             let default = validate::repo_root().join("scenes/default.toml");
+            let default = default.canonicalize().unwrap_or(default);
             eprintln!(
                 "cssm: no subcommand; rendering the default scene {}",
                 default.display()

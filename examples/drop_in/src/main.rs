@@ -25,13 +25,22 @@ fn kit_dir() -> PathBuf {
 }
 
 /// `file`'s source after everything its `// requires:` line names (depth first, each file once).
-fn with_requirements(dir: &Path, file: &str, done: &mut Vec<String>, out: &mut String) -> Result<()> {
+fn with_requirements(
+    dir: &Path,
+    file: &str,
+    done: &mut Vec<String>,
+    out: &mut String,
+) -> Result<()> {
     if done.iter().any(|d| d == file) {
         return Ok(());
     }
     let path = dir.join(file);
-    let text = std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
-    let requires = text.lines().find_map(|l| l.strip_prefix("// requires:")).unwrap_or("");
+    let text =
+        std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
+    let requires = text
+        .lines()
+        .find_map(|l| l.strip_prefix("// requires:"))
+        .unwrap_or("");
     for dep in requires.split_whitespace().filter(|d| *d != "none") {
         with_requirements(&kit_dir(), dep, done, out)?;
     }
@@ -53,7 +62,14 @@ fn shader(device: &wgpu::Device, dir: &Path, file: &str) -> Result<wgpu::ShaderM
 /// Interleaved vertex of the kit (shadow_caster.wgsl): position, normal, uv.
 fn quad(x0: f32, x1: f32, y: f32, z0: f32, z1: f32) -> Vec<[f32; 8]> {
     let v = |x, z| [x, y, z, 0.0, 1.0, 0.0, 0.0, 0.0];
-    vec![v(x0, z0), v(x1, z0), v(x1, z1), v(x0, z0), v(x1, z1), v(x0, z1)]
+    vec![
+        v(x0, z0),
+        v(x1, z0),
+        v(x1, z1),
+        v(x0, z0),
+        v(x1, z1),
+        v(x0, z1),
+    ]
 }
 
 fn uniform_buffer(device: &wgpu::Device, bytes: &[u8]) -> wgpu::Buffer {
@@ -76,7 +92,10 @@ fn entry(binding: u32, resource: wgpu::BindingResource<'_>) -> wgpu::BindGroupEn
     wgpu::BindGroupEntry { binding, resource }
 }
 
-fn target(view: &wgpu::TextureView, load: wgpu::LoadOp<wgpu::Color>) -> Option<wgpu::RenderPassColorAttachment<'_>> {
+fn target(
+    view: &wgpu::TextureView,
+    load: wgpu::LoadOp<wgpu::Color>,
+) -> Option<wgpu::RenderPassColorAttachment<'_>> {
     Some(wgpu::RenderPassColorAttachment {
         view,
         depth_slice: None,
@@ -91,7 +110,8 @@ fn target(view: &wgpu::TextureView, load: wgpu::LoadOp<wgpu::Color>) -> Option<w
 /// Renders the scene and returns (width, height, linear RGBA f32 texels).
 pub fn render() -> Result<(u32, u32, Vec<[f32; 4]>)> {
     let instance = wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle());
-    let adapter = pollster::block_on(instance.request_adapter(&Default::default())).map_err(|e| anyhow!("no adapter: {e}"))?;
+    let adapter = pollster::block_on(instance.request_adapter(&Default::default()))
+        .map_err(|e| anyhow!("no adapter: {e}"))?;
     let (device, queue) = pollster::block_on(adapter.request_device(&Default::default()))?;
     let dir = kit_dir();
     let vertex_layout = wgpu::VertexBufferLayout {
@@ -107,7 +127,10 @@ pub fn render() -> Result<(u32, u32, Vec<[f32; 4]>)> {
     let mut pass_uniforms = light_from_world.to_cols_array().to_vec();
     pass_uniforms.extend([f32::from_bits(7), 0.0, 0.0, 0.0]);
     let pass_buffer = uniform_buffer(&device, bytemuck::cast_slice(&pass_uniforms));
-    let draw_buffer = uniform_buffer(&device, bytemuck::cast_slice(&Mat4::IDENTITY.to_cols_array()));
+    let draw_buffer = uniform_buffer(
+        &device,
+        bytemuck::cast_slice(&Mat4::IDENTITY.to_cols_array()),
+    );
 
     let extent = |s| wgpu::Extent3d {
         width: s,
@@ -127,9 +150,24 @@ pub fn render() -> Result<(u32, u32, Vec<[f32; 4]>)> {
         })
     };
     use wgpu::TextureUsages as U;
-    let depth = texture("opaque depth", MAP, wgpu::TextureFormat::Depth32Float, U::RENDER_ATTACHMENT | U::TEXTURE_BINDING);
-    let colored = texture("CSSM2", MAP, wgpu::TextureFormat::Rgba16Float, U::RENDER_ATTACHMENT | U::TEXTURE_BINDING);
-    let image = texture("image", SIZE, wgpu::TextureFormat::Rgba32Float, U::RENDER_ATTACHMENT | U::COPY_SRC);
+    let depth = texture(
+        "opaque depth",
+        MAP,
+        wgpu::TextureFormat::Depth32Float,
+        U::RENDER_ATTACHMENT | U::TEXTURE_BINDING,
+    );
+    let colored = texture(
+        "CSSM2",
+        MAP,
+        wgpu::TextureFormat::Rgba16Float,
+        U::RENDER_ATTACHMENT | U::TEXTURE_BINDING,
+    );
+    let image = texture(
+        "image",
+        SIZE,
+        wgpu::TextureFormat::Rgba32Float,
+        U::RENDER_ATTACHMENT | U::COPY_SRC,
+    );
     let (depth_view, colored_view, image_view) = (
         depth.create_view(&Default::default()),
         colored.create_view(&Default::default()),
@@ -145,7 +183,11 @@ pub fn render() -> Result<(u32, u32, Vec<[f32; 4]>)> {
         })
     };
     // Layout None: wgpu derives each pipeline's bind group layouts from its shader.
-    let pipeline = |module: &wgpu::ShaderModule, vs: &str, fs: Option<(&str, wgpu::ColorTargetState)>, buffers: bool, depth| {
+    let pipeline = |module: &wgpu::ShaderModule,
+                    vs: &str,
+                    fs: Option<(&str, wgpu::ColorTargetState)>,
+                    buffers: bool,
+                    depth| {
         let targets = fs.as_ref().map(|(_, t)| [Some(t.clone())]);
         let vertex_buffers = [Some(vertex_layout.clone())];
         device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
@@ -180,19 +222,44 @@ pub fn render() -> Result<(u32, u32, Vec<[f32; 4]>)> {
         dst_factor: wgpu::BlendFactor::One,
         operation: wgpu::BlendOperation::Min,
     };
-    let opaque = pipeline(&shader(&device, &dir, "shadow_depth_opaque.wgsl")?, "vs_shadow_depth_opaque", None, true, depth_state(true, wgpu::CompareFunction::Less));
+    let opaque = pipeline(
+        &shader(&device, &dir, "shadow_depth_opaque.wgsl")?,
+        "vs_shadow_depth_opaque",
+        None,
+        true,
+        depth_state(true, wgpu::CompareFunction::Less),
+    );
     let copy_module = shader(&device, &dir, "cssm2_copy_depth.wgsl")?;
-    let copy = pipeline(&copy_module, "vs_cssm2_copy_depth", Some(("fs_cssm2_copy_depth", color_state(wgpu::TextureFormat::Rgba16Float, None))), false, None);
+    let copy = pipeline(
+        &copy_module,
+        "vs_cssm2_copy_depth",
+        Some((
+            "fs_cssm2_copy_depth",
+            color_state(wgpu::TextureFormat::Rgba16Float, None),
+        )),
+        false,
+        None,
+    );
     let translucent_module = shader(&device, &dir, "cssm2_translucent.wgsl")?;
-    let blend = Some(wgpu::BlendState { color: min, alpha: min });
+    let blend = Some(wgpu::BlendState {
+        color: min,
+        alpha: min,
+    });
     let translucent = pipeline(
         &translucent_module,
         "vs_cssm2_translucent",
-        Some(("fs_cssm2_translucent", color_state(wgpu::TextureFormat::Rgba16Float, blend))),
+        Some((
+            "fs_cssm2_translucent",
+            color_state(wgpu::TextureFormat::Rgba16Float, blend),
+        )),
         true,
         depth_state(false, wgpu::CompareFunction::Less),
     );
-    let floor_module = shader(&device, Path::new(env!("CARGO_MANIFEST_DIR")), "receiver.wgsl")?;
+    let floor_module = shader(
+        &device,
+        Path::new(env!("CARGO_MANIFEST_DIR")),
+        "receiver.wgsl",
+    )?;
     let floor_layout = wgpu::VertexBufferLayout {
         array_stride: 32,
         step_mode: wgpu::VertexStepMode::Vertex,
@@ -264,7 +331,14 @@ pub fn render() -> Result<(u32, u32, Vec<[f32; 4]>)> {
         aspect: wgpu::TextureAspect::DepthOnly,
         ..Default::default()
     });
-    let copy_group = group(&copy, 0, &[entry(0, wgpu::BindingResource::TextureView(&depth_only_view))]);
+    let copy_group = group(
+        &copy,
+        0,
+        &[entry(
+            0,
+            wgpu::BindingResource::TextureView(&depth_only_view),
+        )],
+    );
     let camera_from_world = Mat4::orthographic_rh(-4.0, 4.0, -4.0, 4.0, 0.5, 6.0) * light_view;
     let mut camera = camera_from_world.to_cols_array().to_vec();
     camera.extend(light_from_world.to_cols_array());
@@ -273,7 +347,10 @@ pub fn render() -> Result<(u32, u32, Vec<[f32; 4]>)> {
     let floor_group = group(
         &floor_pipeline,
         0,
-        &[entry(0, camera_buffer.as_entire_binding()), entry(1, wgpu::BindingResource::TextureView(&colored_view))],
+        &[
+            entry(0, camera_buffer.as_entire_binding()),
+            entry(1, wgpu::BindingResource::TextureView(&colored_view)),
+        ],
     );
 
     let mut encoder = device.create_command_encoder(&Default::default());
@@ -293,8 +370,16 @@ pub fn render() -> Result<(u32, u32, Vec<[f32; 4]>)> {
             ..Default::default()
         });
         pass.set_pipeline(&opaque);
-        pass.set_bind_group(0, &group(&opaque, 0, &[entry(0, pass_buffer.as_entire_binding())]), &[]);
-        pass.set_bind_group(1, &group(&opaque, 1, &[entry(0, draw_buffer.as_entire_binding())]), &[]);
+        pass.set_bind_group(
+            0,
+            &group(&opaque, 0, &[entry(0, pass_buffer.as_entire_binding())]),
+            &[],
+        );
+        pass.set_bind_group(
+            1,
+            &group(&opaque, 1, &[entry(0, draw_buffer.as_entire_binding())]),
+            &[],
+        );
         pass.set_vertex_buffer(0, floor.slice(..));
         pass.draw(0..6, 0..1);
     }
@@ -302,7 +387,10 @@ pub fn render() -> Result<(u32, u32, Vec<[f32; 4]>)> {
         // Steps 5-6: copy depth into all colour channels.
         let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
             label: Some("copy depth"),
-            color_attachments: &[target(&colored_view, wgpu::LoadOp::Clear(wgpu::Color::WHITE))],
+            color_attachments: &[target(
+                &colored_view,
+                wgpu::LoadOp::Clear(wgpu::Color::WHITE),
+            )],
             ..Default::default()
         });
         pass.set_pipeline(&copy);
@@ -322,8 +410,24 @@ pub fn render() -> Result<(u32, u32, Vec<[f32; 4]>)> {
             ..Default::default()
         });
         pass.set_pipeline(&translucent);
-        pass.set_bind_group(0, &group(&translucent, 0, &[entry(0, pass_buffer.as_entire_binding())]), &[]);
-        pass.set_bind_group(1, &group(&translucent, 1, &[entry(0, draw_buffer.as_entire_binding())]), &[]);
+        pass.set_bind_group(
+            0,
+            &group(
+                &translucent,
+                0,
+                &[entry(0, pass_buffer.as_entire_binding())],
+            ),
+            &[],
+        );
+        pass.set_bind_group(
+            1,
+            &group(
+                &translucent,
+                1,
+                &[entry(0, draw_buffer.as_entire_binding())],
+            ),
+            &[],
+        );
         for (panel, material) in [(&green, &green_material), (&red, &red_material)] {
             pass.set_bind_group(2, material, &[]);
             pass.set_vertex_buffer(0, panel.slice(..));
@@ -362,21 +466,33 @@ pub fn render() -> Result<(u32, u32, Vec<[f32; 4]>)> {
         extent(SIZE),
     );
     queue.submit([encoder.finish()]);
-    readback.slice(..).map_async(wgpu::MapMode::Read, |r| r.expect("map"));
+    readback
+        .slice(..)
+        .map_async(wgpu::MapMode::Read, |r| r.expect("map"));
     device.poll(wgpu::PollType::wait_indefinitely())?;
-    let texels = bytemuck::cast_slice::<u8, [f32; 4]>(&readback.slice(..).get_mapped_range()?).to_vec();
+    let texels =
+        bytemuck::cast_slice::<u8, [f32; 4]>(&readback.slice(..).get_mapped_range()?).to_vec();
     Ok((SIZE, SIZE, texels))
 }
 
 fn main() -> Result<()> {
-    let out = std::env::args().nth(1).unwrap_or_else(|| "out/drop_in.png".into());
+    let out = std::env::args()
+        .nth(1)
+        .unwrap_or_else(|| "out/drop_in.png".into());
     let (w, h, texels) = render()?;
     let srgb = |x: f32| {
         let x = x.clamp(0.0, 1.0);
-        let s = if x <= 0.003_130_8 { 12.92 * x } else { 1.055 * x.powf(1.0 / 2.4) - 0.055 };
+        let s = if x <= 0.003_130_8 {
+            12.92 * x
+        } else {
+            1.055 * x.powf(1.0 / 2.4) - 0.055
+        };
         (s * 255.0 + 0.5) as u8
     };
-    let bytes: Vec<u8> = texels.iter().flat_map(|t| [srgb(t[0]), srgb(t[1]), srgb(t[2]), 255]).collect();
+    let bytes: Vec<u8> = texels
+        .iter()
+        .flat_map(|t| [srgb(t[0]), srgb(t[1]), srgb(t[2]), 255])
+        .collect();
     if let Some(dir) = Path::new(&out).parent() {
         std::fs::create_dir_all(dir)?;
     }
@@ -411,12 +527,25 @@ mod tests {
         let (_, _, texels) = super::render().expect("render");
         let expect = |region: [f32; 3], want: [f32; 3], what: &str| {
             for c in 0..3 {
-                assert!((region[c] - want[c]).abs() < 0.06, "{what}: channel {c} is {}, expected {}", region[c], want[c]);
+                assert!(
+                    (region[c] - want[c]).abs() < 0.06,
+                    "{what}: channel {c} is {}, expected {}",
+                    region[c],
+                    want[c]
+                );
             }
         };
         let (g, r) = (super::GREEN_T, super::RED_T);
-        expect(mean(&texels, -2.7, -1.3, -0.7, 0.7), g, "under the green pane");
-        expect(mean(&texels, -0.7, -0.3, -0.7, 0.7), [g[0] * r[0], g[1] * r[1], g[2] * r[2]], "under both panes");
+        expect(
+            mean(&texels, -2.7, -1.3, -0.7, 0.7),
+            g,
+            "under the green pane",
+        );
+        expect(
+            mean(&texels, -0.7, -0.3, -0.7, 0.7),
+            [g[0] * r[0], g[1] * r[1], g[2] * r[2]],
+            "under both panes",
+        );
         expect(mean(&texels, 0.3, 1.7, -0.7, 0.7), r, "under the red pane");
         expect(mean(&texels, -3.5, 3.5, 2.0, 3.5), [1.0; 3], "open floor");
     }

@@ -235,8 +235,9 @@ impl Scene {
     }
 
     /// (constant, slope-scaled, max) depth bias in light-depth units. Defaults: 4 Rgba16Float
-    /// steps near depth 1 (2^-11 each) so quantisation never self-shadows, and 1.5 texels of
-    /// world-space footprint per unit of tan(incidence) for sloped receivers.
+    /// steps near depth 1 (2^-11 each) so quantisation never self-shadows, and 9 texels (the
+    /// 13-tap filter's reach) of world-space footprint per unit of tan(incidence) for sloped
+    /// receivers, capped at tan = 10.
     pub fn depth_bias(&self) -> (f32, f32, f32) {
         let constant = self.bias.constant.unwrap_or(4.0 / 2048.0);
         let slope = self.bias.slope.unwrap_or_else(|| {
@@ -251,9 +252,11 @@ impl Scene {
                 - light_from_world.project_point3(c).z)
                 .abs()
                 / extent;
-            1.5 * dz * extent / self.shadow_map_size as f32
+            // The 13-tap filter reaches 7 texels plus up to 2 of jitter (eq. 3-4), and a sloped
+            // receiver's depth changes by tan(theta) texel sizes per texel along the slope.
+            9.0 * dz * extent / self.shadow_map_size as f32
         });
-        (constant, slope, constant + 8.0 * slope)
+        (constant, slope, constant + 10.0 * slope)
     }
 
     /// Unit direction the light travels at point `p`.
