@@ -173,7 +173,7 @@ fn wgpu_validation_errors_become_errors_that_name_the_pass() {
             mapped_at_creation: false,
         })
     });
-    let e = format!("{:#}", r.err().expect("wgpu must reject the buffer"));
+    let e = format!("{:#}", r.expect_err("wgpu must reject the buffer"));
     assert!(e.starts_with("deliberately invalid buffer:"), "{e}");
 }
 
