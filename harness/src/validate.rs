@@ -21,16 +21,20 @@ pub struct NagaReport {
 /// Parses and validates a composed module with naga. The error names the kit file and line and
 /// carries naga's rendered message.
 pub fn naga_module(composed: &Composed) -> Result<(naga::Module, naga::valid::ModuleInfo)> {
-    let module = naga::front::wgsl::parse_str(&composed.source).map_err(|e| {
-        let line = e
-            .location(&composed.source)
-            .map(|l| l.line_number as usize)
-            .unwrap_or(1);
+    let report = |what: &str, line: Option<u32>, rendered: String| {
+        let line = line.map(|l| l as usize).unwrap_or(1);
         anyhow::anyhow!(
-            "{}: naga could not parse wgsl/{}:\n{}",
+            "{}: naga {what} wgsl/{}:\n{rendered}",
             composed.locate(line),
-            composed.name,
-            e.emit_to_string_with_path(&composed.source, &composed.name)
+            composed.name
+        )
+    };
+    let module = naga::front::wgsl::parse_str(&composed.source).map_err(|e| {
+        let line = e.location(&composed.source).map(|l| l.line_number);
+        report(
+            "could not parse",
+            line,
+            e.emit_to_string_with_path(&composed.source, &composed.name),
         )
     })?;
     let mut validator = naga::valid::Validator::new(
@@ -38,15 +42,11 @@ pub fn naga_module(composed: &Composed) -> Result<(naga::Module, naga::valid::Mo
         naga::valid::Capabilities::default(),
     );
     let info = validator.validate(&module).map_err(|e| {
-        let line = e
-            .location(&composed.source)
-            .map(|l| l.line_number as usize)
-            .unwrap_or(1);
-        anyhow::anyhow!(
-            "{}: naga validation failed for wgsl/{}:\n{}",
-            composed.locate(line),
-            composed.name,
-            e.emit_to_string_with_path(&composed.source, &composed.name)
+        let line = e.location(&composed.source).map(|l| l.line_number);
+        report(
+            "validation failed for",
+            line,
+            e.emit_to_string_with_path(&composed.source, &composed.name),
         )
     })?;
     Ok((module, info))

@@ -5,9 +5,9 @@
 // are drawn far to near in two passes each (appendix, "transmission"): multiply the background
 // by the transmitted fraction, then add the reflected light.
 // Paper: McGuire & Enderton 2011, sec. 3.3 (shadowedLightColor), appendix (eye-ray blending).
-// requires: shadow_space.wgsl shadow_jitter.wgsl cssm2_lookup.wgsl translucency.wgsl
+// requires: shadow_space.wgsl shadow_jitter.wgsl cssm2_lookup.wgsl translucency.wgsl shadow_caster.wgsl
 // provides:
-//   @vertex fn vs_lit(v: SurfaceVertex) -> SurfaceVaryings
+//   @vertex fn vs_lit(v: CasterVertex) -> SurfaceVaryings
 //   @fragment fn fs_lit_reflect(in: SurfaceVaryings, @builtin(front_facing) front: bool) -> @location(0) vec4f
 //   @fragment fn fs_lit_transmit(in: SurfaceVaryings) -> @location(0) vec4f
 // bindings:
@@ -22,7 +22,8 @@
 //   drawn twice with depth test on and write off: fs_lit_transmit with blend dst * src
 //   (factors Zero, Src), then fs_lit_reflect additive (One, One); its output is premultiplied
 //   by coverage.
-// conventions: see shadow_space.wgsl. Output is linear radiance (the harness converts to sRGB).
+// conventions: see shadow_space.wgsl; vertex stream and DrawUniforms as shadow_caster.wgsl.
+//   Output is linear radiance (the harness converts to sRGB).
 
 struct FrameUniforms {
     clip_from_world: mat4x4f,
@@ -39,20 +40,10 @@ struct FrameUniforms {
     bias: vec4f,
 }
 
-struct DrawUniforms {
-    world_from_object: mat4x4f,
-}
-
 struct SurfaceMaterial {
     caster: CasterMaterial,
     // rgb: diffuse albedo (MTL Kd), multiplied by albedo_map.
     albedo: vec4f,
-}
-
-struct SurfaceVertex {
-    @location(0) position: vec3f,
-    @location(1) normal: vec3f,
-    @location(2) uv: vec2f,
 }
 
 struct SurfaceVaryings {
@@ -71,7 +62,7 @@ struct SurfaceVaryings {
 @group(2) @binding(3) var albedo_map: texture_2d<f32>;
 
 @vertex
-fn vs_lit(v: SurfaceVertex) -> SurfaceVaryings {
+fn vs_lit(v: CasterVertex) -> SurfaceVaryings {
     let world = draw.world_from_object * vec4f(v.position, 1.0);
     var out: SurfaceVaryings;
     out.clip_position = frame.clip_from_world * world;
