@@ -8,6 +8,7 @@
 // provides:
 //   fn cssm_pcg3d(v: vec3u) -> vec3u
 //   fn cssm_xi(world_position: vec3f, seed: u32) -> vec3f
+//   fn cssm_xi1(world_position: vec3f, seed: u32, channel: u32) -> f32
 // bindings: none (library module)
 // conventions:
 //   Integer arithmetic only (u32 wrap-around multiply, add, xor, shift), so the same input bits
@@ -38,4 +39,10 @@ fn cssm_xi(world_position: vec3f, seed: u32) -> vec3f {
     let h = cssm_pcg3d(cssm_pcg3d(bitcast<vec3u>(world_position)) ^ vec3u(seed, seed ^ 0x9e3779b9u, seed ^ 0x7f4a7c15u));
     // The top 24 bits convert to f32 exactly, so xi < 1 always and xi = 0 is possible.
     return vec3f(h >> vec3u(8u)) * (1.0 / 16777216.0);
+}
+
+// One variate for wavelength `channel` (CSSM1's xi_lambda; End10 uses channel 0). Channel 0 equals
+// cssm_xi(...).x; other channels re-seed, so any number of wavelengths stay independent.
+fn cssm_xi1(world_position: vec3f, seed: u32, channel: u32) -> f32 {
+    return cssm_xi(world_position, seed ^ (channel * 0x632be5abu)).x;
 }

@@ -131,6 +131,30 @@ impl GpuContext {
         self.take_uncaptured(what)
     }
 
+    /// Records one pass with `record(encoder, timestamp_writes)`, submits it inside error scopes
+    /// named `name`, and times it into `timer` (GPU timestamps, or the CPU clock around a wait).
+    pub fn timed_pass(
+        &self,
+        timer: &mut PassTimer,
+        name: &str,
+        record: impl FnOnce(&mut wgpu::CommandEncoder, Option<wgpu::RenderPassTimestampWrites<'_>>),
+    ) -> Result<()> {
+        let start = std::time::Instant::now();
+        let cpu = timer.wants_cpu_timing();
+        self.checked(&format!("{name} pass"), || {
+            let mut encoder = self
+                .device
+                .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some(name) });
+            record(&mut encoder, timer.render_writes(name));
+            self.queue.submit([encoder.finish()]);
+        })?;
+        if cpu {
+            self.wait(name)?;
+            timer.record_cpu(start.elapsed().as_secs_f64() * 1e3);
+        }
+        Ok(())
+    }
+
     /// The shader module for kit file `name`, composed with what it requires. naga validates it
     /// first, so a broken module fails with naga's message and the kit file and line.
     pub fn shader(&self, name: &str) -> Result<wgpu::ShaderModule> {
@@ -169,6 +193,17 @@ impl GpuContext {
 
     /// Reads mip 0 of a 2-D texture with `bytes_per_texel`, rows tightly packed.
     pub fn read_texture(&self, texture: &wgpu::Texture, bytes_per_texel: u32) -> Result<Vec<u8>> {
+        self.read_texture_layer(texture, 0, wgpu::TextureAspect::All, bytes_per_texel)
+    }
+
+    /// Reads one layer (and aspect) of mip 0, rows tightly packed.
+    pub fn read_texture_layer(
+        &self,
+        texture: &wgpu::Texture,
+        layer: u32,
+        aspect: wgpu::TextureAspect,
+        bytes_per_texel: u32,
+    ) -> Result<Vec<u8>> {
         let (w, h) = (texture.width(), texture.height());
         let row = w * bytes_per_texel;
         let padded =
@@ -181,7 +216,16 @@ impl GpuContext {
         });
         let mut encoder = self.device.create_command_encoder(&Default::default());
         encoder.copy_texture_to_buffer(
-            texture.as_image_copy(),
+            wgpu::TexelCopyTextureInfo {
+                texture,
+                mip_level: 0,
+                origin: wgpu::Origin3d {
+                    x: 0,
+                    y: 0,
+                    z: layer,
+                },
+                aspect,
+            },
             wgpu::TexelCopyBufferInfo {
                 buffer: &staging,
                 layout: wgpu::TexelCopyBufferLayout {

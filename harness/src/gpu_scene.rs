@@ -7,7 +7,7 @@ use glam::Vec3;
 use wgpu::util::DeviceExt as _;
 
 use crate::gpu::GpuContext;
-use crate::scene::{Scene, TextureImage, Vertex};
+use crate::scene::{Material, Scene, TextureImage, Vertex};
 
 /// One mesh's slice of the shared buffers.
 #[derive(Clone, Debug)]
@@ -28,7 +28,7 @@ pub struct DrawUniforms {
 }
 
 /// Material uniform: `CasterMaterial` (translucency.wgsl) first, so casters bind a prefix of it,
-/// then the albedo the camera pass reads (`SurfaceMaterial`, harness/lit_receiver.wgsl).
+/// then the albedo the camera pass reads (`SurfaceMaterial`, harness/lit_common.wgsl).
 #[repr(C)]
 #[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
 pub struct MaterialUniforms {
@@ -46,6 +46,12 @@ pub struct GpuScene {
     /// Bindings 0-3: uniform, alpha_map, material_sampler, albedo_map.
     pub material_layout: wgpu::BindGroupLayout,
     pub material_bind_groups: Vec<wgpu::BindGroup>,
+    /// The scene's materials without their texels (those are on the GPU), for methods that
+    /// derive other per-material uniforms (End10's monochrome t, CSSM1's t per wavelength).
+    pub materials: Vec<Material>,
+    /// Per material: (alpha_map, albedo_map) views, for methods that bind other uniforms.
+    material_views: Vec<(wgpu::TextureView, wgpu::TextureView)>,
+    material_sampler: wgpu::Sampler,
 }
 
 /// The kit's interleaved vertex stream (shadow_caster.wgsl).
@@ -216,52 +222,41 @@ impl GpuScene {
         };
         let white_linear = upload_texture(ctx, &white(false));
         let white_srgb = upload_texture(ctx, &white(true));
-        let material_bind_groups = scene
+        let material_views: Vec<(wgpu::TextureView, wgpu::TextureView)> = scene
             .materials
             .iter()
             .map(|m| {
+                let alpha = m
+                    .alpha_map
+                    .as_ref()
+                    .map(|t| upload_texture(ctx, t))
+                    .unwrap_or_else(|| white_linear.clone());
+                let albedo = m
+                    .albedo_map
+                    .as_ref()
+                    .map(|t| upload_texture(ctx, t))
+                    .unwrap_or_else(|| white_srgb.clone());
+                (alpha, albedo)
+            })
+            .collect();
+        let material_bind_groups = scene
+            .materials
+            .iter()
+            .zip(&material_views)
+            .map(|(m, views)| {
                 let uniforms = MaterialUniforms {
                     transmission: m.transmission.to_array(),
                     alpha: m.alpha,
                     albedo: m.albedo.extend(1.0).to_array(),
                 };
-                let buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                    label: Some(&m.name),
-                    contents: bytemuck::bytes_of(&uniforms),
-                    usage: wgpu::BufferUsages::UNIFORM,
-                });
-                let alpha_view = m
-                    .alpha_map
-                    .as_ref()
-                    .map(|t| upload_texture(ctx, t))
-                    .unwrap_or_else(|| white_linear.clone());
-                let albedo_view = m
-                    .albedo_map
-                    .as_ref()
-                    .map(|t| upload_texture(ctx, t))
-                    .unwrap_or_else(|| white_srgb.clone());
-                device.create_bind_group(&wgpu::BindGroupDescriptor {
-                    label: Some(&m.name),
-                    layout: &material_layout,
-                    entries: &[
-                        wgpu::BindGroupEntry {
-                            binding: 0,
-                            resource: buffer.as_entire_binding(),
-                        },
-                        wgpu::BindGroupEntry {
-                            binding: 1,
-                            resource: wgpu::BindingResource::TextureView(&alpha_view),
-                        },
-                        wgpu::BindGroupEntry {
-                            binding: 2,
-                            resource: wgpu::BindingResource::Sampler(&sampler),
-                        },
-                        wgpu::BindGroupEntry {
-                            binding: 3,
-                            resource: wgpu::BindingResource::TextureView(&albedo_view),
-                        },
-                    ],
-                })
+                material_bind_group(
+                    device,
+                    &material_layout,
+                    &m.name,
+                    bytemuck::bytes_of(&uniforms),
+                    views,
+                    &sampler,
+                )
             })
             .collect();
         Self {
@@ -272,7 +267,37 @@ impl GpuScene {
             draw_bind_group,
             material_layout,
             material_bind_groups,
+            material_views,
+            material_sampler: sampler,
+            materials: scene
+                .materials
+                .iter()
+                .map(|m| Material {
+                    albedo_map: None,
+                    alpha_map: None,
+                    ..m.clone()
+                })
+                .collect(),
         }
+    }
+
+    /// A bind group in `material_layout` for material `index` with its textures and another
+    /// uniform block at binding 0 (per-wavelength or monochrome casters).
+    pub fn material_bind_group_with(
+        &self,
+        ctx: &GpuContext,
+        index: usize,
+        label: &str,
+        uniform: &[u8],
+    ) -> wgpu::BindGroup {
+        material_bind_group(
+            &ctx.device,
+            &self.material_layout,
+            label,
+            uniform,
+            &self.material_views[index],
+            &self.material_sampler,
+        )
     }
 
     pub fn opaque(&self) -> impl Iterator<Item = &Draw> {
@@ -301,4 +326,41 @@ impl GpuScene {
             0..1,
         );
     }
+}
+
+fn material_bind_group(
+    device: &wgpu::Device,
+    layout: &wgpu::BindGroupLayout,
+    label: &str,
+    uniform: &[u8],
+    (alpha, albedo): &(wgpu::TextureView, wgpu::TextureView),
+    sampler: &wgpu::Sampler,
+) -> wgpu::BindGroup {
+    let buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+        label: Some(label),
+        contents: uniform,
+        usage: wgpu::BufferUsages::UNIFORM,
+    });
+    device.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: Some(label),
+        layout,
+        entries: &[
+            wgpu::BindGroupEntry {
+                binding: 0,
+                resource: buffer.as_entire_binding(),
+            },
+            wgpu::BindGroupEntry {
+                binding: 1,
+                resource: wgpu::BindingResource::TextureView(alpha),
+            },
+            wgpu::BindGroupEntry {
+                binding: 2,
+                resource: wgpu::BindingResource::Sampler(sampler),
+            },
+            wgpu::BindGroupEntry {
+                binding: 3,
+                resource: wgpu::BindingResource::TextureView(albedo),
+            },
+        ],
+    })
 }

@@ -72,6 +72,12 @@ struct MethodArgs {
     /// Override the scene's seed.
     #[arg(long)]
     seed: Option<u32>,
+    /// CSSM1: number of wavelengths (3 to 16; RGB materials are upsampled by band).
+    #[arg(long, default_value_t = 3)]
+    wavelengths: u32,
+    /// Williams 78: leave translucent casters out instead of rendering them opaque.
+    #[arg(long)]
+    wil78_ignore_translucent: bool,
 }
 
 impl MethodArgs {
@@ -96,6 +102,8 @@ impl MethodArgs {
         Ok(MethodOptions {
             shadow_map_size: scene.shadow_map_size,
             color_format,
+            wavelengths: self.wavelengths,
+            wil78_ignore_translucent: self.wil78_ignore_translucent,
         })
     }
 }
@@ -115,6 +123,8 @@ fn main() -> ExitCode {
                 format: "rgba16float".into(),
                 shadow_map_size: None,
                 seed: None,
+                wavelengths: 3,
+                wil78_ignore_translucent: false,
             };
             run_render(&default, &method, Path::new("out"))
         }

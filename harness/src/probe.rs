@@ -10,7 +10,7 @@ use crate::gpu_scene::{uniform_layout_entry, GpuScene};
 use crate::methods::ShadowMethod;
 use crate::scene::Scene;
 
-/// `ProbeParams` of the probe pass modules (96 bytes with WGSL's padding).
+/// `ProbeParams` of harness/probe_common.wgsl (96 bytes with WGSL's padding).
 #[repr(C)]
 #[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
 struct ProbeParams {
@@ -19,7 +19,8 @@ struct ProbeParams {
     ds_dy: [f32; 2],
     depth_bias: f32,
     count: u32,
-    _pad: [u32; 2],
+    wavelengths: u32,
+    _pad: u32,
 }
 
 #[derive(Clone, Debug)]
@@ -161,7 +162,8 @@ pub fn probe(
         ds_dy: [0.0, f],
         depth_bias: scene.depth_bias().0,
         count: points.len() as u32,
-        _pad: [0; 2],
+        wavelengths: method.shadow_params()[0],
+        _pad: 0,
     };
     let point_data: Vec<[f32; 4]> = points.iter().map(|p| [p.x, p.y, p.z, 1.0]).collect();
     let out_size = (points.len() * 16) as u64;

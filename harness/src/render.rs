@@ -1,5 +1,5 @@
 //! `cssm render`: the camera view lit by one shadow-casting light through a method's lookup
-//! (harness/lit_receiver.wgsl for CSSM2), the shadow-map picture and the pass timings.
+//! (harness/lit_<method>.wgsl), the shadow-map picture and the pass timings.
 
 use anyhow::Result;
 use wgpu::util::DeviceExt as _;
@@ -10,7 +10,7 @@ use crate::image_io;
 use crate::methods::ShadowMethod;
 use crate::scene::{LightKind, Scene};
 
-/// `FrameUniforms` of harness/lit_receiver.wgsl (208 bytes).
+/// `FrameUniforms` of harness/lit_common.wgsl (224 bytes).
 #[repr(C)]
 #[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
 struct FrameUniforms {
@@ -21,6 +21,7 @@ struct FrameUniforms {
     spot_direction: [f32; 4],
     ambient: [f32; 4],
     bias: [f32; 4],
+    shadow_params: [u32; 4],
 }
 
 const HDR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
@@ -149,7 +150,7 @@ impl LitPipelines {
     }
 }
 
-fn frame_uniforms(scene: &Scene) -> FrameUniforms {
+fn frame_uniforms(scene: &Scene, method: &dyn ShadowMethod) -> FrameUniforms {
     let (constant, slope, max) = scene.depth_bias();
     let spot = match scene.light.kind {
         LightKind::Spot {
@@ -170,6 +171,7 @@ fn frame_uniforms(scene: &Scene) -> FrameUniforms {
         spot_direction: spot,
         ambient: scene.ambient.extend(0.0).to_array(),
         bias: [constant, slope, max, 0.0],
+        shadow_params: method.shadow_params(),
     }
 }
 
@@ -181,7 +183,7 @@ pub fn render(
     method: &dyn ShadowMethod,
 ) -> Result<RenderOutput> {
     let pipelines = LitPipelines::new(ctx, gpu_scene, method)?;
-    let mut timer = PassTimer::new(ctx, 8);
+    let mut timer = PassTimer::new(ctx, 24);
     method.generate(
         ctx,
         gpu_scene,
@@ -197,7 +199,7 @@ pub fn render(
             "image {width}x{height} exceeds this device's max_texture_dimension_2d {max}"
         );
     }
-    let uniforms = frame_uniforms(scene);
+    let uniforms = frame_uniforms(scene, method);
     let start = std::time::Instant::now();
     let target = ctx.checked("camera pass", || {
         let frame_buffer = ctx
@@ -282,7 +284,7 @@ pub fn render(
                     }),
                     stencil_ops: None,
                 }),
-                timestamp_writes: timer.render_writes("camera (lit, 13-tap lookup)"),
+                timestamp_writes: timer.render_writes("camera (lit)"),
                 occlusion_query_set: None,
                 multiview_mask: None,
             });

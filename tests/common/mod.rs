@@ -2,6 +2,8 @@
 //! stochastic results with bounds from the spread over seeds.
 #![allow(dead_code)]
 
+pub mod board;
+
 use std::path::{Path, PathBuf};
 
 use cssm::gpu::GpuContext;
@@ -100,6 +102,37 @@ pub fn assert_binomial_spread(
             seen <= 1.5 * model && seen >= model / 1.5,
             "{what}: point {:?} channel {c}: std over seeds {seen}, independent-tap model {model}",
             result.points[i]
+        );
+    }
+}
+
+/// Asserts a deterministic result within `tol` per channel (for methods without noise).
+pub fn assert_within(result: &ProbeResult, i: usize, expected: Vec3, tol: f32, what: &str) {
+    let mean = result.mean[i];
+    for c in 0..3 {
+        assert!(
+            (mean[c] - expected[c]).abs() <= tol,
+            "{what}: point {:?} channel {c}: {} expected {} (tolerance {tol})",
+            result.points[i],
+            mean[c],
+            expected[c]
+        );
+    }
+}
+
+/// Asserts two stochastic estimates agree in expectation: |a - b| <= K_SIGMA * sqrt(se_a^2 +
+/// se_b^2) (+ DETERMINISTIC_EPS) per channel; the seeds of the two runs are independent draws.
+pub fn assert_agree(a: &ProbeResult, b: &ProbeResult, i: usize, what: &str) {
+    let (sa, sb) = (a.std_error(i), b.std_error(i));
+    for c in 0..3 {
+        let bound = K_SIGMA * (sa[c] * sa[c] + sb[c] * sb[c]).sqrt() + DETERMINISTIC_EPS;
+        let d = (a.mean[i][c] - b.mean[i][c]).abs();
+        assert!(
+            d <= bound,
+            "{what}: point {:?} channel {c}: {} vs {} differ by {d} > bound {bound}",
+            a.points[i],
+            a.mean[i][c],
+            b.mean[i][c]
         );
     }
 }

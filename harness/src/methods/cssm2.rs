@@ -3,14 +3,17 @@
 //! colour channels (wgsl/cssm2_copy_depth.wgsl); the translucent casters min-blended over it
 //! (wgsl/cssm2_translucent.wgsl) with the depth buffer attached read-only. The copy has a pass
 //! of its own: sampling a depth texture while it is attached, even read-only, is refused by
-//! wgpu's GL backend.
-//! Passes the scene does not need are skipped: without opaque casters there is no depth pass and
-//! no copy (the colour target is cleared to 1.0); without translucent casters no blending draws.
+//! wgpu's GL backend. Passes the scene does not need are skipped: without opaque casters there
+//! is no depth pass and no copy (the translucent pass clears the colour target to 1.0); without
+//! translucent casters no blending pass.
 
 use anyhow::{bail, Result};
 use glam::Mat4;
 
-use super::{CasterPipeline, MethodOptions, ShadowMethod, ShadowPass, SHADOW_DEPTH_FORMAT};
+use super::{
+    begin_depth_pass, draw_opaque, opaque_depth_pipeline, shadow_texture, CasterPipeline,
+    MethodOptions, ShadowMethod, ShadowPass, SHADOW_DEPTH_FORMAT,
+};
 use crate::gpu::{GpuContext, PassTimer};
 use crate::gpu_scene::{texture_entry, GpuScene};
 use crate::image_io;
@@ -22,6 +25,35 @@ pub fn color_format_bytes(format: wgpu::TextureFormat) -> Option<u32> {
         wgpu::TextureFormat::Rgb10a2Unorm => Some(4),
         wgpu::TextureFormat::Rgba32Float => Some(16),
         _ => None,
+    }
+}
+
+/// Refuses colour targets CSSM2 cannot min-blend on this device.
+pub fn check_color_format(ctx: &GpuContext, format: wgpu::TextureFormat) -> Result<()> {
+    if color_format_bytes(format).is_none() {
+        bail!("cssm2: colour target {format:?} is not supported; use Rgba16Float, Rgb10a2Unorm or Rgba32Float");
+    }
+    if format == wgpu::TextureFormat::Rgba32Float
+        && !ctx.has_feature(wgpu::Features::FLOAT32_BLENDABLE)
+    {
+        bail!(
+            "cssm2: an Rgba32Float colour target needs MIN blending on 32-bit floats (the FLOAT32_BLENDABLE feature), which {} lacks; use Rgba16Float",
+            ctx.adapter_summary()
+        );
+    }
+    Ok(())
+}
+
+/// The MIN blend of every CSSM2 translucent pass (paper: glBlendEquation(MIN), glBlendFunc(ONE, ONE)).
+pub fn min_blend() -> wgpu::BlendState {
+    let min = wgpu::BlendComponent {
+        src_factor: wgpu::BlendFactor::One,
+        dst_factor: wgpu::BlendFactor::One,
+        operation: wgpu::BlendOperation::Min,
+    };
+    wgpu::BlendState {
+        color: min,
+        alpha: min,
     }
 }
 
@@ -41,54 +73,28 @@ pub struct Cssm2 {
 impl Cssm2 {
     pub fn new(ctx: &GpuContext, scene: &GpuScene, options: &MethodOptions) -> Result<Self> {
         let format = options.color_format;
-        if color_format_bytes(format).is_none() {
-            bail!("cssm2: colour target {format:?} is not supported; use Rgba16Float, Rgb10a2Unorm or Rgba32Float");
-        }
-        if format == wgpu::TextureFormat::Rgba32Float
-            && !ctx.has_feature(wgpu::Features::FLOAT32_BLENDABLE)
-        {
-            bail!(
-                "cssm2: an Rgba32Float colour target needs MIN blending on 32-bit floats (the FLOAT32_BLENDABLE feature), which {} lacks; use Rgba16Float",
-                ctx.adapter_summary()
-            );
-        }
+        check_color_format(ctx, format)?;
         let size = options.shadow_map_size;
-        let max = ctx.device.limits().max_texture_dimension_2d;
-        if size == 0 || size > max {
-            bail!("cssm2: shadow map size {size} is outside 1..={max} (this device's max_texture_dimension_2d)");
-        }
         let shadow_pass = ShadowPass::new(ctx);
-        let extent = wgpu::Extent3d {
-            width: size,
-            height: size,
-            depth_or_array_layers: 1,
-        };
-        let (depth, color) = ctx.checked("cssm2 shadow-map textures", || {
-            let depth = ctx.device.create_texture(&wgpu::TextureDescriptor {
-                label: Some("cssm2 opaque depth"),
-                size: extent,
-                mip_level_count: 1,
-                sample_count: 1,
-                dimension: wgpu::TextureDimension::D2,
-                format: SHADOW_DEPTH_FORMAT,
-                usage: wgpu::TextureUsages::RENDER_ATTACHMENT
-                    | wgpu::TextureUsages::TEXTURE_BINDING,
-                view_formats: &[],
-            });
-            let color = ctx.device.create_texture(&wgpu::TextureDescriptor {
-                label: Some("cssm2 colour shadow map"),
-                size: extent,
-                mip_level_count: 1,
-                sample_count: 1,
-                dimension: wgpu::TextureDimension::D2,
-                format,
-                usage: wgpu::TextureUsages::RENDER_ATTACHMENT
-                    | wgpu::TextureUsages::TEXTURE_BINDING
-                    | wgpu::TextureUsages::COPY_SRC,
-                view_formats: &[],
-            });
-            (depth, color)
-        })?;
+        use wgpu::TextureUsages as U;
+        let depth = shadow_texture(
+            ctx,
+            "cssm2 opaque depth",
+            size,
+            1,
+            1,
+            SHADOW_DEPTH_FORMAT,
+            U::RENDER_ATTACHMENT | U::TEXTURE_BINDING,
+        )?;
+        let color = shadow_texture(
+            ctx,
+            "cssm2 colour shadow map",
+            size,
+            1,
+            1,
+            format,
+            U::RENDER_ATTACHMENT | U::TEXTURE_BINDING | U::COPY_SRC,
+        )?;
         let depth_view = depth.create_view(&Default::default());
         let color_view = color.create_view(&Default::default());
 
@@ -112,64 +118,9 @@ impl Cssm2 {
                 }],
             })
         })?;
-
-        let opaque_pipeline = CasterPipeline {
-            label: "cssm2 opaque depth",
-            module: "shadow_depth_opaque.wgsl",
-            vertex_entry: "vs_shadow_depth_opaque",
-            fragment: None,
-            bind_group_layouts: vec![&shadow_pass.layout, &scene.draw_layout],
-            depth_write: true,
-            depth_compare: wgpu::CompareFunction::Less,
-            sample_count: 1,
-        }
-        .build(ctx)?;
-
-        let copy_shader = ctx.shader("cssm2_copy_depth.wgsl")?;
-        let copy_pipeline = ctx.checked(
-            "pipeline cssm2 copy depth (wgsl/cssm2_copy_depth.wgsl)",
-            || {
-                let layout = ctx
-                    .device
-                    .create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-                        label: Some("cssm2 copy depth"),
-                        bind_group_layouts: &[Some(&copy_layout)],
-                        immediate_size: 0,
-                    });
-                ctx.device
-                    .create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-                        label: Some("cssm2 copy depth"),
-                        layout: Some(&layout),
-                        vertex: wgpu::VertexState {
-                            module: &copy_shader,
-                            entry_point: Some("vs_cssm2_copy_depth"),
-                            compilation_options: Default::default(),
-                            buffers: &[],
-                        },
-                        primitive: Default::default(),
-                        depth_stencil: None,
-                        multisample: Default::default(),
-                        fragment: Some(wgpu::FragmentState {
-                            module: &copy_shader,
-                            entry_point: Some("fs_cssm2_copy_depth"),
-                            compilation_options: Default::default(),
-                            targets: &[Some(wgpu::ColorTargetState {
-                                format,
-                                blend: None,
-                                write_mask: wgpu::ColorWrites::ALL,
-                            })],
-                        }),
-                        multiview_mask: None,
-                        cache: None,
-                    })
-            },
-        )?;
-
-        let min_blend = wgpu::BlendComponent {
-            src_factor: wgpu::BlendFactor::One,
-            dst_factor: wgpu::BlendFactor::One,
-            operation: wgpu::BlendOperation::Min,
-        };
+        let opaque_pipeline = opaque_depth_pipeline(ctx, &shadow_pass, scene, 1)?;
+        let copy_pipeline =
+            copy_depth_pipeline(ctx, "cssm2_copy_depth.wgsl", &copy_layout, format, 1)?;
         let translucent_pipeline = CasterPipeline {
             label: "cssm2 translucent",
             module: "cssm2_translucent.wgsl",
@@ -178,10 +129,7 @@ impl Cssm2 {
                 "fs_cssm2_translucent",
                 vec![Some(wgpu::ColorTargetState {
                     format,
-                    blend: Some(wgpu::BlendState {
-                        color: min_blend,
-                        alpha: min_blend,
-                    }),
+                    blend: Some(min_blend()),
                     write_mask: wgpu::ColorWrites::ALL,
                 })],
             )),
@@ -190,8 +138,7 @@ impl Cssm2 {
                 &scene.draw_layout,
                 &scene.material_layout,
             ],
-            depth_write: false,
-            depth_compare: wgpu::CompareFunction::Less,
+            depth: Some((false, wgpu::CompareFunction::Less)),
             sample_count: 1,
         }
         .build(ctx)?;
@@ -209,64 +156,108 @@ impl Cssm2 {
             translucent_pipeline,
         })
     }
+}
 
-    /// One render pass into the colour target. `depth`: None for no depth attachment (the copy),
-    /// Some(None) for the opaque depth attached read-only, Some(Some(ops)) for a cleared one.
-    /// The colour target is cleared when this pass is the first to write it and loaded otherwise.
-    fn color_pass(
-        &self,
-        ctx: &GpuContext,
-        timer: &mut PassTimer,
-        name: &str,
-        depth: Option<Option<wgpu::Operations<f32>>>,
-        record: impl FnOnce(&mut wgpu::RenderPass<'_>),
-    ) -> Result<()> {
-        let first_write = !matches!(depth, Some(None));
-        let start = std::time::Instant::now();
-        ctx.checked(&format!("{name} pass"), || {
-            let mut encoder = ctx.device.create_command_encoder(&Default::default());
-            {
-                let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-                    label: Some(name),
-                    color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                        view: &self.color_view,
-                        depth_slice: None,
-                        resolve_target: None,
-                        ops: wgpu::Operations {
-                            load: if first_write {
-                                wgpu::LoadOp::Clear(wgpu::Color::WHITE)
-                            } else {
-                                wgpu::LoadOp::Load
-                            },
-                            store: wgpu::StoreOp::Store,
-                        },
+/// The full-screen depth-to-colour copy pipeline of kit module `module` (entry points
+/// vs_<stem>, fs_<stem>), shared by CSSM2 and CSSM2-MSAA.
+pub fn copy_depth_pipeline(
+    ctx: &GpuContext,
+    module: &str,
+    layout: &wgpu::BindGroupLayout,
+    format: wgpu::TextureFormat,
+    samples: u32,
+) -> Result<wgpu::RenderPipeline> {
+    let shader = ctx.shader(module)?;
+    let stem = module.trim_end_matches(".wgsl");
+    let (vs, fs) = (format!("vs_{stem}"), format!("fs_{stem}"));
+    ctx.checked(&format!("pipeline {stem} (wgsl/{module})"), || {
+        let pipeline_layout = ctx
+            .device
+            .create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                label: Some(stem),
+                bind_group_layouts: &[Some(layout)],
+                immediate_size: 0,
+            });
+        ctx.device
+            .create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                label: Some(stem),
+                layout: Some(&pipeline_layout),
+                vertex: wgpu::VertexState {
+                    module: &shader,
+                    entry_point: Some(&vs),
+                    compilation_options: Default::default(),
+                    buffers: &[],
+                },
+                primitive: Default::default(),
+                depth_stencil: None,
+                multisample: wgpu::MultisampleState {
+                    count: samples,
+                    ..Default::default()
+                },
+                fragment: Some(wgpu::FragmentState {
+                    module: &shader,
+                    entry_point: Some(&fs),
+                    compilation_options: Default::default(),
+                    targets: &[Some(wgpu::ColorTargetState {
+                        format,
+                        blend: None,
+                        write_mask: wgpu::ColorWrites::ALL,
                     })],
-                    depth_stencil_attachment: depth.map(|depth_ops| {
-                        wgpu::RenderPassDepthStencilAttachment {
-                            view: &self.depth_view,
-                            depth_ops,
-                            stencil_ops: None,
-                        }
-                    }),
-                    timestamp_writes: timer.render_writes(name),
-                    occlusion_query_set: None,
-                    multiview_mask: None,
-                });
-                record(&mut pass);
-            }
-            ctx.queue.submit([encoder.finish()]);
-        })?;
-        if timer.wants_cpu_timing() {
-            ctx.wait(name)?;
-            timer.record_cpu(start.elapsed().as_secs_f64() * 1e3);
-        }
-        Ok(())
-    }
+                }),
+                multiview_mask: None,
+                cache: None,
+            })
+    })
+}
 
-    /// The CSSM2 colour target (what the lookup reads).
-    pub fn color_view(&self) -> &wgpu::TextureView {
-        &self.color_view
-    }
+/// A render pass into a CSSM2 colour target. `depth`: None for no depth attachment (the copy),
+/// Some(None) for the opaque depth attached read-only, Some(Some(ops)) for a cleared one. The
+/// colour target is cleared to 1.0 when this pass is the first to write it, loaded otherwise.
+pub fn begin_color_pass<'e>(
+    encoder: &'e mut wgpu::CommandEncoder,
+    color_view: &wgpu::TextureView,
+    depth_view: &wgpu::TextureView,
+    depth: Option<Option<wgpu::Operations<f32>>>,
+    timestamps: Option<wgpu::RenderPassTimestampWrites<'_>>,
+) -> wgpu::RenderPass<'e> {
+    let first_write = !matches!(depth, Some(None));
+    encoder
+        .begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("cssm2 colour"),
+            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                view: color_view,
+                depth_slice: None,
+                resolve_target: None,
+                ops: wgpu::Operations {
+                    load: if first_write {
+                        wgpu::LoadOp::Clear(wgpu::Color::WHITE)
+                    } else {
+                        wgpu::LoadOp::Load
+                    },
+                    store: wgpu::StoreOp::Store,
+                },
+            })],
+            depth_stencil_attachment: depth.map(|depth_ops| {
+                wgpu::RenderPassDepthStencilAttachment {
+                    view: depth_view,
+                    depth_ops,
+                    stencil_ops: None,
+                }
+            }),
+            timestamp_writes: timestamps,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        })
+        .forget_lifetime()
+}
+
+/// Depth ops of the translucent pass: read-only over the opaque pass's depth, or a cleared
+/// buffer (to 1.0, the far plane) when the scene has no opaque casters.
+pub fn translucent_depth_ops(has_opaque: bool) -> Option<Option<wgpu::Operations<f32>>> {
+    Some((!has_opaque).then_some(wgpu::Operations {
+        load: wgpu::LoadOp::Clear(1.0),
+        store: wgpu::StoreOp::Discard,
+    }))
 }
 
 impl ShadowMethod for Cssm2 {
@@ -285,59 +276,38 @@ impl ShadowMethod for Cssm2 {
         self.shadow_pass.update(ctx, light_from_world, seed);
         let has_opaque = scene.opaque().next().is_some();
         if has_opaque {
-            let start = std::time::Instant::now();
-            ctx.checked("cssm2 opaque depth pass", || {
-                let mut encoder = ctx.device.create_command_encoder(&Default::default());
-                {
-                    let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-                        label: Some("cssm2 opaque depth"),
-                        color_attachments: &[],
-                        depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                            view: &self.depth_view,
-                            depth_ops: Some(wgpu::Operations {
-                                load: wgpu::LoadOp::Clear(1.0),
-                                store: wgpu::StoreOp::Store,
-                            }),
-                            stencil_ops: None,
-                        }),
-                        timestamp_writes: timer.render_writes("cssm2 opaque depth"),
-                        occlusion_query_set: None,
-                        multiview_mask: None,
-                    });
-                    pass.set_pipeline(&self.opaque_pipeline);
-                    pass.set_bind_group(0, &self.shadow_pass.bind_group, &[]);
-                    scene.bind_geometry(&mut pass, 1);
-                    for d in scene.opaque() {
-                        scene.draw(&mut pass, d, None);
-                    }
-                }
-                ctx.queue.submit([encoder.finish()]);
+            ctx.timed_pass(timer, "cssm2 opaque depth", |encoder, ts| {
+                let mut pass = begin_depth_pass(encoder, &self.depth_view, ts);
+                draw_opaque(
+                    &mut pass,
+                    &self.opaque_pipeline,
+                    &self.shadow_pass,
+                    scene,
+                    scene.opaque(),
+                );
             })?;
-            if timer.wants_cpu_timing() {
-                ctx.wait("cssm2 opaque depth pass")?;
-                timer.record_cpu(start.elapsed().as_secs_f64() * 1e3);
-            }
-        }
-        if has_opaque {
-            self.color_pass(ctx, timer, "cssm2 copy depth", None, |pass| {
+            ctx.timed_pass(timer, "cssm2 copy depth", |encoder, ts| {
+                let mut pass =
+                    begin_color_pass(encoder, &self.color_view, &self.depth_view, None, ts);
                 pass.set_pipeline(&self.copy_pipeline);
                 pass.set_bind_group(0, &self.copy_bind_group, &[]);
                 pass.draw(0..3, 0..1);
             })?;
         }
         if scene.translucent().next().is_some() || !has_opaque {
-            // Without opaque casters nothing filled the depth buffer: clear it here (to 1.0, the
-            // far plane) along with the colour target (1.0: no occluder in any channel).
-            let depth_ops = (!has_opaque).then_some(wgpu::Operations {
-                load: wgpu::LoadOp::Clear(1.0),
-                store: wgpu::StoreOp::Discard,
-            });
-            self.color_pass(ctx, timer, "cssm2 translucent", Some(depth_ops), |pass| {
+            ctx.timed_pass(timer, "cssm2 translucent", |encoder, ts| {
+                let mut pass = begin_color_pass(
+                    encoder,
+                    &self.color_view,
+                    &self.depth_view,
+                    translucent_depth_ops(has_opaque),
+                    ts,
+                );
                 pass.set_pipeline(&self.translucent_pipeline);
                 pass.set_bind_group(0, &self.shadow_pass.bind_group, &[]);
-                scene.bind_geometry(pass, 1);
+                scene.bind_geometry(&mut pass, 1);
                 for d in scene.translucent() {
-                    scene.draw(pass, d, Some(2));
+                    scene.draw(&mut pass, d, Some(2));
                 }
             })?;
         }
@@ -345,11 +315,11 @@ impl ShadowMethod for Cssm2 {
     }
 
     fn probe_module(&self) -> (&'static str, &'static str) {
-        ("harness/probe_cssm2.wgsl", "cs_probe_cssm2")
+        ("harness/probe_cssm2.wgsl", "cs_probe")
     }
 
     fn lit_module(&self) -> &'static str {
-        "harness/lit_receiver.wgsl"
+        "harness/lit_cssm2.wgsl"
     }
 
     fn lookup_layout_entries(

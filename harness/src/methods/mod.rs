@@ -2,7 +2,11 @@
 //! resources its kit lookup reads, so the probe and the camera pass plug any method in the same
 //! way. The shared pieces (light uniforms, caster pipelines) live here, once.
 
+pub mod cssm1;
 pub mod cssm2;
+pub mod cssm2_msaa;
+pub mod pcf_depth;
+pub mod tinted;
 
 use anyhow::{bail, Result};
 use glam::Mat4;
@@ -88,8 +92,8 @@ pub struct CasterPipeline<'a> {
     /// (entry point, colour targets); None for depth-only passes.
     pub fragment: Option<(&'a str, Vec<Option<wgpu::ColorTargetState>>)>,
     pub bind_group_layouts: Vec<&'a wgpu::BindGroupLayout>,
-    pub depth_write: bool,
-    pub depth_compare: wgpu::CompareFunction,
+    /// (depth write, compare) against a SHADOW_DEPTH_FORMAT attachment; None for no depth.
+    pub depth: Option<(bool, wgpu::CompareFunction)>,
     pub sample_count: u32,
 }
 
@@ -135,10 +139,10 @@ impl CasterPipeline<'_> {
                             cull_mode: None,
                             ..Default::default()
                         },
-                        depth_stencil: Some(wgpu::DepthStencilState {
+                        depth_stencil: self.depth.map(|(write, compare)| wgpu::DepthStencilState {
                             format: SHADOW_DEPTH_FORMAT,
-                            depth_write_enabled: Some(self.depth_write),
-                            depth_compare: Some(self.depth_compare),
+                            depth_write_enabled: Some(write),
+                            depth_compare: Some(compare),
                             stencil: Default::default(),
                             bias: Default::default(),
                         }),
@@ -185,16 +189,130 @@ pub trait ShadowMethod {
     fn shadow_map_picture(&self, ctx: &GpuContext) -> Result<(u32, u32, Vec<u8>)>;
     /// One line about the resources, for reports (format, size, bytes per texel).
     fn describe(&self) -> String;
+    /// Method parameters the lookup reads from the pass uniforms (`shadow_params` of
+    /// harness/lit_common.wgsl, `wavelengths` of harness/probe_common.wgsl): x = CSSM1's
+    /// wavelength count.
+    fn shadow_params(&self) -> [u32; 4] {
+        [0; 4]
+    }
+}
+
+/// `StochasticCaster` of wgsl/stochastic_depth.wgsl (16 bytes).
+#[repr(C)]
+#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct StochasticCaster {
+    pub transmission: f32,
+    pub alpha: f32,
+    pub wavelength: u32,
+    pub _pad: u32,
+}
+
+/// The discard-based stochastic depth pipeline (wgsl/stochastic_depth.wgsl) of CSSM1 and End10.
+pub fn stochastic_depth_pipeline(
+    ctx: &GpuContext,
+    shadow_pass: &ShadowPass,
+    scene: &GpuScene,
+) -> Result<wgpu::RenderPipeline> {
+    CasterPipeline {
+        label: "stochastic depth",
+        module: "stochastic_depth.wgsl",
+        vertex_entry: "vs_stochastic_depth",
+        fragment: Some(("fs_stochastic_depth", vec![])),
+        bind_group_layouts: vec![
+            &shadow_pass.layout,
+            &scene.draw_layout,
+            &scene.material_layout,
+        ],
+        depth: Some((true, wgpu::CompareFunction::Less)),
+        sample_count: 1,
+    }
+    .build(ctx)
+}
+
+/// Draws the translucent casters with the stochastic depth pipeline, binding each material's
+/// group from `groups` (indexed by material).
+pub fn draw_stochastic(
+    pass: &mut wgpu::RenderPass<'_>,
+    pipeline: &wgpu::RenderPipeline,
+    shadow_pass: &ShadowPass,
+    scene: &GpuScene,
+    groups: &[wgpu::BindGroup],
+) {
+    pass.set_pipeline(pipeline);
+    pass.set_bind_group(0, &shadow_pass.bind_group, &[]);
+    scene.bind_geometry(pass, 1);
+    for d in scene.translucent() {
+        pass.set_bind_group(2, &groups[d.material], &[]);
+        scene.draw(pass, d, None);
+    }
+}
+
+/// Layout entries of a depth map + comparison sampler (the PCF lookups), from `first`.
+pub fn pcf_layout_entries(
+    first: u32,
+    visibility: wgpu::ShaderStages,
+    dimension: wgpu::TextureViewDimension,
+) -> Vec<wgpu::BindGroupLayoutEntry> {
+    vec![
+        depth_texture_entry(first, visibility, dimension),
+        sampler_entry(first + 1, visibility, wgpu::SamplerBindingType::Comparison),
+    ]
+}
+
+/// The matching bind group entries.
+pub fn pcf_entries<'a>(
+    first: u32,
+    view: &'a wgpu::TextureView,
+    sampler: &'a wgpu::Sampler,
+) -> Vec<wgpu::BindGroupEntry<'a>> {
+    vec![
+        wgpu::BindGroupEntry {
+            binding: first,
+            resource: wgpu::BindingResource::TextureView(view),
+        },
+        wgpu::BindGroupEntry {
+            binding: first + 1,
+            resource: wgpu::BindingResource::Sampler(sampler),
+        },
+    ]
+}
+
+/// Grey picture of a depth map (nearer = darker, 1.0 = white), optionally multiplied by a colour
+/// map of the same size (Gos04 / Fil09).
+pub fn depth_picture(depths: &[f32], tint: Option<&[[f32; 4]]>) -> Vec<u8> {
+    let texels: Vec<[f32; 4]> = depths.iter().map(|&d| [d, d, d, 1.0]).collect();
+    let mut rgba = crate::image_io::depth_map_picture(&texels);
+    if let Some(tint) = tint {
+        for (px, t) in rgba.chunks_exact_mut(4).zip(tint) {
+            for c in 0..3 {
+                px[c] = (px[c] as f32 * crate::image_io::linear_to_srgb(t[c])) as u8;
+            }
+        }
+    }
+    rgba
 }
 
 /// The methods `--algo` accepts.
-pub const ALGOS: &[&str] = &["cssm2"];
+pub const ALGOS: &[&str] = &[
+    "cssm2",
+    "cssm2-msaa",
+    "cssm1",
+    "wil78",
+    "end10",
+    "gos04",
+    "fil09",
+];
 
 /// Options that select a method's variant.
 #[derive(Clone, Debug)]
 pub struct MethodOptions {
     pub shadow_map_size: u32,
+    /// CSSM2 colour-target format.
     pub color_format: wgpu::TextureFormat,
+    /// CSSM1 wavelength count (3 to cssm1::MAX_WAVELENGTHS).
+    pub wavelengths: u32,
+    /// Williams 78: leave translucent casters out (by default they cast opaque shadows).
+    pub wil78_ignore_translucent: bool,
 }
 
 impl Default for MethodOptions {
@@ -202,6 +320,8 @@ impl Default for MethodOptions {
         Self {
             shadow_map_size: 1024,
             color_format: wgpu::TextureFormat::Rgba16Float,
+            wavelengths: 3,
+            wil78_ignore_translucent: false,
         }
     }
 }
@@ -212,8 +332,190 @@ pub fn create(
     scene: &GpuScene,
     options: &MethodOptions,
 ) -> Result<Box<dyn ShadowMethod>> {
-    match algo {
-        "cssm2" => Ok(Box::new(cssm2::Cssm2::new(ctx, scene, options)?)),
+    check_map_size(ctx, algo, options.shadow_map_size)?;
+    Ok(match algo {
+        "cssm2" => Box::new(cssm2::Cssm2::new(ctx, scene, options)?),
+        "cssm2-msaa" => Box::new(cssm2_msaa::Cssm2Msaa::new(ctx, scene, options)?),
+        "cssm1" => Box::new(cssm1::Cssm1::new(ctx, scene, options)?),
+        "wil78" => Box::new(pcf_depth::PcfDepth::new(
+            ctx,
+            scene,
+            options,
+            pcf_depth::Variant::Wil78,
+        )?),
+        "end10" => Box::new(pcf_depth::PcfDepth::new(
+            ctx,
+            scene,
+            options,
+            pcf_depth::Variant::End10,
+        )?),
+        "gos04" => Box::new(tinted::Tinted::new(
+            ctx,
+            scene,
+            options,
+            tinted::Variant::Gos04,
+        )?),
+        "fil09" => Box::new(tinted::Tinted::new(
+            ctx,
+            scene,
+            options,
+            tinted::Variant::Fil09,
+        )?),
         other => bail!("unknown --algo {other:?}; available: {}", ALGOS.join(", ")),
+    })
+}
+
+fn check_map_size(ctx: &GpuContext, algo: &str, size: u32) -> Result<()> {
+    let max = ctx.device.limits().max_texture_dimension_2d;
+    if size == 0 || size > max {
+        bail!("{algo}: shadow map size {size} is outside 1..={max} (this device's max_texture_dimension_2d)");
     }
+    Ok(())
+}
+
+/// A `size` x `size` texture with `layers` layers and `samples` samples.
+pub fn shadow_texture(
+    ctx: &GpuContext,
+    label: &str,
+    size: u32,
+    layers: u32,
+    samples: u32,
+    format: wgpu::TextureFormat,
+    usage: wgpu::TextureUsages,
+) -> Result<wgpu::Texture> {
+    ctx.checked(label, || {
+        ctx.device.create_texture(&wgpu::TextureDescriptor {
+            label: Some(label),
+            size: wgpu::Extent3d {
+                width: size,
+                height: size,
+                depth_or_array_layers: layers,
+            },
+            mip_level_count: 1,
+            sample_count: samples,
+            dimension: wgpu::TextureDimension::D2,
+            format,
+            usage,
+            view_formats: &[],
+        })
+    })
+}
+
+/// The comparison sampler of the PCF lookups: compare Less (lit where the receiver is nearer than
+/// the stored depth), bilinear, clamp to edge.
+pub fn compare_sampler(ctx: &GpuContext) -> wgpu::Sampler {
+    ctx.device.create_sampler(&wgpu::SamplerDescriptor {
+        label: Some("shadow compare"),
+        mag_filter: wgpu::FilterMode::Linear,
+        min_filter: wgpu::FilterMode::Linear,
+        compare: Some(wgpu::CompareFunction::Less),
+        ..Default::default()
+    })
+}
+
+/// Bilinear, clamp to edge: the colour maps of Gos04 / Fil09.
+pub fn linear_sampler(ctx: &GpuContext) -> wgpu::Sampler {
+    ctx.device.create_sampler(&wgpu::SamplerDescriptor {
+        label: Some("shadow colour"),
+        mag_filter: wgpu::FilterMode::Linear,
+        min_filter: wgpu::FilterMode::Linear,
+        ..Default::default()
+    })
+}
+
+pub fn depth_texture_entry(
+    binding: u32,
+    visibility: wgpu::ShaderStages,
+    view_dimension: wgpu::TextureViewDimension,
+) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility,
+        ty: wgpu::BindingType::Texture {
+            sample_type: wgpu::TextureSampleType::Depth,
+            view_dimension,
+            multisampled: false,
+        },
+        count: None,
+    }
+}
+
+pub fn sampler_entry(
+    binding: u32,
+    visibility: wgpu::ShaderStages,
+    ty: wgpu::SamplerBindingType,
+) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility,
+        ty: wgpu::BindingType::Sampler(ty),
+        count: None,
+    }
+}
+
+/// The depth-only pipeline of opaque casters (wgsl/shadow_depth_opaque.wgsl), shared by every
+/// method's depth pass.
+pub fn opaque_depth_pipeline(
+    ctx: &GpuContext,
+    shadow_pass: &ShadowPass,
+    scene: &GpuScene,
+    samples: u32,
+) -> Result<wgpu::RenderPipeline> {
+    CasterPipeline {
+        label: "opaque depth",
+        module: "shadow_depth_opaque.wgsl",
+        vertex_entry: "vs_shadow_depth_opaque",
+        fragment: None,
+        bind_group_layouts: vec![&shadow_pass.layout, &scene.draw_layout],
+        depth: Some((true, wgpu::CompareFunction::Less)),
+        sample_count: samples,
+    }
+    .build(ctx)
+}
+
+/// A depth-only render pass cleared to 1.0.
+pub fn begin_depth_pass<'e>(
+    encoder: &'e mut wgpu::CommandEncoder,
+    view: &wgpu::TextureView,
+    timestamps: Option<wgpu::RenderPassTimestampWrites<'_>>,
+) -> wgpu::RenderPass<'e> {
+    encoder
+        .begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("shadow depth"),
+            color_attachments: &[],
+            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                view,
+                depth_ops: Some(wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(1.0),
+                    store: wgpu::StoreOp::Store,
+                }),
+                stencil_ops: None,
+            }),
+            timestamp_writes: timestamps,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        })
+        .forget_lifetime()
+}
+
+/// Draws `draws` with the opaque depth pipeline on `pass`.
+pub fn draw_opaque<'a>(
+    pass: &mut wgpu::RenderPass<'_>,
+    pipeline: &wgpu::RenderPipeline,
+    shadow_pass: &ShadowPass,
+    scene: &GpuScene,
+    draws: impl Iterator<Item = &'a gpu_scene::Draw>,
+) {
+    pass.set_pipeline(pipeline);
+    pass.set_bind_group(0, &shadow_pass.bind_group, &[]);
+    scene.bind_geometry(pass, 1);
+    for d in draws {
+        scene.draw(pass, d, None);
+    }
+}
+
+/// Reads a Depth32Float texture layer back as f32 depths.
+pub fn read_depth(ctx: &GpuContext, texture: &wgpu::Texture, layer: u32) -> Result<Vec<f32>> {
+    let bytes = ctx.read_texture_layer(texture, layer, wgpu::TextureAspect::DepthOnly, 4)?;
+    Ok(bytemuck::cast_slice::<u8, f32>(&bytes).to_vec())
 }

@@ -145,6 +145,8 @@ pub struct MtlExtras {
     pub material: String,
     pub transmission: Option<[f32; 3]>,
     pub transparency: Option<f32>,
+    /// `Tf_spectral` samples.
+    pub spectral: Option<Vec<f32>>,
     /// (texture path as written, MTL file, line) for map_Kd and map_d.
     pub textures: Vec<(String, PathBuf, usize)>,
 }
@@ -168,6 +170,7 @@ pub fn check_mtl(path: &Path, text: &str) -> Result<Vec<MtlExtras>> {
                 material: name.to_string(),
                 transmission: None,
                 transparency: None,
+                spectral: None,
                 textures: Vec::new(),
             });
             continue;
@@ -209,6 +212,16 @@ pub fn check_mtl(path: &Path, text: &str) -> Result<Vec<MtlExtras>> {
                     bail!("{}:{line}: `Tf` (transmission) must lie in [0, 1] per channel, found {rgb:?}", path.display());
                 }
                 current.transmission = Some(rgb);
+            }
+            "Tf_spectral" => {
+                let v = floats(path, line, "Tf_spectral", words, 2, 64)?;
+                if v.iter().any(|x| !(0.0..=1.0).contains(x)) {
+                    bail!(
+                        "{}:{line}: `Tf_spectral` samples must lie in [0, 1]",
+                        path.display()
+                    );
+                }
+                current.spectral = Some(v);
             }
             "d" | "Tr" => {
                 let list: Vec<&str> = words.filter(|w| *w != "-halo").collect();

@@ -5,6 +5,7 @@
 pub mod config;
 pub mod lint;
 pub mod obj;
+pub mod spectrum;
 
 use glam::{Mat4, Vec3};
 
@@ -41,6 +42,9 @@ pub struct Material {
     pub alpha: f32,
     /// Coverage texture (MTL map_d), multiplied with alpha.
     pub alpha_map: Option<TextureImage>,
+    /// Transmission per wavelength (MTL extension `Tf_spectral v1 ... vK`): K >= 2 samples at the
+    /// centres of K equal bins over 400-700 nm. When set, `transmission` holds its RGB band means.
+    pub spectral_transmission: Option<Vec<f32>>,
 }
 
 impl Default for Material {
@@ -52,6 +56,7 @@ impl Default for Material {
             transmission: Vec3::ZERO,
             alpha: 1.0,
             alpha_map: None,
+            spectral_transmission: None,
         }
     }
 }
@@ -60,6 +65,17 @@ impl Material {
     /// Opaque casters go to the depth pass; everything that lets any light through is translucent.
     pub fn is_translucent(&self) -> bool {
         self.alpha < 1.0 || self.transmission.max_element() > 0.0 || self.alpha_map.is_some()
+    }
+
+    /// t at sample `i` of `count` wavelengths (CSSM1, wgsl/cssm1_lookup.wgsl's sampling): the
+    /// spectral samples interpolated linearly at that wavelength (clamped at the ends), or for RGB
+    /// materials the t of the wavelength's band (the box rule).
+    pub fn transmission_at(&self, i: u32, count: u32) -> f32 {
+        let nm = spectrum::wavelength_nm(i, count);
+        match &self.spectral_transmission {
+            Some(samples) => spectrum::sample(samples, nm),
+            None => self.transmission[spectrum::band(nm)],
+        }
     }
 
     /// Eq. 1 for this material's uniform parts: rho = (1 - t) * alpha.

@@ -192,12 +192,16 @@ fn convert_material(
         name: m.name.clone(),
         albedo: m.diffuse.map(Vec3::from).unwrap_or(Vec3::splat(0.8)),
         albedo_map: texture(&m.diffuse_texture, true)?,
-        transmission: extra
-            .and_then(|e| e.transmission)
-            .map(Vec3::from)
-            .unwrap_or(Vec3::ZERO),
+        transmission: match extra.and_then(|e| e.spectral.as_deref()) {
+            Some(samples) => Vec3::from(super::spectrum::band_means(samples)),
+            None => extra
+                .and_then(|e| e.transmission)
+                .map(Vec3::from)
+                .unwrap_or(Vec3::ZERO),
+        },
         alpha,
         alpha_map: texture(&m.dissolve_texture, false)?,
+        spectral_transmission: extra.and_then(|e| e.spectral.clone()),
     })
 }
 

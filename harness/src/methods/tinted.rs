@@ -1,0 +1,246 @@
+//! The "opaque depth map + transmittance colour map" baselines (wgsl/transmittance_product.wgsl,
+//! looked up with wgsl/tinted_lookup.wgsl):
+//! - `gos04`, Gosselin et al. 2004: the colour map multiplies every transmitter as seen from the
+//!   light, with no depth test, as a coloured gobo in front of the light (Figure 4b: the whole
+//!   shaft is tinted, points in front of a transmitter too).
+//! - `fil09`, StarCraft II (Filion and McNaughton 2008): the same product restricted by a depth
+//!   test to transmitters nearer the light than the opaque depth. It tints a translucent receiver
+//!   by its own colour and by every layer below the nearest opaque caster.
+//!
+//! Both colour maps are Rgba8Unorm (the paper's 8 bits per channel).
+
+use anyhow::Result;
+use glam::Mat4;
+
+use super::{
+    begin_depth_pass, compare_sampler, depth_picture, draw_opaque, linear_sampler,
+    opaque_depth_pipeline, pcf_entries, pcf_layout_entries, read_depth, sampler_entry,
+    shadow_texture, CasterPipeline, MethodOptions, ShadowMethod, ShadowPass, SHADOW_DEPTH_FORMAT,
+};
+use crate::gpu::{GpuContext, PassTimer};
+use crate::gpu_scene::{texture_entry, GpuScene};
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Variant {
+    Gos04,
+    Fil09,
+}
+
+const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
+
+pub struct Tinted {
+    variant: Variant,
+    size: u32,
+    shadow_pass: ShadowPass,
+    depth: wgpu::Texture,
+    depth_view: wgpu::TextureView,
+    color: wgpu::Texture,
+    color_view: wgpu::TextureView,
+    compare: wgpu::Sampler,
+    linear: wgpu::Sampler,
+    opaque_pipeline: wgpu::RenderPipeline,
+    product_pipeline: wgpu::RenderPipeline,
+}
+
+impl Tinted {
+    pub fn new(
+        ctx: &GpuContext,
+        scene: &GpuScene,
+        options: &MethodOptions,
+        variant: Variant,
+    ) -> Result<Self> {
+        let size = options.shadow_map_size;
+        let shadow_pass = ShadowPass::new(ctx);
+        use wgpu::TextureUsages as U;
+        let depth = shadow_texture(
+            ctx,
+            "opaque depth map",
+            size,
+            1,
+            1,
+            SHADOW_DEPTH_FORMAT,
+            U::RENDER_ATTACHMENT | U::TEXTURE_BINDING | U::COPY_SRC,
+        )?;
+        let color = shadow_texture(
+            ctx,
+            "transmittance colour map",
+            size,
+            1,
+            1,
+            COLOR_FORMAT,
+            U::RENDER_ATTACHMENT | U::TEXTURE_BINDING | U::COPY_SRC,
+        )?;
+        let multiply = wgpu::BlendComponent {
+            src_factor: wgpu::BlendFactor::Zero,
+            dst_factor: wgpu::BlendFactor::Src,
+            operation: wgpu::BlendOperation::Add,
+        };
+        let product_pipeline = CasterPipeline {
+            label: "transmittance product",
+            module: "transmittance_product.wgsl",
+            vertex_entry: "vs_transmittance_product",
+            fragment: Some((
+                "fs_transmittance_product",
+                vec![Some(wgpu::ColorTargetState {
+                    format: COLOR_FORMAT,
+                    blend: Some(wgpu::BlendState {
+                        color: multiply,
+                        alpha: multiply,
+                    }),
+                    write_mask: wgpu::ColorWrites::ALL,
+                })],
+            )),
+            bind_group_layouts: vec![
+                &shadow_pass.layout,
+                &scene.draw_layout,
+                &scene.material_layout,
+            ],
+            depth: match variant {
+                Variant::Gos04 => None,
+                Variant::Fil09 => Some((false, wgpu::CompareFunction::Less)),
+            },
+            sample_count: 1,
+        }
+        .build(ctx)?;
+        Ok(Self {
+            variant,
+            size,
+            depth_view: depth.create_view(&Default::default()),
+            color_view: color.create_view(&Default::default()),
+            depth,
+            color,
+            compare: compare_sampler(ctx),
+            linear: linear_sampler(ctx),
+            opaque_pipeline: opaque_depth_pipeline(ctx, &shadow_pass, scene, 1)?,
+            product_pipeline,
+            shadow_pass,
+        })
+    }
+}
+
+impl ShadowMethod for Tinted {
+    fn name(&self) -> &'static str {
+        match self.variant {
+            Variant::Gos04 => "gos04",
+            Variant::Fil09 => "fil09",
+        }
+    }
+
+    fn generate(
+        &self,
+        ctx: &GpuContext,
+        scene: &GpuScene,
+        light_from_world: Mat4,
+        seed: u32,
+        timer: &mut PassTimer,
+    ) -> Result<()> {
+        self.shadow_pass.update(ctx, light_from_world, seed);
+        let name = self.name();
+        ctx.timed_pass(timer, &format!("{name} opaque depth"), |encoder, ts| {
+            let mut pass = begin_depth_pass(encoder, &self.depth_view, ts);
+            draw_opaque(
+                &mut pass,
+                &self.opaque_pipeline,
+                &self.shadow_pass,
+                scene,
+                scene.opaque(),
+            );
+        })?;
+        ctx.timed_pass(
+            timer,
+            &format!("{name} transmittance colour"),
+            |encoder, ts| {
+                let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                    label: Some("transmittance colour"),
+                    color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                        view: &self.color_view,
+                        depth_slice: None,
+                        resolve_target: None,
+                        ops: wgpu::Operations {
+                            load: wgpu::LoadOp::Clear(wgpu::Color::WHITE),
+                            store: wgpu::StoreOp::Store,
+                        },
+                    })],
+                    // Fil09 tests against the opaque depth (read-only); Gos04 has no depth at all.
+                    depth_stencil_attachment: (self.variant == Variant::Fil09).then_some(
+                        wgpu::RenderPassDepthStencilAttachment {
+                            view: &self.depth_view,
+                            depth_ops: None,
+                            stencil_ops: None,
+                        },
+                    ),
+                    timestamp_writes: ts,
+                    occlusion_query_set: None,
+                    multiview_mask: None,
+                });
+                pass.set_pipeline(&self.product_pipeline);
+                pass.set_bind_group(0, &self.shadow_pass.bind_group, &[]);
+                scene.bind_geometry(&mut pass, 1);
+                for d in scene.translucent() {
+                    scene.draw(&mut pass, d, Some(2));
+                }
+            },
+        )
+    }
+
+    fn probe_module(&self) -> (&'static str, &'static str) {
+        ("harness/probe_tinted.wgsl", "cs_probe")
+    }
+
+    fn lit_module(&self) -> &'static str {
+        "harness/lit_tinted.wgsl"
+    }
+
+    fn lookup_layout_entries(
+        &self,
+        first: u32,
+        visibility: wgpu::ShaderStages,
+    ) -> Vec<wgpu::BindGroupLayoutEntry> {
+        let mut entries = pcf_layout_entries(first, visibility, wgpu::TextureViewDimension::D2);
+        entries.push(texture_entry(first + 2, visibility, true));
+        entries.push(sampler_entry(
+            first + 3,
+            visibility,
+            wgpu::SamplerBindingType::Filtering,
+        ));
+        entries
+    }
+
+    fn lookup_entries(&self, first: u32) -> Vec<wgpu::BindGroupEntry<'_>> {
+        let mut entries = pcf_entries(first, &self.depth_view, &self.compare);
+        entries.push(wgpu::BindGroupEntry {
+            binding: first + 2,
+            resource: wgpu::BindingResource::TextureView(&self.color_view),
+        });
+        entries.push(wgpu::BindGroupEntry {
+            binding: first + 3,
+            resource: wgpu::BindingResource::Sampler(&self.linear),
+        });
+        entries
+    }
+
+    fn shadow_map_picture(&self, ctx: &GpuContext) -> Result<(u32, u32, Vec<u8>)> {
+        let depths = read_depth(ctx, &self.depth, 0)?;
+        let colors: Vec<[f32; 4]> = ctx
+            .read_texture(&self.color, 4)?
+            .chunks_exact(4)
+            .map(|c| [c[0], c[1], c[2], c[3]].map(|v| v as f32 / 255.0))
+            .collect();
+        Ok((self.size, self.size, depth_picture(&depths, Some(&colors))))
+    }
+
+    fn describe(&self) -> String {
+        format!(
+            "{}: {}x{} {:?} opaque depth + {:?} transmittance product ({}), 8 bytes/texel; 9-tap PCF",
+            self.name(),
+            self.size,
+            self.size,
+            SHADOW_DEPTH_FORMAT,
+            COLOR_FORMAT,
+            match self.variant {
+                Variant::Gos04 => "all transmitters, no depth test",
+                Variant::Fil09 => "transmitters nearer than the opaque depth",
+            }
+        )
+    }
+}
