@@ -1,6 +1,7 @@
 //! Harness for the CSSM WGSL kit: validates the modules, runs them headless (lavapipe or any
 //! Vulkan adapter, falling back to GL) over OBJ scenes, and measures what they compute.
 
+pub mod compare;
 pub mod gpu;
 pub mod gpu_scene;
 pub mod image_io;
@@ -9,4 +10,5 @@ pub mod methods;
 pub mod probe;
 pub mod render;
 pub mod scene;
+pub mod text;
 pub mod validate;

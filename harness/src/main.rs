@@ -54,15 +54,41 @@ enum Command {
         #[arg(long, default_value_t = 1.0)]
         footprint: f32,
     },
+    /// Render several methods side by side into one labelled PNG and tabulate their mean
+    /// visibility at the scene's `[[marks]]`.
+    Compare {
+        scene: PathBuf,
+        /// Comma-separated methods.
+        #[arg(
+            long,
+            value_delimiter = ',',
+            default_value = "cssm2,cssm1,wil78,end10,gos04,fil09,cssm2-msaa"
+        )]
+        algos: Vec<String>,
+        #[command(flatten)]
+        variant: VariantArgs,
+        /// Seeds averaged for the table.
+        #[arg(long, default_value_t = 16)]
+        seeds: u32,
+        #[arg(long, default_value = "out")]
+        out: PathBuf,
+    },
     /// Validate every WGSL module with naga (and Tint, when node and `npm ci` are there).
     Validate,
 }
 
 #[derive(Args)]
 struct MethodArgs {
-    /// Shadow method.
+    /// Shadow method: cssm2, cssm2-msaa and cssm1 (this paper), wil78, end10, gos04, fil09
+    /// (the baselines; docs/algorithms.md).
     #[arg(long, default_value = "cssm2", value_parser = clap::builder::PossibleValuesParser::new(methods::ALGOS))]
     algo: String,
+    #[command(flatten)]
+    variant: VariantArgs,
+}
+
+#[derive(Args)]
+struct VariantArgs {
     /// CSSM2 colour-target format.
     #[arg(long, default_value = "rgba16float", value_parser = ["rgba16float", "rgb10a2unorm", "rgba32float"])]
     format: String,
@@ -80,7 +106,7 @@ struct MethodArgs {
     wil78_ignore_translucent: bool,
 }
 
-impl MethodArgs {
+impl VariantArgs {
     fn apply(&self, scene: &mut scene::Scene) -> Result<MethodOptions> {
         if let Some(s) = self.shadow_map_size {
             if s == 0 || s > scene::MAX_TEXTURE_SIDE {
@@ -120,11 +146,13 @@ fn main() -> ExitCode {
             );
             let method = MethodArgs {
                 algo: "cssm2".into(),
-                format: "rgba16float".into(),
-                shadow_map_size: None,
-                seed: None,
-                wavelengths: 3,
-                wil78_ignore_translucent: false,
+                variant: VariantArgs {
+                    format: "rgba16float".into(),
+                    shadow_map_size: None,
+                    seed: None,
+                    wavelengths: 3,
+                    wil78_ignore_translucent: false,
+                },
             };
             run_render(&default, &method, Path::new("out"))
         }
@@ -136,6 +164,13 @@ fn main() -> ExitCode {
             seeds,
             footprint,
         }) => run_probe(&scene, &points, &method, seeds, footprint),
+        Some(Command::Compare {
+            scene,
+            algos,
+            variant,
+            seeds,
+            out,
+        }) => run_compare(&scene, &algos, &variant, seeds, &out),
         Some(Command::Validate) => run_validate(),
     };
     match result {
@@ -149,11 +184,11 @@ fn main() -> ExitCode {
 
 fn open(
     scene_path: &Path,
-    method: &MethodArgs,
+    variant: &VariantArgs,
 ) -> Result<(scene::Scene, MethodOptions, GpuContext)> {
     eprintln!("cssm: loading {}", scene_path.display());
     let mut scene = scene::config::load(scene_path)?;
-    let options = method.apply(&mut scene)?;
+    let options = variant.apply(&mut scene)?;
     let ctx = GpuContext::new()?;
     eprintln!("cssm: adapter {}", ctx.adapter_summary());
     if ctx.info.backend != wgpu::Backend::Vulkan {
@@ -166,7 +201,7 @@ fn open(
 }
 
 fn run_render(scene_path: &Path, method_args: &MethodArgs, out: &Path) -> Result<()> {
-    let (scene, options, ctx) = open(scene_path, method_args)?;
+    let (scene, options, ctx) = open(scene_path, &method_args.variant)?;
     let gpu_scene = GpuScene::upload(&ctx, &scene)?;
     let method = methods::create(&method_args.algo, &ctx, &gpu_scene, &options)?;
     eprintln!(
@@ -238,7 +273,7 @@ fn run_probe(
     footprint: f32,
 ) -> Result<()> {
     let points = probe::read_points(points_path)?;
-    let (scene, options, ctx) = open(scene_path, method_args)?;
+    let (scene, options, ctx) = open(scene_path, &method_args.variant)?;
     let gpu_scene = GpuScene::upload(&ctx, &scene)?;
     let method = methods::create(&method_args.algo, &ctx, &gpu_scene, &options)?;
     eprintln!(
@@ -258,6 +293,43 @@ fn run_probe(
         },
     )?;
     print!("{}", result.to_csv());
+    Ok(())
+}
+
+fn run_compare(
+    scene_path: &Path,
+    algos: &[String],
+    variant: &VariantArgs,
+    seeds: u32,
+    out: &Path,
+) -> Result<()> {
+    for a in algos {
+        if !methods::ALGOS.contains(&a.as_str()) {
+            bail!(
+                "--algos: unknown method {a:?}; available: {}",
+                methods::ALGOS.join(", ")
+            );
+        }
+    }
+    let (scene, options, ctx) = open(scene_path, variant)?;
+    let comparison = cssm::compare::compare(&ctx, &scene, algos, &options, seeds)?;
+    let png = out.join("compare.png");
+    image_io::write_png(&png, comparison.width, comparison.height, &comparison.image)?;
+    let md = out.join("compare.md");
+    let text = format!(
+        "# cssm compare\n\n- scene: `{}`\n- adapter: {}\n- shadow map {}x{}, image {}x{} per panel\n\n{}",
+        scene.source.display(),
+        ctx.adapter_summary(),
+        scene.shadow_map_size,
+        scene.shadow_map_size,
+        scene.image_size.0,
+        scene.image_size.1,
+        comparison.table
+    );
+    std::fs::write(&md, &text).with_context(|| format!("cannot write {}", md.display()))?;
+    print!("{}", comparison.table);
+    println!("wrote {}", png.display());
+    println!("wrote {}", md.display());
     Ok(())
 }
 

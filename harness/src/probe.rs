@@ -17,10 +17,9 @@ struct ProbeParams {
     light_from_world: [[f32; 4]; 4],
     ds_dx: [f32; 2],
     ds_dy: [f32; 2],
-    depth_bias: f32,
     count: u32,
     wavelengths: u32,
-    _pad: u32,
+    _pad: [u32; 2],
 }
 
 #[derive(Clone, Debug)]
@@ -37,6 +36,23 @@ impl Default for ProbeOptions {
         Self {
             seeds: 1,
             footprint_texels: 1.0,
+        }
+    }
+}
+
+/// A receiver point, with its surface normal when known (for the slope-scaled depth bias; without
+/// one, the receiver is taken to face the light and gets the constant bias only).
+#[derive(Clone, Copy, Debug)]
+pub struct ProbePoint {
+    pub position: Vec3,
+    pub normal: Option<Vec3>,
+}
+
+impl From<Vec3> for ProbePoint {
+    fn from(position: Vec3) -> Self {
+        Self {
+            position,
+            normal: None,
         }
     }
 }
@@ -71,14 +87,15 @@ impl ProbeResult {
     }
 }
 
-/// Reads `x,y,z` lines (blank lines and `#` comments skipped). Errors name the file and line.
-pub fn read_points(path: &std::path::Path) -> Result<Vec<Vec3>> {
+/// Reads `x,y,z` or `x,y,z,nx,ny,nz` lines (blank lines and `#` comments skipped). Errors name
+/// the file and line.
+pub fn read_points(path: &std::path::Path) -> Result<Vec<ProbePoint>> {
     let text = std::fs::read_to_string(path)
         .with_context(|| format!("{}: cannot read the points file", path.display()))?;
     parse_points(&path.display().to_string(), &text)
 }
 
-pub fn parse_points(name: &str, text: &str) -> Result<Vec<Vec3>> {
+pub fn parse_points(name: &str, text: &str) -> Result<Vec<ProbePoint>> {
     let mut out = Vec::new();
     for (i, line) in text.lines().enumerate() {
         let line_t = line.trim();
@@ -86,14 +103,14 @@ pub fn parse_points(name: &str, text: &str) -> Result<Vec<Vec3>> {
             continue;
         }
         let fields: Vec<&str> = line_t.split(',').map(str::trim).collect();
-        if fields.len() != 3 {
+        if fields.len() != 3 && fields.len() != 6 {
             bail!(
-                "{name}:{}: expected `x,y,z`, found {} fields",
+                "{name}:{}: expected `x,y,z` or `x,y,z,nx,ny,nz`, found {} fields",
                 i + 1,
                 fields.len()
             );
         }
-        let mut v = [0f32; 3];
+        let mut v = [0f32; 6];
         for (k, f) in fields.iter().enumerate() {
             v[k] = f
                 .parse()
@@ -102,7 +119,14 @@ pub fn parse_points(name: &str, text: &str) -> Result<Vec<Vec3>> {
                 bail!("{name}:{}: `{f}` is not finite", i + 1);
             }
         }
-        out.push(Vec3::from(v));
+        let normal = (fields.len() == 6).then(|| Vec3::new(v[3], v[4], v[5]));
+        if normal.is_some_and(|n| n.length() < 1e-6) {
+            bail!("{name}:{}: the normal is zero", i + 1);
+        }
+        out.push(ProbePoint {
+            position: Vec3::new(v[0], v[1], v[2]),
+            normal: normal.map(Vec3::normalize),
+        });
     }
     if out.is_empty() {
         bail!("{name}: no points");
@@ -115,7 +139,7 @@ pub fn probe(
     scene: &Scene,
     gpu_scene: &GpuScene,
     method: &dyn ShadowMethod,
-    points: &[Vec3],
+    points: &[ProbePoint],
     options: &ProbeOptions,
 ) -> Result<ProbeResult> {
     if points.is_empty() {
@@ -160,12 +184,18 @@ pub fn probe(
         light_from_world: light_from_world.to_cols_array_2d(),
         ds_dx: [f, 0.0],
         ds_dy: [0.0, f],
-        depth_bias: scene.depth_bias().0,
         count: points.len() as u32,
         wavelengths: method.shadow_params()[0],
-        _pad: 0,
+        _pad: [0; 2],
     };
-    let point_data: Vec<[f32; 4]> = points.iter().map(|p| [p.x, p.y, p.z, 1.0]).collect();
+    let point_data: Vec<[f32; 4]> = points
+        .iter()
+        .map(|p| {
+            p.position
+                .extend(scene.receiver_bias(p.position, p.normal))
+                .to_array()
+        })
+        .collect();
     let out_size = (points.len() * 16) as u64;
 
     let (pipeline, bind_group, out_buffer) =
@@ -287,7 +317,7 @@ pub fn probe(
         })
         .collect();
     Ok(ProbeResult {
-        points: points.to_vec(),
+        points: points.iter().map(|p| p.position).collect(),
         mean: mean
             .iter()
             .map(|v| Vec3::new(v[0] as f32, v[1] as f32, v[2] as f32))

@@ -36,12 +36,13 @@ pub fn probe_scene(
 ) -> ProbeResult {
     let gpu_scene = GpuScene::upload(ctx, scene).expect("upload");
     let method = methods::create(algo, ctx, &gpu_scene, options).expect("method");
+    let points: Vec<probe::ProbePoint> = points.iter().map(|&p| p.into()).collect();
     probe::probe(
         ctx,
         scene,
         &gpu_scene,
         method.as_ref(),
-        points,
+        &points,
         &ProbeOptions {
             seeds,
             ..Default::default()

@@ -8,7 +8,8 @@
 //   @compute @workgroup_size(64) fn cs_probe(@builtin(global_invocation_id) id: vec3u)
 // bindings:
 //   @group(0) @binding(0) var<uniform> probe: ProbeParams
-//   @group(0) @binding(1) var<storage, read> points: array<vec4f>          (xyz = world position)
+//   @group(0) @binding(1) var<storage, read> points: array<vec4f>          (xyz = world position,
+//                                                                          w = its depth bias)
 //   @group(0) @binding(2) var<storage, read_write> visibility: array<vec4f> (rgb = I / L)
 //   @group(0) @binding(3) var depth_map: texture_depth_2d
 //   @group(0) @binding(4) var compare_sampler: sampler_comparison
@@ -31,5 +32,5 @@ fn cs_probe(@builtin(global_invocation_id) id: vec3u) {
         return;
     }
     let s = shadow_coord_from_light_clip(probe.light_from_world * vec4f(points[i].xyz, 1.0));
-    visibility[i] = vec4f(tinted_visibility(depth_map, compare_sampler, color_map, color_sampler, s, probe.depth_bias), 1.0);
+    visibility[i] = vec4f(tinted_visibility(depth_map, compare_sampler, color_map, color_sampler, s, points[i].w), 1.0);
 }

@@ -18,6 +18,11 @@
 //! target = [0.0, 0.0, 0.0]
 //! fov_y_deg = 45
 //!
+//! [[marks]]                      # optional, repeatable: points `cssm compare` tabulates
+//! name = "under the green pane"
+//! point = [-7.0, 0.0, 0.0]
+//! normal = [0.0, 1.0, 0.0]      # optional: the surface's normal, for the slope-scaled bias
+//!
 //! [shadow]                       # optional
 //! depth_bias = 0.002             # light-depth units
 //! slope_bias = 0.001             # times tan(incidence angle)
@@ -42,6 +47,16 @@ struct SceneFile {
     light: Option<LightFile>,
     camera: Option<CameraFile>,
     shadow: Option<ShadowFile>,
+    #[serde(default)]
+    marks: Vec<MarkFile>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct MarkFile {
+    name: String,
+    point: [f32; 3],
+    normal: Option<[f32; 3]>,
 }
 
 #[derive(Deserialize)]
@@ -192,6 +207,25 @@ fn load_toml(path: &Path) -> Result<Scene> {
             up: c.up.map(Vec3::from).unwrap_or(Vec3::Y),
             fov_y_deg: fov,
         };
+    }
+    for m in file.marks {
+        finite(path, &format!("marks.point of {:?}", m.name), &m.point)?;
+        let normal = match m.normal {
+            Some(n) => {
+                finite(path, &format!("marks.normal of {:?}", m.name), &n)?;
+                let n = Vec3::from(n);
+                if n.length() < 1e-6 {
+                    bail!("{}: `marks.normal` of {:?} is zero", path.display(), m.name);
+                }
+                Some(n.normalize())
+            }
+            None => None,
+        };
+        scene.marks.push(super::Mark {
+            name: m.name,
+            point: Vec3::from(m.point),
+            normal,
+        });
     }
     if let Some(s) = file.shadow {
         for (what, v) in [

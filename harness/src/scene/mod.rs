@@ -142,6 +142,17 @@ pub struct Scene {
     pub bias: BiasSettings,
     /// Degenerate (zero-area) triangles dropped while loading.
     pub dropped_degenerate: usize,
+    /// Points of interest for `cssm compare` (scene file `[[marks]]`).
+    pub marks: Vec<Mark>,
+}
+
+/// A named world-space point that `cssm compare` circles and tabulates.
+#[derive(Clone, Debug)]
+pub struct Mark {
+    pub name: String,
+    pub point: Vec3,
+    /// The receiving surface's normal, for the slope-scaled depth bias.
+    pub normal: Option<Vec3>,
 }
 
 /// Largest shadow map or image side the harness accepts (wgpu's default max texture size).
@@ -273,6 +284,16 @@ impl Scene {
             9.0 * dz * extent / self.shadow_map_size as f32
         });
         (constant, slope, constant + 10.0 * slope)
+    }
+
+    /// Depth bias for a receiver at `p` with unit normal `n` (facing the light when None), the
+    /// formula of harness/lit_common.wgsl: min(constant + slope tan(theta), max).
+    pub fn receiver_bias(&self, p: Vec3, n: Option<Vec3>) -> f32 {
+        let (constant, slope, max) = self.depth_bias();
+        let Some(n) = n else { return constant };
+        let cos = n.dot(-self.light_direction_at(p)).abs();
+        let tan = (1.0 - cos * cos).max(0.0).sqrt() / cos.max(1e-3);
+        (constant + slope * tan).min(max)
     }
 
     /// Unit direction the light travels at point `p`.

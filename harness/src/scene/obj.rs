@@ -42,6 +42,7 @@ pub fn load_bare(path: &Path) -> Result<Scene> {
         seed: 1,
         bias: Default::default(),
         dropped_degenerate: contents.dropped_degenerate,
+        marks: Vec::new(),
     };
     let (lo, hi) = scene.bounds();
     scene.camera = Scene::framing_camera(lo, hi);
