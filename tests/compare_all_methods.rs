@@ -31,14 +31,12 @@ fn compare_renders_every_method_and_tabulates_the_marks() {
         assert_eq!(row.matches('|').count(), 3 + algos.len() + 1, "{row}");
     }
     // Each panel shows the scene (not the clear colour): its centre pixel is the lit floor.
-    for k in 0..algos.len() {
+    for (k, algo) in algos.iter().enumerate() {
         let (x, y) = ((k % 4) as u32 * 160 + 80, (k / 4) as u32 * 130 + 40 + 80);
         let i = ((y * c.width + x) * 4) as usize;
         assert!(
             c.image[i] > 60,
-            "panel {} ({}) looks empty at its centre: {:?}",
-            k,
-            algos[k],
+            "panel {k} ({algo}) looks empty at its centre: {:?}",
             &c.image[i..i + 4]
         );
     }
