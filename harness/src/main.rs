@@ -98,6 +98,9 @@ struct VariantArgs {
     /// Override the scene's seed.
     #[arg(long)]
     seed: Option<u32>,
+    /// Override the scene's image size, as WIDTHxHEIGHT (e.g. 640x360).
+    #[arg(long, value_parser = parse_size)]
+    image_size: Option<(u32, u32)>,
     /// CSSM1: number of wavelengths (3 to 16; RGB materials are upsampled by band).
     #[arg(long, default_value_t = 3)]
     wavelengths: u32,
@@ -120,6 +123,9 @@ impl VariantArgs {
         if let Some(seed) = self.seed {
             scene.seed = seed;
         }
+        if let Some(size) = self.image_size {
+            scene.image_size = size;
+        }
         let color_format = match self.format.as_str() {
             "rgb10a2unorm" => wgpu::TextureFormat::Rgb10a2Unorm,
             "rgba32float" => wgpu::TextureFormat::Rgba32Float,
@@ -132,6 +138,20 @@ impl VariantArgs {
             wil78_ignore_translucent: self.wil78_ignore_translucent,
         })
     }
+}
+
+fn parse_size(text: &str) -> Result<(u32, u32), String> {
+    let (w, h) = text
+        .split_once('x')
+        .ok_or("expected WIDTHxHEIGHT, e.g. 640x360")?;
+    let side = |v: &str| match v.trim().parse::<u32>() {
+        Ok(n) if (1..=scene::MAX_TEXTURE_SIDE).contains(&n) => Ok(n),
+        _ => Err(format!(
+            "{v:?} is not a side in 1..={}",
+            scene::MAX_TEXTURE_SIDE
+        )),
+    };
+    Ok((side(w)?, side(h)?))
 }
 
 fn main() -> ExitCode {
@@ -152,6 +172,7 @@ fn main() -> ExitCode {
                     seed: None,
                     wavelengths: 3,
                     wil78_ignore_translucent: false,
+                    image_size: None,
                 },
             };
             run_render(&default, &method, Path::new("out"))
