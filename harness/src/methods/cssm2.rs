@@ -1,22 +1,36 @@
-//! CSSM2 (paper sec. 3.3): the three depth buffers of CSSM1 packed into one RGB colour target.
-//! Passes: opaque depth (wgsl/shadow_depth_opaque.wgsl); a full-screen copy of that depth into all
-//! colour channels (wgsl/cssm2_copy_depth.wgsl); the translucent casters min-blended over it
-//! (wgsl/cssm2_translucent.wgsl) with the depth buffer attached read-only. The copy has a pass
-//! of its own: sampling a depth texture while it is attached, even read-only, is refused by
-//! wgpu's GL backend. Passes the scene does not need are skipped: without opaque casters there
-//! is no depth pass and no copy (the translucent pass clears the colour target to 1.0); without
-//! translucent casters no blending pass.
+//! CSSM2 (paper sec. 3.3-3.4) and CSSM2-MSAA (sec. 3.5), one implementation.
+//!
+//! CSSM2 packs the three depth buffers of CSSM1 into one RGB colour target. Passes: opaque depth
+//! (wgsl/shadow_depth_opaque.wgsl); a full-screen copy of that depth into all colour channels
+//! (wgsl/cssm2_copy_depth.wgsl); the translucent casters min-blended over it
+//! (wgsl/cssm2_translucent.wgsl) with the depth buffer attached read-only. The copy has a pass of
+//! its own: sampling a depth texture while it is attached, even read-only, is refused by wgpu's GL
+//! backend. Passes the scene does not need are skipped: without opaque casters there is no depth
+//! pass and no copy (the translucent pass clears the colour target to 1.0); without translucent
+//! casters no blending pass.
+//!
+//! CSSM2-MSAA renders the same passes at half the resolution per axis with 4 samples per pixel,
+//! as many stochastic decisions as the full-resolution map at a quarter of the fragments. The
+//! copy runs per sample (wgsl/cssm2_copy_depth_msaa.wgsl); the translucent decision is made per
+//! sample through the coverage mask (wgsl/cssm2_translucent_msaa.wgsl). One mask serves all
+//! channels while CSSM2 decides each channel on its own, so the translucent casters are drawn
+//! once per channel with that channel's write mask. The lookup (wgsl/cssm2_msaa_lookup.wgsl)
+//! places the 13 taps in full-resolution texels and reads, for each, the sample in its quadrant.
 
 use anyhow::{bail, Result};
 use glam::Mat4;
+use wgpu::util::DeviceExt as _;
 
 use super::{
     begin_depth_pass, draw_opaque, opaque_depth_pipeline, shadow_texture, CasterPipeline,
     MethodOptions, ShadowMethod, ShadowPass, SHADOW_DEPTH_FORMAT,
 };
 use crate::gpu::{GpuContext, PassTimer};
-use crate::gpu_scene::{texture_entry, GpuScene};
+use crate::gpu_scene::{uniform_layout_entry, GpuScene};
 use crate::image_io;
+
+/// Samples per pixel of CSSM2-MSAA (4x is what lavapipe, and every WebGPU device, supports).
+pub const MSAA_SAMPLES: u32 = 4;
 
 /// Colour-target formats CSSM2 supports, with bytes per texel.
 pub fn color_format_bytes(format: wgpu::TextureFormat) -> Option<u32> {
@@ -44,8 +58,8 @@ pub fn check_color_format(ctx: &GpuContext, format: wgpu::TextureFormat) -> Resu
     Ok(())
 }
 
-/// The MIN blend of every CSSM2 translucent pass (paper: glBlendEquation(MIN), glBlendFunc(ONE, ONE)).
-pub fn min_blend() -> wgpu::BlendState {
+/// The MIN blend of the translucent pass (paper: glBlendEquation(MIN), glBlendFunc(ONE, ONE)).
+fn min_blend() -> wgpu::BlendState {
     let min = wgpu::BlendComponent {
         src_factor: wgpu::BlendFactor::One,
         dst_factor: wgpu::BlendFactor::One,
@@ -57,9 +71,31 @@ pub fn min_blend() -> wgpu::BlendState {
     }
 }
 
+/// An unfilterable float texture binding (the lookups only use textureLoad, so Rgba32Float needs
+/// no FLOAT32_FILTERABLE, and depth textures may bind here too).
+fn float_texture_entry(
+    binding: u32,
+    visibility: wgpu::ShaderStages,
+    multisampled: bool,
+) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility,
+        ty: wgpu::BindingType::Texture {
+            sample_type: wgpu::TextureSampleType::Float { filterable: false },
+            view_dimension: wgpu::TextureViewDimension::D2,
+            multisampled,
+        },
+        count: None,
+    }
+}
+
 pub struct Cssm2 {
     format: wgpu::TextureFormat,
-    size: u32,
+    /// 1 for CSSM2, MSAA_SAMPLES for CSSM2-MSAA.
+    samples: u32,
+    /// Pixels per side of the colour target (half the equivalent resolution with MSAA).
+    pixels: u32,
     shadow_pass: ShadowPass,
     depth_view: wgpu::TextureView,
     color: wgpu::Texture,
@@ -67,42 +103,52 @@ pub struct Cssm2 {
     copy_bind_group: wgpu::BindGroup,
     opaque_pipeline: wgpu::RenderPipeline,
     copy_pipeline: wgpu::RenderPipeline,
-    translucent_pipeline: wgpu::RenderPipeline,
+    /// The translucent draws: one pipeline for CSSM2; one per channel (write mask R, G, B, with
+    /// its channel uniform at group 3) for CSSM2-MSAA.
+    translucent: Vec<(wgpu::RenderPipeline, Option<wgpu::BindGroup>)>,
 }
 
 impl Cssm2 {
-    pub fn new(ctx: &GpuContext, scene: &GpuScene, options: &MethodOptions) -> Result<Self> {
+    pub fn new(
+        ctx: &GpuContext,
+        scene: &GpuScene,
+        options: &MethodOptions,
+        msaa: bool,
+    ) -> Result<Self> {
         let format = options.color_format;
         check_color_format(ctx, format)?;
-        let size = options.shadow_map_size;
+        let (samples, pixels) = if msaa {
+            (MSAA_SAMPLES, options.shadow_map_size.div_ceil(2))
+        } else {
+            (1, options.shadow_map_size)
+        };
         let shadow_pass = ShadowPass::new(ctx);
         use wgpu::TextureUsages as U;
+        let copy_src = if msaa { U::empty() } else { U::COPY_SRC };
         let depth = shadow_texture(
             ctx,
             "cssm2 opaque depth",
-            size,
+            pixels,
             1,
-            1,
+            samples,
             SHADOW_DEPTH_FORMAT,
             U::RENDER_ATTACHMENT | U::TEXTURE_BINDING,
         )?;
         let color = shadow_texture(
             ctx,
             "cssm2 colour shadow map",
-            size,
+            pixels,
             1,
-            1,
+            samples,
             format,
-            U::RENDER_ATTACHMENT | U::TEXTURE_BINDING | U::COPY_SRC,
+            U::RENDER_ATTACHMENT | U::TEXTURE_BINDING | copy_src,
         )?;
-        let depth_view = depth.create_view(&Default::default());
-        let color_view = color.create_view(&Default::default());
 
         let copy_layout = ctx
             .device
             .create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
                 label: Some("cssm2 copy depth"),
-                entries: &[texture_entry(0, wgpu::ShaderStages::FRAGMENT, false)],
+                entries: &[float_texture_entry(0, wgpu::ShaderStages::FRAGMENT, msaa)],
             });
         let copy_bind_group = ctx.checked("cssm2 copy-depth bind group", || {
             let depth_sample_view = depth.create_view(&wgpu::TextureViewDescriptor {
@@ -118,49 +164,120 @@ impl Cssm2 {
                 }],
             })
         })?;
-        let opaque_pipeline = opaque_depth_pipeline(ctx, &shadow_pass, scene, 1)?;
-        let copy_pipeline =
-            copy_depth_pipeline(ctx, "cssm2_copy_depth.wgsl", &copy_layout, format, 1)?;
-        let translucent_pipeline = CasterPipeline {
-            label: "cssm2 translucent",
-            module: "cssm2_translucent.wgsl",
-            vertex_entry: "vs_cssm2_translucent",
-            fragment: Some((
-                "fs_cssm2_translucent",
-                vec![Some(wgpu::ColorTargetState {
-                    format,
-                    blend: Some(min_blend()),
-                    write_mask: wgpu::ColorWrites::ALL,
-                })],
-            )),
-            bind_group_layouts: vec![
-                &shadow_pass.layout,
-                &scene.draw_layout,
-                &scene.material_layout,
-            ],
-            depth: Some((false, wgpu::CompareFunction::Less)),
-            sample_count: 1,
-        }
-        .build(ctx)?;
+        let copy_module = if msaa {
+            "cssm2_copy_depth_msaa.wgsl"
+        } else {
+            "cssm2_copy_depth.wgsl"
+        };
+        let copy_pipeline = copy_depth_pipeline(ctx, copy_module, &copy_layout, format, samples)?;
+
+        let translucent_pipeline =
+            |module,
+             vertex_entry,
+             fragment_entry,
+             write_mask,
+             extra: Option<&wgpu::BindGroupLayout>| {
+                let mut layouts = vec![
+                    &shadow_pass.layout,
+                    &scene.draw_layout,
+                    &scene.material_layout,
+                ];
+                layouts.extend(extra);
+                CasterPipeline {
+                    label: "cssm2 translucent",
+                    module,
+                    vertex_entry,
+                    fragment: Some((
+                        fragment_entry,
+                        vec![Some(wgpu::ColorTargetState {
+                            format,
+                            blend: Some(min_blend()),
+                            write_mask,
+                        })],
+                    )),
+                    bind_group_layouts: layouts,
+                    depth: Some((false, wgpu::CompareFunction::Less)),
+                    sample_count: samples,
+                }
+                .build(ctx)
+            };
+        let translucent = if msaa {
+            let channel_layout =
+                ctx.device
+                    .create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+                        label: Some("Cssm2MsaaChannel"),
+                        entries: &[uniform_layout_entry(0, wgpu::ShaderStages::FRAGMENT)],
+                    });
+            [
+                wgpu::ColorWrites::RED,
+                wgpu::ColorWrites::GREEN,
+                wgpu::ColorWrites::BLUE,
+            ]
+            .into_iter()
+            .enumerate()
+            .map(|(channel, mask)| {
+                let pipeline = translucent_pipeline(
+                    "cssm2_translucent_msaa.wgsl",
+                    "vs_cssm2_translucent_msaa",
+                    "fs_cssm2_translucent_msaa",
+                    mask,
+                    Some(&channel_layout),
+                )?;
+                // Cssm2MsaaChannel { channel, sample_count }, padded to 16 bytes.
+                let buffer = ctx
+                    .device
+                    .create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                        label: Some("Cssm2MsaaChannel"),
+                        contents: bytemuck::cast_slice(&[channel as u32, samples, 0, 0]),
+                        usage: wgpu::BufferUsages::UNIFORM,
+                    });
+                let group = ctx.device.create_bind_group(&wgpu::BindGroupDescriptor {
+                    label: Some("Cssm2MsaaChannel"),
+                    layout: &channel_layout,
+                    entries: &[wgpu::BindGroupEntry {
+                        binding: 0,
+                        resource: buffer.as_entire_binding(),
+                    }],
+                });
+                Ok((pipeline, Some(group)))
+            })
+            .collect::<Result<_>>()?
+        } else {
+            vec![(
+                translucent_pipeline(
+                    "cssm2_translucent.wgsl",
+                    "vs_cssm2_translucent",
+                    "fs_cssm2_translucent",
+                    wgpu::ColorWrites::ALL,
+                    None,
+                )?,
+                None,
+            )]
+        };
 
         Ok(Self {
             format,
-            size,
+            samples,
+            pixels,
+            opaque_pipeline: opaque_depth_pipeline(ctx, &shadow_pass, scene, samples)?,
             shadow_pass,
-            depth_view,
+            depth_view: depth.create_view(&Default::default()),
+            color_view: color.create_view(&Default::default()),
             color,
-            color_view,
             copy_bind_group,
-            opaque_pipeline,
             copy_pipeline,
-            translucent_pipeline,
+            translucent,
         })
+    }
+
+    fn msaa(&self) -> bool {
+        self.samples > 1
     }
 }
 
 /// The full-screen depth-to-colour copy pipeline of kit module `module` (entry points
-/// vs_<stem>, fs_<stem>), shared by CSSM2 and CSSM2-MSAA.
-pub fn copy_depth_pipeline(
+/// vs_<stem>, fs_<stem>).
+fn copy_depth_pipeline(
     ctx: &GpuContext,
     module: &str,
     layout: &wgpu::BindGroupLayout,
@@ -210,10 +327,10 @@ pub fn copy_depth_pipeline(
     })
 }
 
-/// A render pass into a CSSM2 colour target. `depth`: None for no depth attachment (the copy),
+/// A render pass into the colour target. `depth`: None for no depth attachment (the copy),
 /// Some(None) for the opaque depth attached read-only, Some(Some(ops)) for a cleared one. The
 /// colour target is cleared to 1.0 when this pass is the first to write it, loaded otherwise.
-pub fn begin_color_pass<'e>(
+fn begin_color_pass<'e>(
     encoder: &'e mut wgpu::CommandEncoder,
     color_view: &wgpu::TextureView,
     depth_view: &wgpu::TextureView,
@@ -251,18 +368,13 @@ pub fn begin_color_pass<'e>(
         .forget_lifetime()
 }
 
-/// Depth ops of the translucent pass: read-only over the opaque pass's depth, or a cleared
-/// buffer (to 1.0, the far plane) when the scene has no opaque casters.
-pub fn translucent_depth_ops(has_opaque: bool) -> Option<Option<wgpu::Operations<f32>>> {
-    Some((!has_opaque).then_some(wgpu::Operations {
-        load: wgpu::LoadOp::Clear(1.0),
-        store: wgpu::StoreOp::Discard,
-    }))
-}
-
 impl ShadowMethod for Cssm2 {
     fn name(&self) -> &'static str {
-        "cssm2"
+        if self.msaa() {
+            "cssm2-msaa"
+        } else {
+            "cssm2"
+        }
     }
 
     fn generate(
@@ -274,9 +386,10 @@ impl ShadowMethod for Cssm2 {
         timer: &mut PassTimer,
     ) -> Result<()> {
         self.shadow_pass.update(ctx, light_from_world, seed);
+        let name = self.name();
         let has_opaque = scene.opaque().next().is_some();
         if has_opaque {
-            ctx.timed_pass(timer, "cssm2 opaque depth", |encoder, ts| {
+            ctx.timed_pass(timer, &format!("{name} opaque depth"), |encoder, ts| {
                 let mut pass = begin_depth_pass(encoder, &self.depth_view, ts);
                 draw_opaque(
                     &mut pass,
@@ -286,7 +399,7 @@ impl ShadowMethod for Cssm2 {
                     scene.opaque(),
                 );
             })?;
-            ctx.timed_pass(timer, "cssm2 copy depth", |encoder, ts| {
+            ctx.timed_pass(timer, &format!("{name} copy depth"), |encoder, ts| {
                 let mut pass =
                     begin_color_pass(encoder, &self.color_view, &self.depth_view, None, ts);
                 pass.set_pipeline(&self.copy_pipeline);
@@ -295,19 +408,24 @@ impl ShadowMethod for Cssm2 {
             })?;
         }
         if scene.translucent().next().is_some() || !has_opaque {
-            ctx.timed_pass(timer, "cssm2 translucent", |encoder, ts| {
-                let mut pass = begin_color_pass(
-                    encoder,
-                    &self.color_view,
-                    &self.depth_view,
-                    translucent_depth_ops(has_opaque),
-                    ts,
-                );
-                pass.set_pipeline(&self.translucent_pipeline);
+            // Read-only over the opaque depth; without opaque casters a depth buffer cleared to 1.0.
+            let depth_ops = Some((!has_opaque).then_some(wgpu::Operations {
+                load: wgpu::LoadOp::Clear(1.0),
+                store: wgpu::StoreOp::Discard,
+            }));
+            ctx.timed_pass(timer, &format!("{name} translucent"), |encoder, ts| {
+                let mut pass =
+                    begin_color_pass(encoder, &self.color_view, &self.depth_view, depth_ops, ts);
                 pass.set_bind_group(0, &self.shadow_pass.bind_group, &[]);
                 scene.bind_geometry(&mut pass, 1);
-                for d in scene.translucent() {
-                    scene.draw(&mut pass, d, Some(2));
+                for (pipeline, channel) in &self.translucent {
+                    pass.set_pipeline(pipeline);
+                    if let Some(channel) = channel {
+                        pass.set_bind_group(3, channel, &[]);
+                    }
+                    for d in scene.translucent() {
+                        scene.draw(&mut pass, d, Some(2));
+                    }
                 }
             })?;
         }
@@ -315,11 +433,20 @@ impl ShadowMethod for Cssm2 {
     }
 
     fn probe_module(&self) -> (&'static str, &'static str) {
-        ("harness/probe_cssm2.wgsl", "cs_probe")
+        let module = if self.msaa() {
+            "harness/probe_cssm2_msaa.wgsl"
+        } else {
+            "harness/probe_cssm2.wgsl"
+        };
+        (module, "cs_probe")
     }
 
     fn lit_module(&self) -> &'static str {
-        "harness/lit_cssm2.wgsl"
+        if self.msaa() {
+            "harness/lit_cssm2_msaa.wgsl"
+        } else {
+            "harness/lit_cssm2.wgsl"
+        }
     }
 
     fn lookup_layout_entries(
@@ -327,8 +454,7 @@ impl ShadowMethod for Cssm2 {
         first: u32,
         visibility: wgpu::ShaderStages,
     ) -> Vec<wgpu::BindGroupLayoutEntry> {
-        // Unfilterable: the lookup only uses textureLoad, so Rgba32Float needs no FLOAT32_FILTERABLE.
-        vec![texture_entry(first, visibility, false)]
+        vec![float_texture_entry(first, visibility, self.msaa())]
     }
 
     fn lookup_entries(&self, first: u32) -> Vec<wgpu::BindGroupEntry<'_>> {
@@ -339,19 +465,70 @@ impl ShadowMethod for Cssm2 {
     }
 
     fn shadow_map_picture(&self, ctx: &GpuContext) -> Result<(u32, u32, Vec<u8>)> {
-        let bytes = ctx.read_texture(&self.color, color_format_bytes(self.format).unwrap())?;
+        let bytes_per_texel = color_format_bytes(self.format).unwrap();
+        let bytes = if self.msaa() {
+            // Multisampled textures cannot be copied to buffers: resolve (average the samples)
+            // into a single-sample texture first. The picture shows each pixel's mean.
+            use wgpu::TextureUsages as U;
+            let resolved = shadow_texture(
+                ctx,
+                "cssm2-msaa resolved picture",
+                self.pixels,
+                1,
+                1,
+                self.format,
+                U::RENDER_ATTACHMENT | U::COPY_SRC,
+            )?;
+            let resolved_view = resolved.create_view(&Default::default());
+            ctx.timed_pass(
+                &mut PassTimer::disabled(),
+                "cssm2-msaa resolve",
+                |encoder, _| {
+                    encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                        label: Some("cssm2-msaa resolve"),
+                        color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                            view: &self.color_view,
+                            depth_slice: None,
+                            resolve_target: Some(&resolved_view),
+                            ops: wgpu::Operations {
+                                load: wgpu::LoadOp::Load,
+                                store: wgpu::StoreOp::Store,
+                            },
+                        })],
+                        ..Default::default()
+                    });
+                },
+            )?;
+            ctx.read_texture(&resolved, bytes_per_texel)?
+        } else {
+            ctx.read_texture(&self.color, bytes_per_texel)?
+        };
         let texels = image_io::decode_rgba(self.format, &bytes)?;
-        Ok((self.size, self.size, image_io::depth_map_picture(&texels)))
+        Ok((
+            self.pixels,
+            self.pixels,
+            image_io::depth_map_picture(&texels),
+        ))
     }
 
     fn describe(&self) -> String {
-        format!(
-            "cssm2: {}x{} {:?} colour target ({} bytes/texel) + {:?} depth (transient)",
-            self.size,
-            self.size,
-            self.format,
-            color_format_bytes(self.format).unwrap(),
-            SHADOW_DEPTH_FORMAT
-        )
+        let bytes = color_format_bytes(self.format).unwrap();
+        if self.msaa() {
+            format!(
+                "cssm2-msaa: {p}x{p} {:?} colour target x {s} samples ({bytes} bytes/sample; {e}x{e} equivalent) + {s}x {:?} depth (transient)",
+                self.format,
+                SHADOW_DEPTH_FORMAT,
+                p = self.pixels,
+                s = self.samples,
+                e = 2 * self.pixels
+            )
+        } else {
+            format!(
+                "cssm2: {p}x{p} {:?} colour target ({bytes} bytes/texel) + {:?} depth (transient)",
+                self.format,
+                SHADOW_DEPTH_FORMAT,
+                p = self.pixels
+            )
+        }
     }
 }

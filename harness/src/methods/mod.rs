@@ -4,7 +4,6 @@
 
 pub mod cssm1;
 pub mod cssm2;
-pub mod cssm2_msaa;
 pub mod pcf_depth;
 pub mod tinted;
 
@@ -334,8 +333,8 @@ pub fn create(
 ) -> Result<Box<dyn ShadowMethod>> {
     check_map_size(ctx, algo, options.shadow_map_size)?;
     Ok(match algo {
-        "cssm2" => Box::new(cssm2::Cssm2::new(ctx, scene, options)?),
-        "cssm2-msaa" => Box::new(cssm2_msaa::Cssm2Msaa::new(ctx, scene, options)?),
+        "cssm2" => Box::new(cssm2::Cssm2::new(ctx, scene, options, false)?),
+        "cssm2-msaa" => Box::new(cssm2::Cssm2::new(ctx, scene, options, true)?),
         "cssm1" => Box::new(cssm1::Cssm1::new(ctx, scene, options)?),
         "wil78" => Box::new(pcf_depth::PcfDepth::new(
             ctx,
