@@ -8,9 +8,9 @@ use anyhow::{bail, Result};
 use glam::Mat4;
 
 use super::{
-    begin_depth_pass, compare_sampler, draw_opaque, draw_stochastic, opaque_depth_pipeline,
-    pcf_entries, pcf_layout_entries, read_depth, shadow_texture, stochastic_depth_pipeline,
-    MethodOptions, ShadowMethod, ShadowPass, StochasticCaster, SHADOW_DEPTH_FORMAT,
+    begin_depth_pass, draw_opaque, draw_stochastic, opaque_depth_pipeline,
+    stochastic_depth_pipeline, MethodOptions, PcfDepthMap, ShadowMethod, ShadowPass,
+    StochasticCaster, SHADOW_DEPTH_FORMAT,
 };
 use crate::gpu::{GpuContext, PassTimer};
 use crate::gpu_scene::GpuScene;
@@ -21,12 +21,8 @@ pub const MAX_WAVELENGTHS: u32 = 16;
 
 pub struct Cssm1 {
     wavelengths: u32,
-    size: u32,
     shadow_pass: ShadowPass,
-    depth: wgpu::Texture,
-    layer_views: Vec<wgpu::TextureView>,
-    array_view: wgpu::TextureView,
-    sampler: wgpu::Sampler,
+    map: PcfDepthMap,
     opaque_pipeline: wgpu::RenderPipeline,
     stochastic_pipeline: wgpu::RenderPipeline,
     /// [wavelength][material] caster groups.
@@ -47,30 +43,7 @@ impl Cssm1 {
         }
         let size = options.shadow_map_size;
         let shadow_pass = ShadowPass::new(ctx);
-        use wgpu::TextureUsages as U;
-        let depth = shadow_texture(
-            ctx,
-            "cssm1 depth maps",
-            size,
-            n,
-            1,
-            SHADOW_DEPTH_FORMAT,
-            U::RENDER_ATTACHMENT | U::TEXTURE_BINDING | U::COPY_SRC,
-        )?;
-        let layer_views = (0..n)
-            .map(|layer| {
-                depth.create_view(&wgpu::TextureViewDescriptor {
-                    dimension: Some(wgpu::TextureViewDimension::D2),
-                    base_array_layer: layer,
-                    array_layer_count: Some(1),
-                    ..Default::default()
-                })
-            })
-            .collect();
-        let array_view = depth.create_view(&wgpu::TextureViewDescriptor {
-            dimension: Some(wgpu::TextureViewDimension::D2Array),
-            ..Default::default()
-        });
+        let map = PcfDepthMap::new(ctx, "cssm1 depth maps", size, n)?;
         let caster_groups = (0..n)
             .map(|w| {
                 (0..scene.materials.len())
@@ -93,14 +66,10 @@ impl Cssm1 {
             .collect();
         Ok(Self {
             wavelengths: n,
-            size,
             opaque_pipeline: opaque_depth_pipeline(ctx, &shadow_pass, scene, 1)?,
             stochastic_pipeline: stochastic_depth_pipeline(ctx, &shadow_pass, scene)?,
             shadow_pass,
-            depth,
-            layer_views,
-            array_view,
-            sampler: compare_sampler(ctx),
+            map,
             caster_groups,
         })
     }
@@ -120,7 +89,7 @@ impl ShadowMethod for Cssm1 {
         timer: &mut PassTimer,
     ) -> Result<()> {
         self.shadow_pass.update(ctx, light_from_world, seed);
-        for (w, view) in self.layer_views.iter().enumerate() {
+        for (w, view) in self.map.layers.iter().enumerate() {
             ctx.timed_pass(
                 timer,
                 &format!(
@@ -162,11 +131,11 @@ impl ShadowMethod for Cssm1 {
         first: u32,
         visibility: wgpu::ShaderStages,
     ) -> Vec<wgpu::BindGroupLayoutEntry> {
-        pcf_layout_entries(first, visibility, wgpu::TextureViewDimension::D2Array)
+        self.map.layout_entries(first, visibility)
     }
 
     fn lookup_entries(&self, first: u32) -> Vec<wgpu::BindGroupEntry<'_>> {
-        pcf_entries(first, &self.array_view, &self.sampler)
+        self.map.entries(first)
     }
 
     fn shadow_map_picture(&self, ctx: &GpuContext) -> Result<(u32, u32, Vec<u8>)> {
@@ -178,14 +147,14 @@ impl ShadowMethod for Cssm1 {
         };
         let layers: Vec<Vec<f32>> = [0, 1, 2]
             .iter()
-            .map(|&b| read_depth(ctx, &self.depth, layer_of(b)))
+            .map(|&b| self.map.read(ctx, layer_of(b)))
             .collect::<Result<_>>()?;
         let texels: Vec<[f32; 4]> = (0..layers[0].len())
             .map(|i| [layers[0][i], layers[1][i], layers[2][i], 1.0])
             .collect();
         Ok((
-            self.size,
-            self.size,
+            self.map.size,
+            self.map.size,
             crate::image_io::depth_map_picture(&texels),
         ))
     }
@@ -194,8 +163,8 @@ impl ShadowMethod for Cssm1 {
         format!(
             "cssm1: {} wavelengths x {}x{} {:?} depth maps ({} bytes/texel); 9-tap PCF per wavelength",
             self.wavelengths,
-            self.size,
-            self.size,
+            self.map.size,
+            self.map.size,
             SHADOW_DEPTH_FORMAT,
             4 * self.wavelengths
         )

@@ -246,36 +246,6 @@ pub fn draw_stochastic(
     }
 }
 
-/// Layout entries of a depth map + comparison sampler (the PCF lookups), from `first`.
-pub fn pcf_layout_entries(
-    first: u32,
-    visibility: wgpu::ShaderStages,
-    dimension: wgpu::TextureViewDimension,
-) -> Vec<wgpu::BindGroupLayoutEntry> {
-    vec![
-        depth_texture_entry(first, visibility, dimension),
-        sampler_entry(first + 1, visibility, wgpu::SamplerBindingType::Comparison),
-    ]
-}
-
-/// The matching bind group entries.
-pub fn pcf_entries<'a>(
-    first: u32,
-    view: &'a wgpu::TextureView,
-    sampler: &'a wgpu::Sampler,
-) -> Vec<wgpu::BindGroupEntry<'a>> {
-    vec![
-        wgpu::BindGroupEntry {
-            binding: first,
-            resource: wgpu::BindingResource::TextureView(view),
-        },
-        wgpu::BindGroupEntry {
-            binding: first + 1,
-            resource: wgpu::BindingResource::Sampler(sampler),
-        },
-    ]
-}
-
 /// Grey picture of a depth map (nearer = darker, 1.0 = white), optionally multiplied by a colour
 /// map of the same size (Gos04 / Fil09).
 pub fn depth_picture(depths: &[f32], tint: Option<&[[f32; 4]]>) -> Vec<u8> {
@@ -400,18 +370,6 @@ pub fn shadow_texture(
     })
 }
 
-/// The comparison sampler of the PCF lookups: compare Less (lit where the receiver is nearer than
-/// the stored depth), bilinear, clamp to edge.
-pub fn compare_sampler(ctx: &GpuContext) -> wgpu::Sampler {
-    ctx.device.create_sampler(&wgpu::SamplerDescriptor {
-        label: Some("shadow compare"),
-        mag_filter: wgpu::FilterMode::Linear,
-        min_filter: wgpu::FilterMode::Linear,
-        compare: Some(wgpu::CompareFunction::Less),
-        ..Default::default()
-    })
-}
-
 /// Bilinear, clamp to edge: the colour maps of Gos04 / Fil09.
 pub fn linear_sampler(ctx: &GpuContext) -> wgpu::Sampler {
     ctx.device.create_sampler(&wgpu::SamplerDescriptor {
@@ -513,8 +471,99 @@ pub fn draw_opaque<'a>(
     }
 }
 
-/// Reads a Depth32Float texture layer back as f32 depths.
-pub fn read_depth(ctx: &GpuContext, texture: &wgpu::Texture, layer: u32) -> Result<Vec<f32>> {
-    let bytes = ctx.read_texture_layer(texture, layer, wgpu::TextureAspect::DepthOnly, 4)?;
-    Ok(bytemuck::cast_slice::<u8, f32>(&bytes).to_vec())
+/// A depth map filtered by the 9-tap PCF (wgsl/pcf9_lookup.wgsl), one layer or one per
+/// wavelength, with its comparison sampler: the shadow data of Williams 78 and End10, the depth
+/// part of Gos04 / Fil09, and CSSM1's layers.
+pub struct PcfDepthMap {
+    pub size: u32,
+    texture: wgpu::Texture,
+    /// Render-target view of each layer.
+    pub layers: Vec<wgpu::TextureView>,
+    /// What the lookup binds: a 2-D view for one layer, a 2-D array otherwise.
+    sampled: wgpu::TextureView,
+    dimension: wgpu::TextureViewDimension,
+    sampler: wgpu::Sampler,
+}
+
+impl PcfDepthMap {
+    pub fn new(ctx: &GpuContext, label: &str, size: u32, layers: u32) -> Result<Self> {
+        use wgpu::TextureUsages as U;
+        let texture = shadow_texture(
+            ctx,
+            label,
+            size,
+            layers,
+            1,
+            SHADOW_DEPTH_FORMAT,
+            U::RENDER_ATTACHMENT | U::TEXTURE_BINDING | U::COPY_SRC,
+        )?;
+        let layer_views = (0..layers)
+            .map(|layer| {
+                texture.create_view(&wgpu::TextureViewDescriptor {
+                    dimension: Some(wgpu::TextureViewDimension::D2),
+                    base_array_layer: layer,
+                    array_layer_count: Some(1),
+                    ..Default::default()
+                })
+            })
+            .collect();
+        let dimension = if layers == 1 {
+            wgpu::TextureViewDimension::D2
+        } else {
+            wgpu::TextureViewDimension::D2Array
+        };
+        let sampled = texture.create_view(&wgpu::TextureViewDescriptor {
+            dimension: Some(dimension),
+            ..Default::default()
+        });
+        // Compare Less: lit where the receiver is nearer than the stored depth; bilinear PCF.
+        let sampler = ctx.device.create_sampler(&wgpu::SamplerDescriptor {
+            label: Some("shadow compare"),
+            mag_filter: wgpu::FilterMode::Linear,
+            min_filter: wgpu::FilterMode::Linear,
+            compare: Some(wgpu::CompareFunction::Less),
+            ..Default::default()
+        });
+        Ok(Self {
+            size,
+            texture,
+            layers: layer_views,
+            sampled,
+            dimension,
+            sampler,
+        })
+    }
+
+    /// Layout entries of the map and its comparison sampler, from binding `first`.
+    pub fn layout_entries(
+        &self,
+        first: u32,
+        visibility: wgpu::ShaderStages,
+    ) -> Vec<wgpu::BindGroupLayoutEntry> {
+        vec![
+            depth_texture_entry(first, visibility, self.dimension),
+            sampler_entry(first + 1, visibility, wgpu::SamplerBindingType::Comparison),
+        ]
+    }
+
+    /// The matching bind group entries.
+    pub fn entries(&self, first: u32) -> Vec<wgpu::BindGroupEntry<'_>> {
+        vec![
+            wgpu::BindGroupEntry {
+                binding: first,
+                resource: wgpu::BindingResource::TextureView(&self.sampled),
+            },
+            wgpu::BindGroupEntry {
+                binding: first + 1,
+                resource: wgpu::BindingResource::Sampler(&self.sampler),
+            },
+        ]
+    }
+
+    /// Reads one layer back as f32 depths.
+    pub fn read(&self, ctx: &GpuContext, layer: u32) -> Result<Vec<f32>> {
+        let bytes =
+            ctx.read_texture_layer(&self.texture, layer, wgpu::TextureAspect::DepthOnly, 4)?;
+        Ok(bytemuck::cast_slice::<u8, f32>(&bytes).to_vec())
+    }
 }

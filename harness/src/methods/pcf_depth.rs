@@ -11,10 +11,9 @@ use anyhow::Result;
 use glam::Mat4;
 
 use super::{
-    begin_depth_pass, compare_sampler, depth_picture, draw_opaque, draw_stochastic,
-    opaque_depth_pipeline, pcf_entries, pcf_layout_entries, read_depth, shadow_texture,
-    stochastic_depth_pipeline, MethodOptions, ShadowMethod, ShadowPass, StochasticCaster,
-    SHADOW_DEPTH_FORMAT,
+    begin_depth_pass, depth_picture, draw_opaque, draw_stochastic, opaque_depth_pipeline,
+    stochastic_depth_pipeline, MethodOptions, PcfDepthMap, ShadowMethod, ShadowPass,
+    StochasticCaster, SHADOW_DEPTH_FORMAT,
 };
 use crate::gpu::{GpuContext, PassTimer};
 use crate::gpu_scene::GpuScene;
@@ -28,11 +27,8 @@ pub enum Variant {
 pub struct PcfDepth {
     variant: Variant,
     include_translucent: bool,
-    size: u32,
     shadow_pass: ShadowPass,
-    depth: wgpu::Texture,
-    depth_view: wgpu::TextureView,
-    sampler: wgpu::Sampler,
+    map: PcfDepthMap,
     opaque_pipeline: wgpu::RenderPipeline,
     /// End10 only: the stochastic pipeline and one monochrome caster group per material.
     stochastic: Option<(wgpu::RenderPipeline, Vec<wgpu::BindGroup>)>,
@@ -52,17 +48,7 @@ impl PcfDepth {
     ) -> Result<Self> {
         let size = options.shadow_map_size;
         let shadow_pass = ShadowPass::new(ctx);
-        use wgpu::TextureUsages as U;
-        let depth = shadow_texture(
-            ctx,
-            "depth shadow map",
-            size,
-            1,
-            1,
-            SHADOW_DEPTH_FORMAT,
-            U::RENDER_ATTACHMENT | U::TEXTURE_BINDING | U::COPY_SRC,
-        )?;
-        let depth_view = depth.create_view(&Default::default());
+        let map = PcfDepthMap::new(ctx, "depth shadow map", size, 1)?;
         let opaque_pipeline = opaque_depth_pipeline(ctx, &shadow_pass, scene, 1)?;
         let stochastic = match variant {
             Variant::Wil78 => None,
@@ -93,11 +79,8 @@ impl PcfDepth {
         Ok(Self {
             variant,
             include_translucent: !options.wil78_ignore_translucent,
-            size,
             shadow_pass,
-            depth,
-            depth_view,
-            sampler: compare_sampler(ctx),
+            map,
             opaque_pipeline,
             stochastic,
         })
@@ -123,7 +106,7 @@ impl ShadowMethod for PcfDepth {
         self.shadow_pass.update(ctx, light_from_world, seed);
         let name = format!("{} depth", self.name());
         ctx.timed_pass(timer, &name, |encoder, ts| {
-            let mut pass = begin_depth_pass(encoder, &self.depth_view, ts);
+            let mut pass = begin_depth_pass(encoder, &self.map.layers[0], ts);
             let casters = scene.draws.iter().filter(|d| {
                 !d.translucent || (self.variant == Variant::Wil78 && self.include_translucent)
             });
@@ -153,18 +136,18 @@ impl ShadowMethod for PcfDepth {
         first: u32,
         visibility: wgpu::ShaderStages,
     ) -> Vec<wgpu::BindGroupLayoutEntry> {
-        pcf_layout_entries(first, visibility, wgpu::TextureViewDimension::D2)
+        self.map.layout_entries(first, visibility)
     }
 
     fn lookup_entries(&self, first: u32) -> Vec<wgpu::BindGroupEntry<'_>> {
-        pcf_entries(first, &self.depth_view, &self.sampler)
+        self.map.entries(first)
     }
 
     fn shadow_map_picture(&self, ctx: &GpuContext) -> Result<(u32, u32, Vec<u8>)> {
         Ok((
-            self.size,
-            self.size,
-            depth_picture(&read_depth(ctx, &self.depth, 0)?, None),
+            self.map.size,
+            self.map.size,
+            depth_picture(&self.map.read(ctx, 0)?, None),
         ))
     }
 
@@ -177,8 +160,8 @@ impl ShadowMethod for PcfDepth {
         format!(
             "{}: {}x{} {:?} depth map, 4 bytes/texel ({what}); 9-tap PCF",
             self.name(),
-            self.size,
-            self.size,
+            self.map.size,
+            self.map.size,
             SHADOW_DEPTH_FORMAT
         )
     }

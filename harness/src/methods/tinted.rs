@@ -13,9 +13,9 @@ use anyhow::Result;
 use glam::Mat4;
 
 use super::{
-    begin_depth_pass, compare_sampler, depth_picture, draw_opaque, linear_sampler,
-    opaque_depth_pipeline, pcf_entries, pcf_layout_entries, read_depth, sampler_entry,
-    shadow_texture, CasterPipeline, MethodOptions, ShadowMethod, ShadowPass, SHADOW_DEPTH_FORMAT,
+    begin_depth_pass, depth_picture, draw_opaque, linear_sampler, opaque_depth_pipeline,
+    sampler_entry, shadow_texture, CasterPipeline, MethodOptions, PcfDepthMap, ShadowMethod,
+    ShadowPass, SHADOW_DEPTH_FORMAT,
 };
 use crate::gpu::{GpuContext, PassTimer};
 use crate::gpu_scene::{texture_entry, GpuScene};
@@ -30,13 +30,10 @@ const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
 
 pub struct Tinted {
     variant: Variant,
-    size: u32,
     shadow_pass: ShadowPass,
-    depth: wgpu::Texture,
-    depth_view: wgpu::TextureView,
+    map: PcfDepthMap,
     color: wgpu::Texture,
     color_view: wgpu::TextureView,
-    compare: wgpu::Sampler,
     linear: wgpu::Sampler,
     opaque_pipeline: wgpu::RenderPipeline,
     product_pipeline: wgpu::RenderPipeline,
@@ -52,15 +49,7 @@ impl Tinted {
         let size = options.shadow_map_size;
         let shadow_pass = ShadowPass::new(ctx);
         use wgpu::TextureUsages as U;
-        let depth = shadow_texture(
-            ctx,
-            "opaque depth map",
-            size,
-            1,
-            1,
-            SHADOW_DEPTH_FORMAT,
-            U::RENDER_ATTACHMENT | U::TEXTURE_BINDING | U::COPY_SRC,
-        )?;
+        let map = PcfDepthMap::new(ctx, "opaque depth map", size, 1)?;
         let color = shadow_texture(
             ctx,
             "transmittance colour map",
@@ -104,12 +93,9 @@ impl Tinted {
         .build(ctx)?;
         Ok(Self {
             variant,
-            size,
-            depth_view: depth.create_view(&Default::default()),
+            map,
             color_view: color.create_view(&Default::default()),
-            depth,
             color,
-            compare: compare_sampler(ctx),
             linear: linear_sampler(ctx),
             opaque_pipeline: opaque_depth_pipeline(ctx, &shadow_pass, scene, 1)?,
             product_pipeline,
@@ -137,7 +123,7 @@ impl ShadowMethod for Tinted {
         self.shadow_pass.update(ctx, light_from_world, seed);
         let name = self.name();
         ctx.timed_pass(timer, &format!("{name} opaque depth"), |encoder, ts| {
-            let mut pass = begin_depth_pass(encoder, &self.depth_view, ts);
+            let mut pass = begin_depth_pass(encoder, &self.map.layers[0], ts);
             draw_opaque(
                 &mut pass,
                 &self.opaque_pipeline,
@@ -164,7 +150,7 @@ impl ShadowMethod for Tinted {
                     // Fil09 tests against the opaque depth (read-only); Gos04 has no depth at all.
                     depth_stencil_attachment: (self.variant == Variant::Fil09).then_some(
                         wgpu::RenderPassDepthStencilAttachment {
-                            view: &self.depth_view,
+                            view: &self.map.layers[0],
                             depth_ops: None,
                             stencil_ops: None,
                         },
@@ -196,7 +182,7 @@ impl ShadowMethod for Tinted {
         first: u32,
         visibility: wgpu::ShaderStages,
     ) -> Vec<wgpu::BindGroupLayoutEntry> {
-        let mut entries = pcf_layout_entries(first, visibility, wgpu::TextureViewDimension::D2);
+        let mut entries = self.map.layout_entries(first, visibility);
         entries.push(texture_entry(first + 2, visibility, true));
         entries.push(sampler_entry(
             first + 3,
@@ -207,7 +193,7 @@ impl ShadowMethod for Tinted {
     }
 
     fn lookup_entries(&self, first: u32) -> Vec<wgpu::BindGroupEntry<'_>> {
-        let mut entries = pcf_entries(first, &self.depth_view, &self.compare);
+        let mut entries = self.map.entries(first);
         entries.push(wgpu::BindGroupEntry {
             binding: first + 2,
             resource: wgpu::BindingResource::TextureView(&self.color_view),
@@ -220,21 +206,25 @@ impl ShadowMethod for Tinted {
     }
 
     fn shadow_map_picture(&self, ctx: &GpuContext) -> Result<(u32, u32, Vec<u8>)> {
-        let depths = read_depth(ctx, &self.depth, 0)?;
+        let depths = self.map.read(ctx, 0)?;
         let colors: Vec<[f32; 4]> = ctx
             .read_texture(&self.color, 4)?
             .chunks_exact(4)
             .map(|c| [c[0], c[1], c[2], c[3]].map(|v| v as f32 / 255.0))
             .collect();
-        Ok((self.size, self.size, depth_picture(&depths, Some(&colors))))
+        Ok((
+            self.map.size,
+            self.map.size,
+            depth_picture(&depths, Some(&colors)),
+        ))
     }
 
     fn describe(&self) -> String {
         format!(
             "{}: {}x{} {:?} opaque depth + {:?} transmittance product ({}), 8 bytes/texel; 9-tap PCF",
             self.name(),
-            self.size,
-            self.size,
+            self.map.size,
+            self.map.size,
             SHADOW_DEPTH_FORMAT,
             COLOR_FORMAT,
             match self.variant {
