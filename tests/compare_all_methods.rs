@@ -11,7 +11,15 @@ fn compare_renders_every_method_and_tabulates_the_marks() {
     let ctx = context();
     let mut scene = load("scenes/analytic/analytic.toml");
     scene.image_size = (160, 90);
-    let algos: Vec<String> = ALGOS.iter().map(|s| s.to_string()).collect();
+    let mut algos: Vec<String> = ALGOS
+        .iter()
+        .filter(|a| runnable(&ctx, a))
+        .map(|s| s.to_string())
+        .collect();
+    // Two full rows of four panels on every backend (the GL fallback has no cssm2-msaa).
+    if algos.len() < ALGOS.len() {
+        algos.push("cssm2".into());
+    }
     let options = MethodOptions {
         shadow_map_size: 512,
         ..Default::default()

@@ -70,7 +70,10 @@ fn a_scene_without_opaque_casters_skips_the_depth_pass_and_still_shadows() {
     assert!(!scene.has_opaque());
     let ctx = context();
     let points = region(-1.0, 1.0, 2.0, -3.0, 3.0);
-    for algo in ["cssm2", "cssm2-msaa"] {
+    for algo in ["cssm2", "cssm2-msaa"]
+        .into_iter()
+        .filter(|a| runnable(&ctx, a))
+    {
         let result = probe_scene(&ctx, &scene, algo, &options(), &points, SEEDS);
         for i in 0..points.len() {
             assert_expected(

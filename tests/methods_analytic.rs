@@ -25,6 +25,9 @@ const RGBA8_TOLERANCE: f32 = 2.0 / 255.0;
 
 fn check_stochastic(algo: &str, options: &MethodOptions, seeds: u32) {
     let ctx = context();
+    if !runnable(&ctx, algo) {
+        return;
+    }
     let scene = load("scenes/analytic/analytic.toml");
     let (points, regions) = all_points();
     let result = probe_scene(&ctx, &scene, algo, options, &points, seeds);
@@ -56,12 +59,41 @@ fn cssm2_msaa_matches_the_analytic_visibility() {
     check_stochastic("cssm2-msaa", &options(), SEEDS);
 }
 
+/// The colour formats this adapter can min-blend. Without FLOAT32_BLENDABLE (wgpu's GL backend on
+/// llvmpipe) Rgba32Float must be refused with an error that names the feature, and is left out.
+fn blendable_formats() -> Vec<wgpu::TextureFormat> {
+    let ctx = context();
+    let mut formats = vec![wgpu::TextureFormat::Rgb10a2Unorm];
+    if ctx.has_feature(wgpu::Features::FLOAT32_BLENDABLE) {
+        formats.push(wgpu::TextureFormat::Rgba32Float);
+    } else {
+        let scene = cssm::gpu_scene::GpuScene::upload(&ctx, &load("scenes/analytic/analytic.toml"))
+            .unwrap();
+        let options = MethodOptions {
+            color_format: wgpu::TextureFormat::Rgba32Float,
+            ..options()
+        };
+        let e = format!(
+            "{:#}",
+            cssm::methods::create("cssm2", &ctx, &scene, &options)
+                .err()
+                .expect("refused")
+        );
+        assert!(
+            e.contains("FLOAT32_BLENDABLE") && e.contains("Rgba16Float"),
+            "{e}"
+        );
+        eprintln!(
+            "SKIPPED: Rgba32Float on {} (no FLOAT32_BLENDABLE; refused as expected)",
+            ctx.adapter_summary()
+        );
+    }
+    formats
+}
+
 #[test]
 fn cssm2_colour_formats_match_the_analytic_visibility() {
-    for format in [
-        wgpu::TextureFormat::Rgb10a2Unorm,
-        wgpu::TextureFormat::Rgba32Float,
-    ] {
+    for format in blendable_formats() {
         check_stochastic(
             "cssm2",
             &MethodOptions {
@@ -82,10 +114,7 @@ fn cssm2_colour_formats_agree_with_rgba16float_seed_for_seed() {
     let scene = load("scenes/analytic/analytic.toml");
     let (points, _) = all_points();
     let reference = probe_scene(&ctx, &scene, "cssm2", &options(), &points, 8);
-    for format in [
-        wgpu::TextureFormat::Rgb10a2Unorm,
-        wgpu::TextureFormat::Rgba32Float,
-    ] {
+    for format in blendable_formats() {
         let other = probe_scene(
             &ctx,
             &scene,
@@ -108,10 +137,13 @@ fn cssm1_and_cssm2_agree_in_expectation() {
     let (points, regions) = all_points();
     let a = probe_scene(&ctx, &scene, "cssm1", &options(), &points, SEEDS);
     let b = probe_scene(&ctx, &scene, "cssm2", &options(), &points, SEEDS);
-    let c = probe_scene(&ctx, &scene, "cssm2-msaa", &options(), &points, SEEDS);
+    let c = runnable(&ctx, "cssm2-msaa")
+        .then(|| probe_scene(&ctx, &scene, "cssm2-msaa", &options(), &points, SEEDS));
     for (i, r) in regions.iter().enumerate() {
         assert_agree(&a, &b, i, &format!("cssm1 vs cssm2: {}", r.describe()));
-        assert_agree(&c, &b, i, &format!("cssm2-msaa vs cssm2: {}", r.describe()));
+        if let Some(c) = &c {
+            assert_agree(c, &b, i, &format!("cssm2-msaa vs cssm2: {}", r.describe()));
+        }
     }
 }
 

@@ -18,7 +18,30 @@ pub fn repo() -> PathBuf {
 }
 
 pub fn context() -> GpuContext {
-    GpuContext::new().expect("a GPU adapter (install mesa-vulkan-drivers for lavapipe)")
+    let ctx = GpuContext::new().expect("a GPU adapter (install mesa-vulkan-drivers for lavapipe)");
+    // CI installs lavapipe, so every test runs there; the GL fallback is for machines without root.
+    if std::env::var_os("CI").is_some() {
+        assert_eq!(
+            ctx.info.backend,
+            wgpu::Backend::Vulkan,
+            "CI must run on Vulkan: {}",
+            ctx.adapter_summary()
+        );
+    }
+    ctx
+}
+
+/// Methods the adapter can run: wgpu's GL backend cannot run `@builtin(sample_mask)` outputs
+/// (gfx-rs/wgpu issue 6085), so CSSM2-MSAA is left out there, with a note on stderr.
+pub fn runnable(ctx: &GpuContext, algo: &str) -> bool {
+    let ok = !(algo == "cssm2-msaa" && ctx.info.backend == wgpu::Backend::Gl);
+    if !ok {
+        eprintln!(
+            "SKIPPED: {algo} on {} (wgpu's GL backend cannot run it)",
+            ctx.adapter_summary()
+        );
+    }
+    ok
 }
 
 pub fn load(rel: &str) -> Scene {

@@ -117,6 +117,12 @@ impl Cssm2 {
     ) -> Result<Self> {
         let format = options.color_format;
         check_color_format(ctx, format)?;
+        if msaa && ctx.info.backend == wgpu::Backend::Gl {
+            bail!(
+                "cssm2-msaa: wgpu's GL backend cannot run @builtin(sample_mask) outputs (naga writes a uint into GLSL's \
+                 int[] gl_SampleMask; gfx-rs/wgpu issue 6085); use a Vulkan adapter (lavapipe: mesa-vulkan-drivers)"
+            );
+        }
         let (samples, pixels) = if msaa {
             (MSAA_SAMPLES, options.shadow_map_size.div_ceil(2))
         } else {
