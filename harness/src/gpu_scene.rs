@@ -65,7 +65,10 @@ pub fn vertex_layout() -> wgpu::VertexBufferLayout<'static> {
     }
 }
 
-fn uniform_entry(binding: u32, visibility: wgpu::ShaderStages) -> wgpu::BindGroupLayoutEntry {
+pub fn uniform_layout_entry(
+    binding: u32,
+    visibility: wgpu::ShaderStages,
+) -> wgpu::BindGroupLayoutEntry {
     wgpu::BindGroupLayoutEntry {
         binding,
         visibility,
@@ -93,13 +96,6 @@ pub fn texture_entry(
         },
         count: None,
     }
-}
-
-pub fn uniform_layout_entry(
-    binding: u32,
-    visibility: wgpu::ShaderStages,
-) -> wgpu::BindGroupLayoutEntry {
-    uniform_entry(binding, visibility)
 }
 
 fn upload_texture(ctx: &GpuContext, image: &TextureImage) -> wgpu::TextureView {
@@ -172,7 +168,7 @@ impl GpuScene {
 
         let draw_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("DrawUniforms"),
-            entries: &[uniform_entry(0, wgpu::ShaderStages::VERTEX)],
+            entries: &[uniform_layout_entry(0, wgpu::ShaderStages::VERTEX)],
         });
         let identity = DrawUniforms {
             world_from_object: glam::Mat4::IDENTITY.to_cols_array_2d(),
@@ -194,7 +190,7 @@ impl GpuScene {
         let material_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("material"),
             entries: &[
-                uniform_entry(0, wgpu::ShaderStages::FRAGMENT),
+                uniform_layout_entry(0, wgpu::ShaderStages::FRAGMENT),
                 texture_entry(1, wgpu::ShaderStages::FRAGMENT, true),
                 wgpu::BindGroupLayoutEntry {
                     binding: 2,

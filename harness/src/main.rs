@@ -41,8 +41,10 @@ enum Command {
     /// Print the visibility I/L at world-space points as CSV: x,y,z,r,g,b,sr,sg,sb
     /// (mean over seeds, then the standard deviation over seeds).
     Probe {
+        /// A scene file (.toml) or a bare .obj.
         scene: PathBuf,
-        /// CSV file of `x,y,z` lines (world-space points on surfaces).
+        /// CSV file of `x,y,z` lines (world-space points on surfaces), or `x,y,z,nx,ny,nz` with
+        /// the surface normal (for the slope-scaled depth bias; without it the constant bias).
         #[arg(long)]
         points: PathBuf,
         #[command(flatten)]
@@ -57,6 +59,7 @@ enum Command {
     /// Render several methods side by side into one labelled PNG and tabulate their mean
     /// visibility at the scene's `[[marks]]`.
     Compare {
+        /// A scene file (.toml, with `[[marks]]` for the table) or a bare .obj.
         scene: PathBuf,
         /// Comma-separated methods.
         #[arg(
@@ -70,6 +73,7 @@ enum Command {
         /// Seeds averaged for the table.
         #[arg(long, default_value_t = 16)]
         seeds: u32,
+        /// Output folder (compare.png, compare.md).
         #[arg(long, default_value = "out")]
         out: PathBuf,
     },
