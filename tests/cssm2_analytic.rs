@@ -106,3 +106,74 @@ fn a_bare_obj_gets_a_light_straight_down() {
         assert_expected(&result, i, GREEN, "bare OBJ, floor under the green pane");
     }
 }
+
+#[test]
+fn a_spot_light_projects_the_same_colours() {
+    // A spot 12 m above the board's centre: perspective shadow map, depth z / w. A floor point p
+    // lies in the shadow of a pane at height h where the pane's point q = p (12 - h) / 12 (the
+    // light is at x = z = 0), so the pane regions' points scaled by 12 / 10 are on the floor below
+    // the panes at h = 2 (and, for the stacked pair, below the upper pane at 3.5 too).
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("spot");
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(
+        dir.join("spot.toml"),
+        format!(
+            "obj = {:?}\nseed = 1\nshadow_map_size = 1024\n[light]\ntype = \"spot\"\nposition = [0.0, 12.0, 0.0]\ndirection = [0.0, -1.0, 0.0]\ncone_angle_deg = 100\n",
+            repo().join("scenes/analytic/board.obj").canonicalize().unwrap()
+        ),
+    )
+    .unwrap();
+    let scene = cssm::scene::config::load(&dir.join("spot.toml")).unwrap();
+    let up = Some(glam::Vec3::Y);
+    let floor_below = |pane: Vec<glam::Vec3>| {
+        pane.into_iter()
+            .map(|q| glam::Vec3::new(q.x * 1.2, 0.0, q.z * 1.2))
+    };
+    let cases: Vec<(&str, Vec<glam::Vec3>, glam::Vec3)> = vec![
+        (
+            "floor below the green pane",
+            floor_below(region(-9.0, -5.0, 2.0, -3.0, 3.0)).collect(),
+            GREEN,
+        ),
+        (
+            "floor below both panes",
+            floor_below(region(-1.0, 1.0, 2.0, -3.0, 3.0)).collect(),
+            GREEN * MAGENTA,
+        ),
+        (
+            "floor below the screen",
+            floor_below(region(5.0, 8.0, 2.0, -3.0, 3.0)).collect(),
+            glam::Vec3::splat(0.875),
+        ),
+        (
+            "the green pane's lit face",
+            region(-9.0, -5.0, 2.0, -3.0, 3.0),
+            glam::Vec3::ONE,
+        ),
+    ];
+    let points: Vec<cssm::probe::ProbePoint> = cases
+        .iter()
+        .flat_map(|(_, pts, _)| {
+            pts.iter().map(|&position| cssm::probe::ProbePoint {
+                position,
+                normal: up,
+            })
+        })
+        .collect();
+    let ctx = context();
+    for algo in ["cssm2", "cssm1"] {
+        let result = probe_points(&ctx, &scene, algo, &options(), &points, SEEDS);
+        let mut i = 0;
+        for (what, pts, expected) in &cases {
+            for _ in pts {
+                assert_expected(
+                    &result,
+                    i,
+                    *expected,
+                    &format!("{algo}, spot light: {what}"),
+                );
+                i += 1;
+            }
+        }
+    }
+}

@@ -48,7 +48,7 @@ pub fn load(rel: &str) -> Scene {
     scene::config::load(&repo().join(rel)).unwrap_or_else(|e| panic!("{rel}: {e:#}"))
 }
 
-/// Probes `points` in `scene` with `algo` over `seeds` seeds.
+/// Probes `points` (no normals: receivers facing the light) in `scene` with `algo` over `seeds`.
 pub fn probe_scene(
     ctx: &GpuContext,
     scene: &Scene,
@@ -57,15 +57,27 @@ pub fn probe_scene(
     points: &[Vec3],
     seeds: u32,
 ) -> ProbeResult {
+    let points: Vec<probe::ProbePoint> = points.iter().map(|&p| p.into()).collect();
+    probe_points(ctx, scene, algo, options, &points, seeds)
+}
+
+/// Probes receiver points (with normals where given) in `scene` with `algo` over `seeds` seeds.
+pub fn probe_points(
+    ctx: &GpuContext,
+    scene: &Scene,
+    algo: &str,
+    options: &MethodOptions,
+    points: &[probe::ProbePoint],
+    seeds: u32,
+) -> ProbeResult {
     let gpu_scene = GpuScene::upload(ctx, scene).expect("upload");
     let method = methods::create(algo, ctx, &gpu_scene, options).expect("method");
-    let points: Vec<probe::ProbePoint> = points.iter().map(|&p| p.into()).collect();
     probe::probe(
         ctx,
         scene,
         &gpu_scene,
         method.as_ref(),
-        &points,
+        points,
         &ProbeOptions {
             seeds,
             ..Default::default()

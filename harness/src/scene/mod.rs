@@ -238,12 +238,20 @@ impl Scene {
             } => {
                 let dir = direction.normalize();
                 let view = Mat4::look_at_rh(position, position + dir, any_up(dir));
-                let mut far: f32 = 1e-3;
-                for c in &corners {
-                    far = far.max(-view.transform_point3(*c).z);
+                // Fit near and far to the geometry in front of the light: perspective depth
+                // z / w packs everything beyond a few times `near` into the last few 2^-11 steps
+                // of an Rgba16Float map, so a near plane far in front of the nearest caster would
+                // leave no precision between casters and receivers.
+                let (mut near, mut far) = (f32::INFINITY, 1e-3f32);
+                for v in self.meshes.iter().flat_map(|m| &m.vertices) {
+                    let depth = -view.transform_point3(Vec3::from(v.position)).z;
+                    far = far.max(depth);
+                    if depth > 0.0 {
+                        near = near.min(depth);
+                    }
                 }
                 let far = far * 1.01 + 1e-3;
-                let near = (far * 1e-3).max(1e-3);
+                let near = (near * 0.95).clamp((far * 1e-3).max(1e-3), far * 0.5);
                 let fov = cone_angle_deg.clamp(1.0, 170.0).to_radians();
                 Mat4::perspective_rh(fov, 1.0, near, far) * view
             }
