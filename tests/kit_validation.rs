@@ -80,11 +80,11 @@ fn every_header_is_complete_and_library_modules_bind_nothing() {
 fn every_module_validates_with_naga_and_emits_all_backends() {
     let dir = out_dir("naga");
     let mut failures = Vec::new();
-    for (name, _) in kit::files() {
-        match validate::naga_check(name) {
+    for (name, composed) in validate::all_composed().expect("compose") {
+        match validate::naga_check_composed(&composed) {
             Ok(report) => {
-                let header = kit::header(name).unwrap();
-                if header.is_pass {
+                let is_pass = kit::header(&name).map(|h| h.is_pass).unwrap_or(true);
+                if is_pass {
                     assert!(
                         !report.entry_points.is_empty(),
                         "wgsl/{name}: pass module without entry points"
@@ -139,7 +139,11 @@ fn every_module_compiles_with_tint() {
         return;
     }
     let reports = validate::tint_check_all(&root, &out_dir("tint")).expect("Tint runs");
-    assert_eq!(reports.len(), kit::files().count());
+    // Every kit file and every shader outside the kit (examples) was compiled.
+    assert_eq!(
+        reports.len(),
+        kit::files().count() + validate::EXTERNAL_SHADERS.len()
+    );
     let errors: Vec<String> = reports
         .iter()
         .flat_map(|r| {

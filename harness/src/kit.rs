@@ -185,29 +185,74 @@ impl Composed {
                 found = (*start, file.clone());
             }
         }
-        format!("wgsl/{}:{}", found.1, line + 1 - found.0)
+        format!("{}:{}", display_path(&found.1), line + 1 - found.0)
+    }
+}
+
+/// A file's path from the repository root: kit files live under `wgsl/`, external shaders
+/// (EXTERNAL_SHADERS of validate.rs) are named from the root already.
+pub fn display_path(file: &str) -> String {
+    if file.starts_with("examples/") {
+        file.to_string()
+    } else {
+        format!("wgsl/{file}")
     }
 }
 
 /// Concatenates `name` after everything it requires.
 pub fn compose(name: &str) -> Result<Composed, KitError> {
+    let files = composition_order(name)?;
+    let texts: Vec<(String, &str)> = files
+        .iter()
+        .map(|f| Ok((f.clone(), source(f)?)))
+        .collect::<Result<_, KitError>>()?;
+    Ok(concatenate(name, texts))
+}
+
+/// Composes a shader that lives outside the kit (an engine's, an example's): the kit files its
+/// `// requires:` line names, in dependency order, then `text` itself.
+pub fn compose_external(name: &str, text: &str) -> Result<Composed, KitError> {
+    let requires = text
+        .lines()
+        .find_map(|l| l.strip_prefix("// requires:"))
+        .unwrap_or("");
+    let mut files: Vec<String> = Vec::new();
+    for dep in requires
+        .split([' ', ','])
+        .map(str::trim)
+        .filter(|d| !d.is_empty() && *d != "none")
+    {
+        for f in composition_order(dep)? {
+            if !files.contains(&f) {
+                files.push(f);
+            }
+        }
+    }
+    let mut texts: Vec<(String, &str)> = files
+        .iter()
+        .map(|f| Ok((f.clone(), source(f)?)))
+        .collect::<Result<_, KitError>>()?;
+    texts.push((name.to_string(), text));
+    Ok(concatenate(name, texts))
+}
+
+fn concatenate(name: &str, texts: Vec<(String, &str)>) -> Composed {
     let mut out = String::new();
     let mut parts = Vec::new();
     let mut line = 1;
-    for file in composition_order(name)? {
-        let text = source(&file)?;
-        parts.push((line, file.clone()));
+    for (file, text) in texts {
+        parts.push((line, file));
         out.push_str(text);
         if !text.ends_with('\n') {
             out.push('\n');
         }
         line += text.lines().count();
     }
-    Ok(Composed {
+    Composed {
         name: name.to_string(),
         source: out,
         parts,
-    })
+    }
 }
 
 /// Headers of all kit files, by path.

@@ -9,7 +9,7 @@ use clap::{Args, Parser, Subcommand};
 use cssm::gpu::GpuContext;
 use cssm::gpu_scene::GpuScene;
 use cssm::methods::{self, MethodOptions};
-use cssm::{image_io, kit, probe, render, scene, validate};
+use cssm::{image_io, probe, render, scene, validate};
 
 #[derive(Parser)]
 #[command(
@@ -374,8 +374,8 @@ fn run_validate() -> Result<()> {
         }
     };
     let mut failed = 0;
-    for (name, _) in kit::files() {
-        let naga = validate::naga_check(name);
+    for (name, composed) in validate::all_composed()? {
+        let naga = validate::naga_check_composed(&composed);
         let naga_word = match &naga {
             Ok(r) => format!(
                 "naga ok ({} entry points, {} backend outputs)",

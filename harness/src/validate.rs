@@ -52,23 +52,29 @@ pub fn naga_module(composed: &Composed) -> Result<(naga::Module, naga::valid::Mo
     Ok((module, info))
 }
 
-/// Validates `name` (composed with what it requires) and writes every backend's output.
+/// Validates kit module `name` (composed with what it requires) and writes every backend's output.
 pub fn naga_check(name: &str) -> Result<NagaReport> {
-    let composed = kit::compose(name)?;
-    let (module, info) = naga_module(&composed)?;
+    naga_check_composed(&kit::compose(name)?)
+}
+
+/// Validates a composed module and writes every backend's output.
+pub fn naga_check_composed(composed: &Composed) -> Result<NagaReport> {
+    let name = kit::display_path(&composed.name);
+    let name = name.as_str();
+    let (module, info) = naga_module(composed)?;
     let (module, info) = naga::back::pipeline_constants::process_overrides(
         &module,
         &info,
         None,
         &Default::default(),
     )
-    .with_context(|| format!("wgsl/{name}: naga could not resolve pipeline overrides"))?;
-    let stem = name.trim_end_matches(".wgsl").replace('/', "__");
+    .with_context(|| format!("{name}: naga could not resolve pipeline overrides"))?;
+    let stem = composed.name.trim_end_matches(".wgsl").replace('/', "__");
     let mut outputs = Vec::new();
 
     let spv =
         naga::back::spv::write_vec(&module, &info, &naga::back::spv::Options::default(), None)
-            .with_context(|| format!("wgsl/{name}: naga SPIR-V output failed"))?;
+            .with_context(|| format!("{name}: naga SPIR-V output failed"))?;
     outputs.push((
         format!("{stem}.spv.txt"),
         format!("{} SPIR-V words\n", spv.len()),
@@ -80,7 +86,7 @@ pub fn naga_check(name: &str) -> Result<NagaReport> {
         &naga::back::msl::Options::default(),
         &naga::back::msl::PipelineOptions::default(),
     )
-    .with_context(|| format!("wgsl/{name}: naga MSL output failed"))?;
+    .with_context(|| format!("{name}: naga MSL output failed"))?;
     outputs.push((format!("{stem}.metal"), msl));
 
     let mut hlsl = String::new();
@@ -90,7 +96,7 @@ pub fn naga_check(name: &str) -> Result<NagaReport> {
         &naga::back::hlsl::PipelineOptions::default(),
     )
     .write(&module, &info, None)
-    .with_context(|| format!("wgsl/{name}: naga HLSL output failed"))?;
+    .with_context(|| format!("{name}: naga HLSL output failed"))?;
     outputs.push((format!("{stem}.hlsl"), hlsl));
 
     let entry_points: Vec<_> = module
@@ -123,7 +129,7 @@ pub fn naga_check(name: &str) -> Result<NagaReport> {
             )
             .and_then(|mut w| w.write())
             .with_context(|| {
-                format!("wgsl/{name}: naga GLSL {tag} output failed for entry point {entry}")
+                format!("{name}: naga GLSL {tag} output failed for entry point {entry}")
             })?;
             outputs.push((format!("{stem}.{entry}.{tag}.glsl"), glsl));
         }
@@ -135,16 +141,34 @@ pub fn naga_check(name: &str) -> Result<NagaReport> {
     })
 }
 
+/// WGSL files of the repository outside `wgsl/` (examples), composed with the kit files they
+/// require; validated like the kit. Paths relative to the repository root.
+pub const EXTERNAL_SHADERS: &[(&str, &str)] = &[(
+    "examples/drop_in/receiver.wgsl",
+    include_str!("../../examples/drop_in/receiver.wgsl"),
+)];
+
+/// Every composed module: the kit's files (by path under `wgsl/`), then EXTERNAL_SHADERS.
+pub fn all_composed() -> Result<Vec<(String, Composed)>> {
+    let mut out = Vec::new();
+    for (name, _) in kit::files() {
+        out.push((name.to_string(), kit::compose(name)?));
+    }
+    for (name, text) in EXTERNAL_SHADERS {
+        out.push((name.to_string(), kit::compose_external(name, text)?));
+    }
+    Ok(out)
+}
+
 /// Writes the composed WGSL of every kit module into `dir`, returning (module, path) pairs.
 pub fn write_composed(dir: &Path) -> Result<Vec<(String, PathBuf)>> {
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     let mut out = Vec::new();
-    for (name, _) in kit::files() {
-        let composed = kit::compose(name)?;
+    for (name, composed) in all_composed()? {
         let path = dir.join(name.replace('/', "__"));
         std::fs::write(&path, &composed.source)
             .with_context(|| format!("cannot write {}", path.display()))?;
-        out.push((name.to_string(), path));
+        out.push((name, path));
     }
     Ok(out)
 }
@@ -217,8 +241,8 @@ pub fn tint_check_all(root: &Path, scratch: &Path) -> Result<Vec<TintReport>> {
     }
     let stdout = String::from_utf8_lossy(&output.stdout);
     let mut reports = Vec::new();
-    for ((name, _), line) in files.iter().zip(stdout.lines()) {
-        let composed = kit::compose(name)?;
+    let composed_all = all_composed()?;
+    for (((name, _), line), (_, composed)) in files.iter().zip(stdout.lines()).zip(&composed_all) {
         let messages = parse_tint_line(line)
             .with_context(|| format!("unreadable Tint output for {name}: {line}"))?
             .into_iter()
