@@ -1,0 +1,137 @@
+//! The kit's random xi (wgsl/stochastic_hash.wgsl) on the GPU is bit-identical to an independent
+//! CPU implementation of the documented hash (PCG3D of Jarzynski & Olano 2020, two rounds, seed
+//! mixed in between), and is uniform on [0, 1): chi-square over 16 bins of 3 x 16,384 variates.
+
+mod common;
+
+use common::*;
+use wgpu::util::DeviceExt as _;
+
+fn pcg3d(mut v: [u32; 3]) -> [u32; 3] {
+    for x in &mut v {
+        *x = x.wrapping_mul(1664525).wrapping_add(1013904223);
+    }
+    v[0] = v[0].wrapping_add(v[1].wrapping_mul(v[2]));
+    v[1] = v[1].wrapping_add(v[2].wrapping_mul(v[0]));
+    v[2] = v[2].wrapping_add(v[0].wrapping_mul(v[1]));
+    for x in &mut v {
+        *x ^= *x >> 16;
+    }
+    v[0] = v[0].wrapping_add(v[1].wrapping_mul(v[2]));
+    v[1] = v[1].wrapping_add(v[2].wrapping_mul(v[0]));
+    v[2] = v[2].wrapping_add(v[0].wrapping_mul(v[1]));
+    v
+}
+
+fn xi(p: [f32; 3], seed: u32) -> [f32; 3] {
+    let h = pcg3d(p.map(f32::to_bits));
+    let mixed = [
+        h[0] ^ seed,
+        h[1] ^ (seed ^ 0x9e37_79b9),
+        h[2] ^ (seed ^ 0x7f4a_7c15),
+    ];
+    pcg3d(mixed).map(|x| (x >> 8) as f32 * (1.0 / 16_777_216.0))
+}
+
+const SHADER: &str = "// requires: stochastic_hash.wgsl\n\
+@group(0) @binding(0) var<storage, read> positions: array<vec4f>;\n\
+@group(0) @binding(1) var<storage, read_write> out: array<vec4f>;\n\
+@compute @workgroup_size(64) fn main(@builtin(global_invocation_id) id: vec3u) {\n\
+    if (id.x >= arrayLength(&positions)) { return; }\n\
+    let p = positions[id.x];\n\
+    out[id.x] = vec4f(cssm_xi(p.xyz, bitcast<u32>(p.w)), 0.0);\n\
+}\n";
+
+#[test]
+fn xi_on_the_gpu_is_bit_identical_to_the_documented_hash_and_uniform() {
+    let ctx = context();
+    let n = 16_384usize;
+    // Positions on a small grid (neighbouring fragments) and a few seeds, as the casters see them.
+    let inputs: Vec<[f32; 4]> = (0..n)
+        .map(|i| {
+            let (x, z) = ((i % 128) as f32 * 0.01, (i / 128) as f32 * 0.01);
+            [x - 0.5, 2.0, z - 0.5, f32::from_bits((i % 4) as u32 + 1)]
+        })
+        .collect();
+    let composed = cssm::kit::compose_external("hash_bits.wgsl", SHADER).unwrap();
+    let module = ctx
+        .device
+        .create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("hash_bits"),
+            source: wgpu::ShaderSource::Wgsl(composed.source.into()),
+        });
+    let pipeline = ctx
+        .device
+        .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+            label: Some("hash_bits"),
+            layout: None,
+            module: &module,
+            entry_point: Some("main"),
+            compilation_options: Default::default(),
+            cache: None,
+        });
+    let input = ctx
+        .device
+        .create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: None,
+            contents: bytemuck::cast_slice(&inputs),
+            usage: wgpu::BufferUsages::STORAGE,
+        });
+    let output = ctx.device.create_buffer(&wgpu::BufferDescriptor {
+        label: None,
+        size: (n * 16) as u64,
+        usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+        mapped_at_creation: false,
+    });
+    let group = ctx.device.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: None,
+        layout: &pipeline.get_bind_group_layout(0),
+        entries: &[
+            wgpu::BindGroupEntry {
+                binding: 0,
+                resource: input.as_entire_binding(),
+            },
+            wgpu::BindGroupEntry {
+                binding: 1,
+                resource: output.as_entire_binding(),
+            },
+        ],
+    });
+    let mut encoder = ctx.device.create_command_encoder(&Default::default());
+    {
+        let mut pass = encoder.begin_compute_pass(&Default::default());
+        pass.set_pipeline(&pipeline);
+        pass.set_bind_group(0, &group, &[]);
+        pass.dispatch_workgroups((n as u32).div_ceil(64), 1, 1);
+    }
+    ctx.queue.submit([encoder.finish()]);
+    let bytes = ctx.read_buffer(&output, (n * 16) as u64).unwrap();
+    let gpu: &[[f32; 4]] = bytemuck::cast_slice(&bytes);
+
+    let mut bins = [0u32; 16];
+    for (i, input) in inputs.iter().enumerate() {
+        let want = xi([input[0], input[1], input[2]], input[3].to_bits());
+        for c in 0..3 {
+            assert_eq!(
+                gpu[i][c].to_bits(),
+                want[c].to_bits(),
+                "variate {i} channel {c}: GPU {} vs CPU {}",
+                gpu[i][c],
+                want[c]
+            );
+            assert!((0.0..1.0).contains(&gpu[i][c]));
+            bins[(gpu[i][c] * 16.0) as usize] += 1;
+        }
+    }
+    // Chi-square with 15 degrees of freedom: 37.7 is its 0.999 quantile, so a uniform hash fails
+    // this one time in a thousand (never, for these fixed inputs, once it has passed).
+    let expected = (3 * n) as f64 / 16.0;
+    let chi2: f64 = bins
+        .iter()
+        .map(|&b| (b as f64 - expected).powi(2) / expected)
+        .sum();
+    assert!(
+        chi2 < 37.7,
+        "xi is not uniform: chi-square {chi2} over bins {bins:?}"
+    );
+}
