@@ -136,10 +136,12 @@ fn render_mean(scene: &Scene, algo: &str) -> Vec<u8> {
     };
     let method = methods::create(algo, &ctx, &gpu_scene, &options).unwrap();
     let mut sum = vec![0f32; (SIZE * SIZE * 3) as usize];
+    let pipelines = cssm::render::LitPipelines::new(&ctx, &gpu_scene, method.as_ref()).unwrap();
     let mut s = scene.clone();
     for k in 0..SEEDS {
         s.seed = scene.seed + k;
-        let out = cssm::render::render(&ctx, &s, &gpu_scene, method.as_ref()).unwrap();
+        let out =
+            cssm::render::render_with(&ctx, &s, &gpu_scene, method.as_ref(), &pipelines).unwrap();
         for (i, px) in out.image.chunks_exact(4).enumerate() {
             for c in 0..3 {
                 sum[3 * i + c] += linear(px[c]);

@@ -81,10 +81,13 @@ pub fn uniform_layout_entry(
     }
 }
 
+/// A 2-D float texture binding. Unfilterable bindings also take depth textures and Rgba32Float
+/// without FLOAT32_FILTERABLE (lookups that only use textureLoad).
 pub fn texture_entry(
     binding: u32,
     visibility: wgpu::ShaderStages,
     filterable: bool,
+    multisampled: bool,
 ) -> wgpu::BindGroupLayoutEntry {
     wgpu::BindGroupLayoutEntry {
         binding,
@@ -92,7 +95,7 @@ pub fn texture_entry(
         ty: wgpu::BindingType::Texture {
             sample_type: wgpu::TextureSampleType::Float { filterable },
             view_dimension: wgpu::TextureViewDimension::D2,
-            multisampled: false,
+            multisampled,
         },
         count: None,
     }
@@ -191,14 +194,14 @@ impl GpuScene {
             label: Some("material"),
             entries: &[
                 uniform_layout_entry(0, wgpu::ShaderStages::FRAGMENT),
-                texture_entry(1, wgpu::ShaderStages::FRAGMENT, true),
+                texture_entry(1, wgpu::ShaderStages::FRAGMENT, true, false),
                 wgpu::BindGroupLayoutEntry {
                     binding: 2,
                     visibility: wgpu::ShaderStages::FRAGMENT,
                     ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
                     count: None,
                 },
-                texture_entry(3, wgpu::ShaderStages::FRAGMENT, true),
+                texture_entry(3, wgpu::ShaderStages::FRAGMENT, true, false),
             ],
         });
         let sampler = device.create_sampler(&wgpu::SamplerDescriptor {

@@ -188,11 +188,12 @@ pub fn probe(
         wavelengths: method.shadow_params()[0],
         _pad: [0; 2],
     };
+    let bias = scene.depth_bias();
     let point_data: Vec<[f32; 4]> = points
         .iter()
         .map(|p| {
             p.position
-                .extend(scene.receiver_bias(p.position, p.normal))
+                .extend(scene.receiver_bias(bias, p.position, p.normal))
                 .to_array()
         })
         .collect();

@@ -175,14 +175,31 @@ fn frame_uniforms(scene: &Scene, method: &dyn ShadowMethod) -> FrameUniforms {
     }
 }
 
-/// Generates the method's shadow data and renders the lit camera view.
+/// Generates the method's shadow data and renders the lit camera view (one frame: builds the
+/// camera pipelines too; frame loops build `LitPipelines` once and call `render_with`).
 pub fn render(
     ctx: &GpuContext,
     scene: &Scene,
     gpu_scene: &GpuScene,
     method: &dyn ShadowMethod,
 ) -> Result<RenderOutput> {
-    let pipelines = LitPipelines::new(ctx, gpu_scene, method)?;
+    render_with(
+        ctx,
+        scene,
+        gpu_scene,
+        method,
+        &LitPipelines::new(ctx, gpu_scene, method)?,
+    )
+}
+
+/// `render` with camera pipelines built by the caller for this method and scene upload.
+pub fn render_with(
+    ctx: &GpuContext,
+    scene: &Scene,
+    gpu_scene: &GpuScene,
+    method: &dyn ShadowMethod,
+    pipelines: &LitPipelines,
+) -> Result<RenderOutput> {
     let mut timer = PassTimer::new(ctx, 24);
     method.generate(
         ctx,

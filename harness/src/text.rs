@@ -52,12 +52,3 @@ pub fn draw_text(
         });
     }
 }
-
-/// Width in pixels of `text` at `size`.
-pub fn text_width(size: f32, text: &str) -> f32 {
-    let font = FontRef::try_from_slice(FONT_BYTES).expect("the embedded font parses");
-    let scaled = font.as_scaled(PxScale::from(size));
-    text.chars()
-        .map(|c| scaled.h_advance(scaled.glyph_id(c)))
-        .sum()
-}

@@ -26,7 +26,7 @@ use super::{
     MethodOptions, ShadowMethod, ShadowPass, SHADOW_DEPTH_FORMAT,
 };
 use crate::gpu::{GpuContext, PassTimer};
-use crate::gpu_scene::{uniform_layout_entry, GpuScene};
+use crate::gpu_scene::{texture_entry, uniform_layout_entry, GpuScene};
 use crate::image_io;
 
 /// Samples per pixel of CSSM2-MSAA (4x is what lavapipe, and every WebGPU device, supports).
@@ -68,25 +68,6 @@ fn min_blend() -> wgpu::BlendState {
     wgpu::BlendState {
         color: min,
         alpha: min,
-    }
-}
-
-/// An unfilterable float texture binding (the lookups only use textureLoad, so Rgba32Float needs
-/// no FLOAT32_FILTERABLE, and depth textures may bind here too).
-fn float_texture_entry(
-    binding: u32,
-    visibility: wgpu::ShaderStages,
-    multisampled: bool,
-) -> wgpu::BindGroupLayoutEntry {
-    wgpu::BindGroupLayoutEntry {
-        binding,
-        visibility,
-        ty: wgpu::BindingType::Texture {
-            sample_type: wgpu::TextureSampleType::Float { filterable: false },
-            view_dimension: wgpu::TextureViewDimension::D2,
-            multisampled,
-        },
-        count: None,
     }
 }
 
@@ -154,7 +135,7 @@ impl Cssm2 {
             .device
             .create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
                 label: Some("cssm2 copy depth"),
-                entries: &[float_texture_entry(0, wgpu::ShaderStages::FRAGMENT, msaa)],
+                entries: &[texture_entry(0, wgpu::ShaderStages::FRAGMENT, false, msaa)],
             });
         let copy_bind_group = ctx.checked("cssm2 copy-depth bind group", || {
             let depth_sample_view = depth.create_view(&wgpu::TextureViewDescriptor {
@@ -460,7 +441,7 @@ impl ShadowMethod for Cssm2 {
         first: u32,
         visibility: wgpu::ShaderStages,
     ) -> Vec<wgpu::BindGroupLayoutEntry> {
-        vec![float_texture_entry(first, visibility, self.msaa())]
+        vec![texture_entry(first, visibility, false, self.msaa())]
     }
 
     fn lookup_entries(&self, first: u32) -> Vec<wgpu::BindGroupEntry<'_>> {

@@ -183,7 +183,7 @@ impl ShadowMethod for Tinted {
         visibility: wgpu::ShaderStages,
     ) -> Vec<wgpu::BindGroupLayoutEntry> {
         let mut entries = self.map.layout_entries(first, visibility);
-        entries.push(texture_entry(first + 2, visibility, true));
+        entries.push(texture_entry(first + 2, visibility, true, false));
         entries.push(sampler_entry(
             first + 3,
             visibility,

@@ -77,11 +77,6 @@ impl Material {
             None => self.transmission[spectrum::band(nm)],
         }
     }
-
-    /// Eq. 1 for this material's uniform parts: rho = (1 - t) * alpha.
-    pub fn rho(&self) -> Vec3 {
-        (Vec3::ONE - self.transmission) * self.alpha
-    }
 }
 
 #[derive(Clone, Debug)]
@@ -178,12 +173,6 @@ impl Scene {
 
     pub fn triangle_count(&self) -> usize {
         self.meshes.iter().map(|m| m.indices.len() / 3).sum()
-    }
-
-    pub fn has_translucent(&self) -> bool {
-        self.meshes
-            .iter()
-            .any(|m| self.materials[m.material].is_translucent())
     }
 
     pub fn has_opaque(&self) -> bool {
@@ -295,9 +284,15 @@ impl Scene {
     }
 
     /// Depth bias for a receiver at `p` with unit normal `n` (facing the light when None), the
-    /// formula of harness/lit_common.wgsl: min(constant + slope tan(theta), max).
-    pub fn receiver_bias(&self, p: Vec3, n: Option<Vec3>) -> f32 {
-        let (constant, slope, max) = self.depth_bias();
+    /// formula of harness/lit_common.wgsl: min(constant + slope tan(theta), max), with
+    /// (constant, slope, max) = `self.depth_bias()` computed once by the caller (it fits the
+    /// light to the whole scene).
+    pub fn receiver_bias(
+        &self,
+        (constant, slope, max): (f32, f32, f32),
+        p: Vec3,
+        n: Option<Vec3>,
+    ) -> f32 {
         let Some(n) = n else { return constant };
         let cos = n.dot(-self.light_direction_at(p)).abs();
         let tan = (1.0 - cos * cos).max(0.0).sqrt() / cos.max(1e-3);
