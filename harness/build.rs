@@ -1,39 +1,35 @@
-//! Embeds every WGSL file under `../wgsl` into the binary, so the CLI runs from any directory
-//! and the validation tests see exactly the files that ship.
+//! Embeds every WGSL file of the kit (`wgsl/`) and of the harness (`harness/wgsl/`, named
+//! `harness/<file>`) into the binary, so the CLI runs from any directory and the validation tests
+//! see exactly the files that ship.
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-fn collect(dir: &Path, root: &Path, out: &mut Vec<(String, PathBuf)>) {
+fn collect(dir: &Path, prefix: &str, out: &mut Vec<(String, PathBuf)>) {
     let mut entries: Vec<_> = std::fs::read_dir(dir)
         .unwrap_or_else(|e| panic!("cannot read {}: {e}", dir.display()))
         .map(|e| e.expect("directory entry").path())
         .collect();
     entries.sort();
     for path in entries {
-        if path.is_dir() {
-            collect(&path, root, out);
-        } else if path.extension().is_some_and(|e| e == "wgsl") {
-            let name = path
-                .strip_prefix(root)
-                .expect("under root")
-                .to_string_lossy()
-                .replace('\\', "/");
-            out.push((name, path));
+        if path.extension().is_some_and(|e| e == "wgsl") {
+            let file = path.file_name().unwrap().to_string_lossy();
+            out.push((format!("{prefix}{file}"), path));
         }
     }
 }
 
 fn main() {
-    let manifest = PathBuf::from(std::env::var("CARGO_MANIFEST_DIR").unwrap());
-    let root = manifest
-        .join("../wgsl")
-        .canonicalize()
-        .expect("wgsl/ next to harness/");
-    println!("cargo:rerun-if-changed={}", root.display());
+    let root = PathBuf::from(std::env::var("CARGO_MANIFEST_DIR").unwrap());
     let mut files = Vec::new();
-    collect(&root, &root, &mut files);
-    let mut code =
-        String::from("/// Every WGSL file of the kit: (path relative to `wgsl/`, source).\n");
+    for (dir, prefix) in [("wgsl", ""), ("harness/wgsl", "harness/")] {
+        let dir = root.join(dir);
+        println!("cargo:rerun-if-changed={}", dir.display());
+        collect(&dir, prefix, &mut files);
+    }
+    let mut code = String::from(
+        "/// Every WGSL file: (kit name, source). Kit files are named as in `wgsl/`, the harness's\n\
+         /// own as `harness/<file>` (they live in `harness/wgsl/`).\n",
+    );
     code.push_str("pub const KIT_FILES: &[(&str, &str)] = &[\n");
     for (name, path) in &files {
         println!("cargo:rerun-if-changed={}", path.display());

@@ -202,5 +202,5 @@ fn absurd_shadow_map_size_is_refused_with_the_limit() {
             .err()
             .expect("refused")
     );
-    assert!(e.contains("unknown --algo") && e.contains("cssm2"), "{e}");
+    assert!(e.contains("unknown method") && e.contains("cssm2"), "{e}");
 }

@@ -4,20 +4,21 @@
 mod common;
 
 use common::*;
-use cssm::methods::{MethodOptions, ALGOS};
+use cssm::methods::{self, MethodOptions};
 
 #[test]
 fn compare_renders_every_method_and_tabulates_the_marks() {
     let ctx = context();
     let mut scene = load("scenes/analytic/analytic.toml");
     scene.image_size = (160, 90);
-    let mut algos: Vec<String> = ALGOS
+    let all = methods::names();
+    let mut algos: Vec<String> = all
         .iter()
         .filter(|a| runnable(&ctx, a))
         .map(|s| s.to_string())
         .collect();
     // Two full rows of four panels on every backend (the GL fallback has no cssm2-msaa).
-    if algos.len() < ALGOS.len() {
+    if algos.len() < all.len() {
         algos.push("cssm2".into());
     }
     let options = MethodOptions {

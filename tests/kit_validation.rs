@@ -1,7 +1,11 @@
-//! Every WGSL file of the kit, composed with what its header `requires:`, validates with naga and
-//! compiles with Tint; every header carries the fields the kit promises.
+//! Every WGSL file of the kit, alone and in every composition its header names (receivers with
+//! every method's visibility module, pass modules with every caster source), validates with naga
+//! and compiles with Tint; every header carries the fields the kit promises; struct layouts the
+//! headers state and the Rust structs that mirror them match naga's layout.
 
-use cssm::{kit, validate};
+use std::collections::BTreeMap;
+
+use cssm::{kit, mirror, validate};
 
 fn out_dir(sub: &str) -> std::path::PathBuf {
     let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join(sub);
@@ -10,19 +14,34 @@ fn out_dir(sub: &str) -> std::path::PathBuf {
 }
 
 #[test]
-fn kit_has_the_modules_the_issue_names() {
+fn kit_has_the_modules_the_issues_name() {
     let names: Vec<&str> = kit::files().map(|(n, _)| n).collect();
     for required in [
         "translucency.wgsl",
         "stochastic_hash.wgsl",
-        "shadow_depth_opaque.wgsl",
+        "caster_mesh.wgsl",
+        "caster_particles.wgsl",
         "cssm2_copy_depth.wgsl",
         "cssm2_translucent.wgsl",
         "cssm2_lookup.wgsl",
+        "visibility_cssm2.wgsl",
+        "shadow_receiver.wgsl",
+        "harness/lit_surface.wgsl",
+        "harness/probe_points.wgsl",
     ] {
         assert!(
             names.contains(&required),
-            "wgsl/{required} is missing; kit has {names:?}"
+            "{required} is missing; kit has {names:?}"
+        );
+    }
+    // wgsl/ is exactly what engines copy: the harness's own modules live in harness/wgsl/.
+    let kit_dir = validate::repo_root().join("wgsl");
+    for entry in std::fs::read_dir(&kit_dir).unwrap() {
+        let path = entry.unwrap().path();
+        assert!(
+            path.extension().is_some_and(|e| e == "wgsl"),
+            "wgsl/ holds only kit modules, found {}",
+            path.display()
         );
     }
 }
@@ -30,9 +49,10 @@ fn kit_has_the_modules_the_issue_names() {
 #[test]
 fn every_header_is_complete_and_library_modules_bind_nothing() {
     for (name, header) in kit::all_headers().expect("headers parse") {
+        let path = kit::display_path(&name);
         assert!(
             header.spdx.contains("MIT") && header.spdx.contains("Apache-2.0"),
-            "wgsl/{name}: SPDX must be permissive (MIT OR Apache-2.0), is {:?}",
+            "{path}: SPDX must be permissive (MIT OR Apache-2.0), is {:?}",
             header.spdx
         );
         let source = kit::source(&name).unwrap();
@@ -43,20 +63,30 @@ fn every_header_is_complete_and_library_modules_bind_nothing() {
             .join("\n");
         assert!(
             head.contains("Paper:"),
-            "wgsl/{name}: header names no paper section or equation"
+            "{path}: header names no paper section or equation"
         );
         assert!(
             head.contains("conventions:"),
-            "wgsl/{name}: header states no conventions"
+            "{path}: header states no conventions"
         );
-        if !header.is_pass {
+        // Headers stay shorter than the code they describe.
+        let code_lines = source
+            .lines()
+            .filter(|l| !l.trim().is_empty() && !l.trim_start().starts_with("//"))
+            .count();
+        let header_lines = head.lines().count();
+        assert!(
+            header_lines <= code_lines.max(12) + 12,
+            "{path}: a {header_lines}-line header over {code_lines} lines of code"
+        );
+        if header.kind == kit::ModuleKind::Library {
             let code: String = source
                 .lines()
                 .filter(|l| !l.trim_start().starts_with("//"))
                 .collect();
             assert!(
                 !code.contains("@group("),
-                "wgsl/{name}: a library module must not declare bindings"
+                "{path}: a library module must not declare bindings"
             );
         }
         // Every listed function really exists in the file.
@@ -68,11 +98,33 @@ fn every_header_is_complete_and_library_modules_bind_nothing() {
                 let fn_name = rest.split('(').next().unwrap().trim();
                 assert!(
                     source.contains(&format!("fn {fn_name}(")),
-                    "wgsl/{name}: `provides:` lists {fn_name}, which the file does not define"
+                    "{path}: `provides:` lists {fn_name}, which the file does not define"
                 );
             }
         }
         kit::composition_order(&name).expect("requires resolve");
+    }
+}
+
+#[test]
+fn receivers_and_caster_passes_compose_with_every_partner() {
+    let compositions = kit::compositions().expect("compositions");
+    let visibility = kit::matching("visibility_*.wgsl");
+    let sources = kit::matching("caster_*.wgsl");
+    assert!(visibility.len() >= 5, "{visibility:?}");
+    assert_eq!(sources, ["caster_mesh.wgsl", "caster_particles.wgsl"]);
+    for receiver in ["harness/lit_surface.wgsl", "harness/probe_points.wgsl"] {
+        for v in &visibility {
+            assert!(
+                compositions.contains(&vec![v.clone(), receiver.to_string()]),
+                "{receiver} is not composed with {v}"
+            );
+        }
+    }
+    for pass in ["cssm2_translucent.wgsl", "stochastic_depth.wgsl"] {
+        for s in &sources {
+            assert!(compositions.contains(&vec![s.clone(), pass.to_string()]));
+        }
     }
 }
 
@@ -83,11 +135,14 @@ fn every_module_validates_with_naga_and_emits_all_backends() {
     for (name, composed) in validate::all_composed().expect("compose") {
         match validate::naga_check_composed(&composed) {
             Ok(report) => {
-                let is_pass = kit::header(&name).map(|h| h.is_pass).unwrap_or(true);
+                let last = name.rsplit('+').next().unwrap();
+                let is_pass = kit::header(last)
+                    .map(|h| h.kind == kit::ModuleKind::Pass)
+                    .unwrap_or(true);
                 if is_pass {
                     assert!(
                         !report.entry_points.is_empty(),
-                        "wgsl/{name}: pass module without entry points"
+                        "{name}: pass module without entry points"
                     );
                     // GLSL ES 310 and 450 core for each entry point.
                     assert_eq!(
@@ -100,7 +155,7 @@ fn every_module_validates_with_naga_and_emits_all_backends() {
                     );
                 }
                 for (file, text) in &report.outputs {
-                    assert!(!text.is_empty(), "wgsl/{name}: empty backend output {file}");
+                    assert!(!text.is_empty(), "{name}: empty backend output {file}");
                     std::fs::write(dir.join(file), text).unwrap();
                 }
             }
@@ -126,6 +181,109 @@ fn naga_failures_name_the_file_and_line() {
     assert!(err.contains("undefined_thing"), "{err}");
 }
 
+/// naga's layout of every named struct of a kit module (composed with the first partner its
+/// header names, if any): (size, member offsets by name).
+fn naga_layouts(module: &str) -> BTreeMap<String, (u32, BTreeMap<String, u32>)> {
+    let header = kit::header(module).unwrap();
+    let partner = header
+        .composes_with
+        .first()
+        .map(|p| kit::matching(p).remove(0));
+    let mut parts: Vec<&str> = partner.iter().map(String::as_str).collect();
+    parts.push(module);
+    let composed = kit::compose_parts(&parts).unwrap();
+    let (ir, _) = validate::naga_module(&composed).unwrap();
+    let mut out = BTreeMap::new();
+    for (_, ty) in ir.types.iter() {
+        if let (Some(name), naga::TypeInner::Struct { members, span }) = (&ty.name, &ty.inner) {
+            let offsets = members
+                .iter()
+                .filter_map(|m| Some((m.name.clone()?, m.offset)))
+                .collect();
+            out.insert(name.clone(), (*span, offsets));
+        }
+    }
+    out
+}
+
+#[test]
+fn rust_structs_that_mirror_wgsl_match_nagas_layout() {
+    let mirrors = mirror::all();
+    assert!(mirrors.len() >= 10, "{} mirrors", mirrors.len());
+    for m in mirrors {
+        let layouts = naga_layouts(m.module);
+        let (span, offsets) = layouts
+            .get(m.wgsl)
+            .unwrap_or_else(|| panic!("{} has no struct {}", m.module, m.wgsl));
+        // A uniform binding must hold the whole struct; WGSL rounds a struct to its alignment,
+        // the Rust side pads it to a 16-byte multiple for uniform buffers.
+        let fits = if m.prefix {
+            m.size >= *span as usize
+        } else {
+            m.size >= *span as usize && m.size <= (*span as usize).next_multiple_of(16)
+        };
+        assert!(
+            fits,
+            "{}: {} bytes, but {} in {} is {span}",
+            m.rust, m.size, m.wgsl, m.module
+        );
+        assert_eq!(
+            m.members.len(),
+            offsets.len(),
+            "{} mirrors {} of the {} members of {}",
+            m.rust,
+            m.members.len(),
+            offsets.len(),
+            m.wgsl
+        );
+        for (member, rust_offset) in &m.members {
+            let wgsl = offsets
+                .get(*member)
+                .unwrap_or_else(|| panic!("{} has no member {member}", m.wgsl));
+            assert_eq!(
+                *rust_offset, *wgsl as usize,
+                "{}.{member}: Rust offset {rust_offset}, WGSL {wgsl} ({})",
+                m.rust, m.module
+            );
+        }
+    }
+}
+
+#[test]
+fn struct_layouts_stated_in_headers_match_nagas_layout() {
+    let mut checked = 0;
+    for (name, header) in kit::all_headers().unwrap() {
+        let stated = kit::stated_layouts(&header);
+        if stated.is_empty() {
+            continue;
+        }
+        let layouts = naga_layouts(&name);
+        for s in stated {
+            let (span, offsets) = layouts
+                .get(&s.name)
+                .unwrap_or_else(|| panic!("{name}: header states struct {}", s.name));
+            assert_eq!(
+                s.size, *span,
+                "{name}: header says {} is {} bytes, naga {span}",
+                s.name, s.size
+            );
+            assert_eq!(s.members.len(), offsets.len(), "{name}: {}", s.name);
+            for (member, offset) in &s.members {
+                assert_eq!(
+                    offsets.get(member),
+                    Some(offset),
+                    "{name}: header says {}.{member} is at {offset}",
+                    s.name
+                );
+            }
+            checked += 1;
+        }
+    }
+    // Every uniform block engines fill is stated with its size (issue: a 68-byte buffer for an
+    // 80-byte struct fails at bind time).
+    assert!(checked >= 10, "only {checked} stated layouts");
+}
+
 #[test]
 fn every_module_compiles_with_tint() {
     let root = validate::repo_root();
@@ -139,21 +297,24 @@ fn every_module_compiles_with_tint() {
         return;
     }
     let reports = validate::tint_check_all(&root, &out_dir("tint")).expect("Tint runs");
-    // Every kit file and every shader outside the kit (examples) was compiled.
+    // Every composition and every shader outside the kit (examples) was compiled.
     assert_eq!(
         reports.len(),
-        kit::files().count() + validate::EXTERNAL_SHADERS.len()
+        kit::compositions().unwrap().len() + validate::EXTERNAL_SHADERS.len()
     );
     let errors: Vec<String> = reports
         .iter()
         .flat_map(|r| {
-            r.errors()
-                .map(move |m| format!("{} ({}): {}", m.location, r.name, m.message))
+            r.messages
+                .iter()
+                .filter(|m| m.kind != "info")
+                .map(move |m| format!("{} ({}): {}: {}", m.location, r.name, m.kind, m.message))
         })
         .collect();
+    // Warnings count too: Chrome prints them for every page that loads the module.
     assert!(
         errors.is_empty(),
-        "Tint rejected kit modules:\n{}",
+        "Tint reported on kit modules:\n{}",
         errors.join("\n")
     );
 }

@@ -1,53 +1,40 @@
 // SPDX-License-Identifier: MIT OR Apache-2.0
-// stochastic_depth.wgsl: pass module. Stochastic transparency shadow depth: a translucent caster
-// writes depth only where its random screen-door decision stops the photon, and is discarded
-// elsewhere. One wavelength per pass: CSSM1 renders it once per wavelength into its own layer,
-// End10 once with a monochrome transmission.
+// stochastic_depth.wgsl: pass module (fragment stage). Stochastic transparency shadow depth: a
+// translucent caster writes depth only where its random screen-door decision stops the photon,
+// and is discarded elsewhere. One wavelength per pass: CSSM1 renders it once per wavelength into
+// its own layer, End10 once with a monochrome transmission.
 // Paper: McGuire & Enderton 2011, sec. 3.2 (CSSM1 generateShadowMap: "render all surfaces;
 //   discard fragments with xi_lambda > rho_lambda"); Enderton et al. 2010 (stochastic
 //   transparency shadow maps); eq. 1 via translucency.wgsl.
-// requires: shadow_caster.wgsl translucency.wgsl stochastic_hash.wgsl
+// requires: shadow_caster.wgsl shadow_pass_binding.wgsl translucency.wgsl stochastic_hash.wgsl
+// composes-with: caster_*.wgsl (concatenated before this file: the vertex stage and the caster)
 // provides:
-//   struct StochasticCaster { transmission: f32, alpha: f32, wavelength: u32 }
-//   @vertex fn vs_stochastic_depth(v: CasterVertex) -> CasterVaryings
+//   struct StochasticDepthPass { transmission_weights: vec3f @0, stream: u32 @12 } (16 bytes)
 //   @fragment fn fs_stochastic_depth(in: CasterVaryings)
 // bindings:
-//   @group(0) @binding(0) var<uniform> shadow_pass: ShadowPassUniforms   (vertex, fragment)
-//   @group(1) @binding(0) var<uniform> draw: DrawUniforms                (vertex)
-//   @group(2) @binding(0) var<uniform> caster: StochasticCaster          (fragment; one per
-//                                                                          material and wavelength)
-//   @group(2) @binding(1) var alpha_map: texture_2d<f32>                  (fragment; coverage in .r)
-//   @group(2) @binding(2) var material_sampler: sampler                   (fragment, filtering)
+//   @group(3) @binding(0) var<uniform> stochastic_depth_pass: StochasticDepthPass   (fragment; 16 bytes)
+//   and those of shadow_pass_binding.wgsl and of the caster source.
 // pipeline: depth only (no colour target), depth write on, compare Less, cull none; opaque
-//   casters go through shadow_depth_opaque.wgsl into the same depth buffer.
-// conventions: see shadow_space.wgsl. Discards where xi >= rho (the photon passes), so
-//   P(depth written) = rho exactly, as in cssm2_translucent.wgsl.
+//   casters go into the same depth buffer first (caster_mesh.wgsl vs_caster_mesh_position).
+// conventions: see shadow_space.wgsl. This pass's t is dot(t_rgb, transmission_weights): CSSM1
+//   gives the one-hot weight of the wavelength's RGB band (the box rule; spectral materials bind
+//   their t at that wavelength in every channel), End10 (1/3, 1/3, 1/3), the mean. `stream` picks
+//   an independent xi per wavelength. Discards where xi >= rho, so P(depth written) = rho
+//   exactly, as in cssm2_translucent.wgsl.
 
-struct StochasticCaster {
-    // t at this wavelength (CSSM1) or the monochrome t (End10), in [0, 1].
-    transmission: f32,
-    // Coverage (MTL d), multiplied by alpha_map.r.
-    alpha: f32,
-    // Which independent xi to draw (stochastic_hash.wgsl cssm_xi1).
-    wavelength: u32,
+struct StochasticDepthPass {
+    transmission_weights: vec3f,
+    stream: u32,
 }
 
-@group(0) @binding(0) var<uniform> shadow_pass: ShadowPassUniforms;
-@group(1) @binding(0) var<uniform> draw: DrawUniforms;
-@group(2) @binding(0) var<uniform> caster: StochasticCaster;
-@group(2) @binding(1) var alpha_map: texture_2d<f32>;
-@group(2) @binding(2) var material_sampler: sampler;
-
-@vertex
-fn vs_stochastic_depth(v: CasterVertex) -> CasterVaryings {
-    return shadow_caster_transform(shadow_pass, draw, v);
-}
+@group(3) @binding(0) var<uniform> stochastic_depth_pass: StochasticDepthPass;
 
 @fragment
 fn fs_stochastic_depth(in: CasterVaryings) {
-    let coverage = caster.alpha * textureSample(alpha_map, material_sampler, in.uv).r;
-    let rho = cssm_rho1(coverage, caster.transmission);
-    if (cssm_xi1(in.world_position, shadow_pass.seed, caster.wavelength) >= rho) {
+    let caster = caster_translucency(in);
+    let t = dot(caster.transmission, stochastic_depth_pass.transmission_weights);
+    let rho = cssm_rho1(caster.coverage, t);
+    if (cssm_xi1(in.world_position, shadow_pass.seed, stochastic_depth_pass.stream) >= rho) {
         discard;
     }
 }

@@ -6,7 +6,7 @@
 //   reflected (not transmitted).
 // requires: none
 // provides:
-//   struct CasterMaterial { transmission: vec3f, alpha: f32 }
+//   struct CasterMaterial { transmission: vec3f @0, alpha: f32 @12 } (16 bytes)
 //   fn cssm_rho(alpha: f32, transmission: vec3f) -> vec3f
 //   fn cssm_rho1(alpha: f32, transmission: f32) -> f32
 // bindings: none (library module)

@@ -26,20 +26,6 @@ pub struct Comparison {
     pub table: String,
 }
 
-/// One line per method for the panel labels.
-fn caption(algo: &str) -> &'static str {
-    match algo {
-        "cssm2" => "CSSM2 (McGuire & Enderton 2011)",
-        "cssm2-msaa" => "CSSM2, 4x MSAA at half resolution",
-        "cssm1" => "CSSM1: one map per wavelength",
-        "wil78" => "Williams 1978: glass is opaque",
-        "end10" => "Enderton 2010: no colour",
-        "gos04" => "Gosselin 2004: colour regardless of depth",
-        "fil09" => "StarCraft II (Filion 2008)",
-        _ => "",
-    }
-}
-
 pub fn compare(
     ctx: &GpuContext,
     scene: &Scene,
@@ -89,7 +75,7 @@ pub fn compare(
             y0 as f32 + 6.0,
             26.0,
             [235, 235, 235],
-            &format!("{algo}: {}", caption(algo)),
+            &format!("{algo}: {}", methods::spec(algo)?.label),
         );
         for (i, m) in marks.iter().enumerate() {
             draw_mark(

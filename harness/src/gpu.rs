@@ -155,25 +155,27 @@ impl GpuContext {
         Ok(())
     }
 
-    /// The shader module for kit file `name`, composed with what it requires. naga validates it
-    /// first, so a broken module fails with naga's message and the kit file and line.
-    pub fn shader(&self, name: &str) -> Result<wgpu::ShaderModule> {
-        if let Some(m) = self.shaders.lock().unwrap().get(name) {
+    /// The shader module of kit files `parts` concatenated in order, each after what it requires
+    /// (`kit::compose_parts`), built once per device. naga validates it first, so a broken module
+    /// fails with naga's message and the kit file and line.
+    pub fn shader(&self, parts: &[&str]) -> Result<wgpu::ShaderModule> {
+        let key = parts.join("+");
+        if let Some(m) = self.shaders.lock().unwrap().get(&key) {
             return Ok(m.clone());
         }
-        let composed = kit::compose(name)?;
+        let composed = kit::compose_parts(parts)?;
         validate::naga_module(&composed)?;
-        let module = self.checked(&format!("shader module wgsl/{name}"), || {
-            self.device
-                .create_shader_module(wgpu::ShaderModuleDescriptor {
-                    label: Some(name),
-                    source: wgpu::ShaderSource::Wgsl(composed.source.clone().into()),
-                })
-        })?;
-        self.shaders
-            .lock()
-            .unwrap()
-            .insert(name.to_string(), module.clone());
+        let module = self.checked(
+            &format!("shader module {}", kit::display_path(&key)),
+            || {
+                self.device
+                    .create_shader_module(wgpu::ShaderModuleDescriptor {
+                        label: Some(&key),
+                        source: wgpu::ShaderSource::Wgsl(composed.source.clone().into()),
+                    })
+            },
+        )?;
+        self.shaders.lock().unwrap().insert(key, module.clone());
         Ok(module)
     }
 

@@ -1,13 +1,14 @@
-//! The scene on the GPU: one vertex and one index buffer, a draw list split into opaque and
-//! translucent casters, and one material bind group per material. Every method and the camera
-//! pass draw from this same upload.
+//! The scene on the GPU: one vertex and one index buffer with a draw list split into opaque and
+//! translucent meshes and one material bind group per material, plus one instance buffer and bind
+//! group per particle system. Every method and the camera pass draw from this same upload.
 
 use anyhow::Result;
 use glam::Vec3;
 use wgpu::util::DeviceExt as _;
 
 use crate::gpu::GpuContext;
-use crate::scene::{Material, Scene, TextureImage, Vertex};
+use crate::mirror::Mirror;
+use crate::scene::{Material, ParticleSystem, Scene, TextureImage, Vertex};
 
 /// One mesh's slice of the shared buffers.
 #[derive(Clone, Debug)]
@@ -28,13 +29,60 @@ pub struct DrawUniforms {
 }
 
 /// Material uniform: `CasterMaterial` (translucency.wgsl) first, so casters bind a prefix of it,
-/// then the albedo the camera pass reads (`SurfaceMaterial`, harness/lit_common.wgsl).
+/// then the albedo the camera pass reads (`SurfaceMaterial`, harness/wgsl/lit_surface.wgsl).
 #[repr(C)]
 #[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
 pub struct MaterialUniforms {
     pub transmission: [f32; 3],
     pub alpha: f32,
     pub albedo: [f32; 4],
+}
+
+/// `ParticleInstance` of particle_billboard.wgsl (an instance-rate vertex stream).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct ParticleInstance {
+    pub center_radius: [f32; 4],
+    pub translucency: [f32; 4],
+}
+
+/// `ParticleSystem` of particle_billboard.wgsl.
+#[repr(C)]
+#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct ParticleSystemUniforms {
+    pub albedo: [f32; 3],
+    pub depth_spread: f32,
+    pub soft_fade: f32,
+    pub _pad: [f32; 3],
+}
+
+pub fn mirrors() -> Vec<Mirror> {
+    vec![
+        crate::mirror!(DrawUniforms => "DrawUniforms" in "shadow_caster.wgsl" {
+            "world_from_object": world_from_object,
+        }),
+        crate::mirror!(prefix MaterialUniforms => "CasterMaterial" in "translucency.wgsl" {
+            "transmission": transmission, "alpha": alpha,
+        }),
+        crate::mirror!(MaterialUniforms => "SurfaceMaterial" in "harness/lit_surface.wgsl" {
+            "caster": transmission, "albedo": albedo,
+        }),
+        crate::mirror!(ParticleSystemUniforms => "ParticleSystem" in "particle_billboard.wgsl" {
+            "albedo": albedo, "depth_spread": depth_spread, "soft_fade": soft_fade,
+        }),
+    ]
+}
+
+/// One particle system on the GPU.
+pub struct GpuParticles {
+    /// The particles in file order (shadow passes are order-independent).
+    pub instances: wgpu::Buffer,
+    /// The same particles as CPU data, for the camera pass's far-to-near order.
+    pub data: Vec<ParticleInstance>,
+    pub count: u32,
+    /// Group 2 of caster_particles.wgsl and particle_camera.wgsl.
+    pub group: wgpu::BindGroup,
+    pub centroid: Vec3,
 }
 
 pub struct GpuScene {
@@ -47,20 +95,44 @@ pub struct GpuScene {
     pub material_layout: wgpu::BindGroupLayout,
     pub material_bind_groups: Vec<wgpu::BindGroup>,
     /// The scene's materials without their texels (those are on the GPU), for methods that
-    /// derive other per-material uniforms (End10's monochrome t, CSSM1's t per wavelength).
+    /// derive other per-material uniforms (CSSM1's t per wavelength).
     pub materials: Vec<Material>,
+    /// Bindings 0-2 of particle_bindings.wgsl.
+    pub particle_layout: wgpu::BindGroupLayout,
+    pub particles: Vec<GpuParticles>,
     /// Per material: (alpha_map, albedo_map) views, for methods that bind other uniforms.
     material_views: Vec<(wgpu::TextureView, wgpu::TextureView)>,
     material_sampler: wgpu::Sampler,
 }
 
-/// The kit's interleaved vertex stream (shadow_caster.wgsl).
+/// The mesh vertex stream of shadow_caster.wgsl (position, normal, uv).
 pub fn vertex_layout() -> wgpu::VertexBufferLayout<'static> {
     const ATTRIBUTES: [wgpu::VertexAttribute; 3] =
         wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32x2];
     wgpu::VertexBufferLayout {
         array_stride: std::mem::size_of::<Vertex>() as u64,
         step_mode: wgpu::VertexStepMode::Vertex,
+        attributes: &ATTRIBUTES,
+    }
+}
+
+/// Positions only, from the same buffer (caster_mesh.wgsl vs_caster_mesh_position).
+pub fn position_layout() -> wgpu::VertexBufferLayout<'static> {
+    const ATTRIBUTES: [wgpu::VertexAttribute; 1] = wgpu::vertex_attr_array![0 => Float32x3];
+    wgpu::VertexBufferLayout {
+        array_stride: std::mem::size_of::<Vertex>() as u64,
+        step_mode: wgpu::VertexStepMode::Vertex,
+        attributes: &ATTRIBUTES,
+    }
+}
+
+/// The instance stream of particle_billboard.wgsl.
+pub fn particle_layout() -> wgpu::VertexBufferLayout<'static> {
+    const ATTRIBUTES: [wgpu::VertexAttribute; 2] =
+        wgpu::vertex_attr_array![0 => Float32x4, 1 => Float32x4];
+    wgpu::VertexBufferLayout {
+        array_stride: std::mem::size_of::<ParticleInstance>() as u64,
+        step_mode: wgpu::VertexStepMode::Instance,
         attributes: &ATTRIBUTES,
     }
 }
@@ -101,6 +173,51 @@ pub fn texture_entry(
     }
 }
 
+pub fn sampler_entry(
+    binding: u32,
+    visibility: wgpu::ShaderStages,
+    ty: wgpu::SamplerBindingType,
+) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility,
+        ty: wgpu::BindingType::Sampler(ty),
+        count: None,
+    }
+}
+
+/// A bind group whose resources are bound at 0, 1, 2, ... in order.
+pub fn bind_group(
+    device: &wgpu::Device,
+    label: &str,
+    layout: &wgpu::BindGroupLayout,
+    resources: &[wgpu::BindingResource<'_>],
+) -> wgpu::BindGroup {
+    let entries: Vec<wgpu::BindGroupEntry> = resources
+        .iter()
+        .enumerate()
+        .map(|(i, resource)| wgpu::BindGroupEntry {
+            binding: i as u32,
+            resource: resource.clone(),
+        })
+        .collect();
+    device.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: Some(label),
+        layout,
+        entries: &entries,
+    })
+}
+
+/// A uniform buffer holding `bytes`.
+pub fn uniform_buffer(ctx: &GpuContext, label: &str, bytes: &[u8]) -> wgpu::Buffer {
+    ctx.device
+        .create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some(label),
+            contents: bytes,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+        })
+}
+
 fn upload_texture(ctx: &GpuContext, image: &TextureImage) -> wgpu::TextureView {
     let format = if image.srgb {
         wgpu::TextureFormat::Rgba8UnormSrgb
@@ -128,6 +245,17 @@ fn upload_texture(ctx: &GpuContext, image: &TextureImage) -> wgpu::TextureView {
             &image.rgba8,
         )
         .create_view(&Default::default())
+}
+
+/// A 1x1 white texture (no coverage or albedo map).
+fn white(srgb: bool) -> TextureImage {
+    TextureImage {
+        path: "1x1 white".into(),
+        width: 1,
+        height: 1,
+        rgba8: vec![255; 4],
+        srgb,
+    }
 }
 
 impl GpuScene {
@@ -158,6 +286,11 @@ impl GpuScene {
             vertices.extend_from_slice(&mesh.vertices);
             indices.extend_from_slice(&mesh.indices);
         }
+        // wgpu refuses zero-sized vertex buffers: a particles-only scene gets one dummy vertex.
+        if vertices.is_empty() {
+            vertices.push(Vertex::default());
+            indices.extend([0, 0, 0]);
+        }
         let vertex_buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("scene vertices"),
             contents: bytemuck::cast_slice(&vertices),
@@ -176,32 +309,22 @@ impl GpuScene {
         let identity = DrawUniforms {
             world_from_object: glam::Mat4::IDENTITY.to_cols_array_2d(),
         };
-        let draw_buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some("DrawUniforms"),
-            contents: bytemuck::bytes_of(&identity),
-            usage: wgpu::BufferUsages::UNIFORM,
-        });
-        let draw_bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("DrawUniforms"),
-            layout: &draw_layout,
-            entries: &[wgpu::BindGroupEntry {
-                binding: 0,
-                resource: draw_buffer.as_entire_binding(),
-            }],
-        });
+        let draw_buffer = uniform_buffer(ctx, "DrawUniforms", bytemuck::bytes_of(&identity));
+        let draw_bind_group = bind_group(
+            device,
+            "DrawUniforms",
+            &draw_layout,
+            &[draw_buffer.as_entire_binding()],
+        );
 
+        let fragment = wgpu::ShaderStages::FRAGMENT;
         let material_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("material"),
             entries: &[
-                uniform_layout_entry(0, wgpu::ShaderStages::FRAGMENT),
-                texture_entry(1, wgpu::ShaderStages::FRAGMENT, true, false),
-                wgpu::BindGroupLayoutEntry {
-                    binding: 2,
-                    visibility: wgpu::ShaderStages::FRAGMENT,
-                    ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
-                    count: None,
-                },
-                texture_entry(3, wgpu::ShaderStages::FRAGMENT, true, false),
+                uniform_layout_entry(0, fragment),
+                texture_entry(1, fragment, true, false),
+                sampler_entry(2, fragment, wgpu::SamplerBindingType::Filtering),
+                texture_entry(3, fragment, true, false),
             ],
         });
         let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
@@ -212,13 +335,6 @@ impl GpuScene {
             min_filter: wgpu::FilterMode::Linear,
             ..Default::default()
         });
-        let white = |srgb| TextureImage {
-            path: "1x1 white".into(),
-            width: 1,
-            height: 1,
-            rgba8: vec![255; 4],
-            srgb,
-        };
         let white_linear = upload_texture(ctx, &white(false));
         let white_srgb = upload_texture(ctx, &white(true));
         let material_views: Vec<(wgpu::TextureView, wgpu::TextureView)> = scene
@@ -249,7 +365,7 @@ impl GpuScene {
                     albedo: m.albedo.extend(1.0).to_array(),
                 };
                 material_bind_group(
-                    device,
+                    ctx,
                     &material_layout,
                     &m.name,
                     bytemuck::bytes_of(&uniforms),
@@ -257,6 +373,27 @@ impl GpuScene {
                     &sampler,
                 )
             })
+            .collect();
+
+        let vertex_fragment = wgpu::ShaderStages::VERTEX_FRAGMENT;
+        let particle_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("particle system"),
+            entries: &[
+                uniform_layout_entry(0, vertex_fragment),
+                texture_entry(1, fragment, true, false),
+                sampler_entry(2, fragment, wgpu::SamplerBindingType::Filtering),
+            ],
+        });
+        let clamp_sampler = device.create_sampler(&wgpu::SamplerDescriptor {
+            label: Some("particle sampler"),
+            mag_filter: wgpu::FilterMode::Linear,
+            min_filter: wgpu::FilterMode::Linear,
+            ..Default::default()
+        });
+        let particles = scene
+            .particles
+            .iter()
+            .map(|system| upload_particles(ctx, &particle_layout, &clamp_sampler, system))
             .collect();
         Self {
             vertex_buffer,
@@ -268,6 +405,8 @@ impl GpuScene {
             material_bind_groups,
             material_views,
             material_sampler: sampler,
+            particle_layout,
+            particles,
             materials: scene
                 .materials
                 .iter()
@@ -281,7 +420,7 @@ impl GpuScene {
     }
 
     /// A bind group in `material_layout` for material `index` with its textures and another
-    /// uniform block at binding 0 (per-wavelength or monochrome casters).
+    /// uniform block at binding 0 (CSSM1's per-wavelength casters).
     pub fn material_bind_group_with(
         &self,
         ctx: &GpuContext,
@@ -290,7 +429,7 @@ impl GpuScene {
         uniform: &[u8],
     ) -> wgpu::BindGroup {
         material_bind_group(
-            &ctx.device,
+            ctx,
             &self.material_layout,
             label,
             uniform,
@@ -305,6 +444,15 @@ impl GpuScene {
 
     pub fn translucent(&self) -> impl Iterator<Item = &Draw> {
         self.draws.iter().filter(|d| d.translucent)
+    }
+
+    pub fn has_opaque(&self) -> bool {
+        self.opaque().next().is_some()
+    }
+
+    /// Translucent meshes or any particles: casters that the stochastic passes draw.
+    pub fn has_translucent(&self) -> bool {
+        self.translucent().next().is_some() || !self.particles.is_empty()
     }
 
     /// Binds the shared buffers (and the draw uniforms at `draw_group`) on a render pass.
@@ -327,39 +475,74 @@ impl GpuScene {
     }
 }
 
+fn upload_particles(
+    ctx: &GpuContext,
+    layout: &wgpu::BindGroupLayout,
+    sampler: &wgpu::Sampler,
+    system: &ParticleSystem,
+) -> GpuParticles {
+    let data: Vec<ParticleInstance> = system
+        .particles
+        .iter()
+        .map(|p| ParticleInstance {
+            center_radius: p.center.extend(p.radius).to_array(),
+            translucency: p.transmission.extend(p.alpha).to_array(),
+        })
+        .collect();
+    let instances = ctx
+        .device
+        .create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some(&system.name),
+            contents: bytemuck::cast_slice(&data),
+            usage: wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_DST,
+        });
+    let uniforms = ParticleSystemUniforms {
+        albedo: system.albedo.to_array(),
+        depth_spread: system.depth_spread,
+        soft_fade: system.soft_fade,
+        _pad: [0.0; 3],
+    };
+    let buffer = uniform_buffer(ctx, &system.name, bytemuck::bytes_of(&uniforms));
+    let texture = upload_texture(ctx, &system.texture);
+    let group = bind_group(
+        &ctx.device,
+        &system.name,
+        layout,
+        &[
+            buffer.as_entire_binding(),
+            wgpu::BindingResource::TextureView(&texture),
+            wgpu::BindingResource::Sampler(sampler),
+        ],
+    );
+    let centroid =
+        system.particles.iter().map(|p| p.center).sum::<Vec3>() / data.len().max(1) as f32;
+    GpuParticles {
+        instances,
+        count: data.len() as u32,
+        data,
+        group,
+        centroid,
+    }
+}
+
 fn material_bind_group(
-    device: &wgpu::Device,
+    ctx: &GpuContext,
     layout: &wgpu::BindGroupLayout,
     label: &str,
     uniform: &[u8],
     (alpha, albedo): &(wgpu::TextureView, wgpu::TextureView),
     sampler: &wgpu::Sampler,
 ) -> wgpu::BindGroup {
-    let buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-        label: Some(label),
-        contents: uniform,
-        usage: wgpu::BufferUsages::UNIFORM,
-    });
-    device.create_bind_group(&wgpu::BindGroupDescriptor {
-        label: Some(label),
+    let buffer = uniform_buffer(ctx, label, uniform);
+    bind_group(
+        &ctx.device,
+        label,
         layout,
-        entries: &[
-            wgpu::BindGroupEntry {
-                binding: 0,
-                resource: buffer.as_entire_binding(),
-            },
-            wgpu::BindGroupEntry {
-                binding: 1,
-                resource: wgpu::BindingResource::TextureView(alpha),
-            },
-            wgpu::BindGroupEntry {
-                binding: 2,
-                resource: wgpu::BindingResource::Sampler(sampler),
-            },
-            wgpu::BindGroupEntry {
-                binding: 3,
-                resource: wgpu::BindingResource::TextureView(albedo),
-            },
+        &[
+            buffer.as_entire_binding(),
+            wgpu::BindingResource::TextureView(alpha),
+            wgpu::BindingResource::Sampler(sampler),
+            wgpu::BindingResource::TextureView(albedo),
         ],
-    })
+    )
 }

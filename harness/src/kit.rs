@@ -1,6 +1,12 @@
-//! The WGSL kit as the harness sees it: every file under `wgsl/`, its header, and composition of a
-//! module with everything it `requires:` (plain concatenation in dependency order, as an engine
-//! that copies the files would do; no preprocessor).
+//! The WGSL kit as the harness sees it: every file under `wgsl/` (and the harness's own under
+//! `harness/wgsl/`), its header, and composition of modules with everything they `requires:`
+//! (plain concatenation in dependency order, each file once, as an engine that copies the files
+//! would do; no preprocessor).
+//!
+//! Two kinds of module are written once and combined by concatenation instead of being written
+//! per combination (header line `composes-with:`): pass modules that take any caster source
+//! (`caster_*.wgsl` first, then e.g. `cssm2_translucent.wgsl`), and receivers that take any
+//! method's visibility module (`visibility_*.wgsl` first, then e.g. `particle_camera.wgsl`).
 
 use std::collections::BTreeMap;
 
@@ -8,36 +14,49 @@ use thiserror::Error;
 
 include!(concat!(env!("OUT_DIR"), "/kit_files.rs"));
 
+/// What a module is, from its code.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ModuleKind {
+    /// Structs, constants and functions only: composes into anything.
+    Library,
+    /// Declares bindings but no entry point (caster sources' shared bindings, visibility modules).
+    Bindings,
+    /// Has entry points.
+    Pass,
+}
+
 /// What a kit file's header says about it.
 #[derive(Debug, Clone)]
 pub struct ModuleHeader {
-    /// Path relative to `wgsl/`, e.g. `cssm2_lookup.wgsl` or `harness/probe_cssm2.wgsl`.
+    /// Kit name: `cssm2_lookup.wgsl`, or `harness/probe_points.wgsl` for the harness's own.
     pub name: String,
     /// The SPDX licence expression.
     pub spdx: String,
-    /// Files that must precede this one when concatenated (paths relative to `wgsl/`).
+    /// Files that must precede this one when concatenated (kit names).
     pub requires: Vec<String>,
+    /// Patterns (`visibility_*.wgsl`) of the modules this one is composed with: exactly one of
+    /// them, concatenated before it. Empty for modules that stand alone.
+    pub composes_with: Vec<String>,
     /// The `provides:` block, one line per public item.
     pub provides: Vec<String>,
-    /// True for pass modules (they declare `@group`/`@binding` or entry points).
-    pub is_pass: bool,
+    pub kind: ModuleKind,
 }
 
 #[derive(Debug, Error)]
 pub enum KitError {
-    #[error("wgsl/{0}: no such kit file")]
+    #[error("{0}: no such kit file")]
     Missing(String),
-    #[error("wgsl/{file}:{line}: {message}")]
+    #[error("{file}:{line}: {message}")]
     Header {
         file: String,
         line: usize,
         message: String,
     },
-    #[error("wgsl/{0}: `requires:` forms a cycle through {1}")]
+    #[error("{0}: `requires:` forms a cycle through {1}")]
     Cycle(String, String),
 }
 
-/// All kit files, by path.
+/// All kit files, by kit name.
 pub fn files() -> impl Iterator<Item = (&'static str, &'static str)> {
     KIT_FILES.iter().copied()
 }
@@ -48,7 +67,7 @@ pub fn source(name: &str) -> Result<&'static str, KitError> {
         .iter()
         .find(|(n, _)| *n == name)
         .map(|(_, s)| *s)
-        .ok_or_else(|| KitError::Missing(name.to_string()))
+        .ok_or_else(|| KitError::Missing(display_path(name)))
 }
 
 /// Parses the leading `//` comment block of a kit file.
@@ -56,14 +75,23 @@ pub fn header(name: &str) -> Result<ModuleHeader, KitError> {
     parse_header(name, source(name)?)
 }
 
+fn list(rest: &str) -> Vec<String> {
+    rest.split([' ', ','])
+        .map(str::trim)
+        .filter(|s| !s.is_empty() && *s != "none")
+        .map(str::to_string)
+        .collect()
+}
+
 pub fn parse_header(name: &str, text: &str) -> Result<ModuleHeader, KitError> {
     let err = |line: usize, message: &str| KitError::Header {
-        file: name.to_string(),
+        file: display_path(name),
         line,
         message: message.to_string(),
     };
     let mut spdx = None;
     let mut requires = None;
+    let mut composes_with = Vec::new();
     let mut provides = Vec::new();
     let mut in_provides = false;
     let mut header_lines = 0;
@@ -87,13 +115,12 @@ pub fn parse_header(name: &str, text: &str) -> Result<ModuleHeader, KitError> {
             continue;
         }
         if let Some(rest) = body.strip_prefix("requires:") {
-            let list: Vec<String> = rest
-                .split([' ', ','])
-                .map(str::trim)
-                .filter(|s| !s.is_empty() && *s != "none")
-                .map(str::to_string)
-                .collect();
-            requires = Some(list);
+            requires = Some(list(rest));
+            in_provides = false;
+        } else if let Some(rest) = body.strip_prefix("composes-with:") {
+            // The patterns, then an explanation in parentheses.
+            let patterns = rest.split('(').next().unwrap_or("");
+            composes_with = list(patterns);
             in_provides = false;
         } else if body.starts_with("provides:") {
             in_provides = true;
@@ -126,50 +153,74 @@ pub fn parse_header(name: &str, text: &str) -> Result<ModuleHeader, KitError> {
         .filter(|l| !l.trim_start().starts_with("//"))
         .collect::<Vec<_>>()
         .join("\n");
-    let is_pass = code.contains("@group(")
-        || code.contains("@vertex")
-        || code.contains("@fragment")
-        || code.contains("@compute");
+    let kind =
+        if code.contains("@vertex") || code.contains("@fragment") || code.contains("@compute") {
+            ModuleKind::Pass
+        } else if code.contains("@group(") {
+            ModuleKind::Bindings
+        } else {
+            ModuleKind::Library
+        };
     Ok(ModuleHeader {
         name: name.to_string(),
         spdx: spdx.unwrap_or_default(),
         requires,
+        composes_with,
         provides,
-        is_pass,
+        kind,
     })
+}
+
+/// Kit files matching `pattern`: a kit name with at most one `*`.
+pub fn matching(pattern: &str) -> Vec<String> {
+    let (head, tail) = pattern.split_once('*').unwrap_or((pattern, ""));
+    let exact = !pattern.contains('*');
+    files()
+        .map(|(n, _)| n)
+        .filter(|n| {
+            if exact {
+                *n == pattern
+            } else {
+                n.starts_with(head) && n.ends_with(tail) && n.len() >= head.len() + tail.len()
+            }
+        })
+        .map(str::to_string)
+        .collect()
 }
 
 /// The files to concatenate for `name`: its transitive `requires:` in dependency order, each once,
 /// followed by `name` itself.
 pub fn composition_order(name: &str) -> Result<Vec<String>, KitError> {
-    fn visit(name: &str, stack: &mut Vec<String>, done: &mut Vec<String>) -> Result<(), KitError> {
-        if done.iter().any(|d| d == name) {
-            return Ok(());
-        }
-        if stack.iter().any(|s| s == name) {
-            return Err(KitError::Cycle(stack[0].clone(), name.to_string()));
-        }
-        stack.push(name.to_string());
-        for dep in header(name)?.requires {
-            source(&dep).map_err(|_| KitError::Header {
-                file: name.to_string(),
-                line: 0,
-                message: format!("`requires:` names {dep}, which is not a kit file"),
-            })?;
-            visit(&dep, stack, done)?;
-        }
-        stack.pop();
-        done.push(name.to_string());
-        Ok(())
-    }
     let mut done = Vec::new();
     visit(name, &mut Vec::new(), &mut done)?;
     Ok(done)
 }
 
+fn visit(name: &str, stack: &mut Vec<String>, done: &mut Vec<String>) -> Result<(), KitError> {
+    if done.iter().any(|d| d == name) {
+        return Ok(());
+    }
+    if stack.iter().any(|s| s == name) {
+        return Err(KitError::Cycle(display_path(&stack[0]), name.to_string()));
+    }
+    stack.push(name.to_string());
+    for dep in header(name)?.requires {
+        source(&dep).map_err(|_| KitError::Header {
+            file: display_path(name),
+            line: 0,
+            message: format!("`requires:` names {dep}, which is not a kit file"),
+        })?;
+        visit(&dep, stack, done)?;
+    }
+    stack.pop();
+    done.push(name.to_string());
+    Ok(())
+}
+
 /// A composed, self-contained WGSL module and where each of its lines came from.
 #[derive(Debug, Clone)]
 pub struct Composed {
+    /// The parts joined with `+`: `caster_mesh.wgsl+cssm2_translucent.wgsl`.
     pub name: String,
     pub source: String,
     /// (first line in `source`, 1-based; file) for each concatenated part.
@@ -189,11 +240,13 @@ impl Composed {
     }
 }
 
-/// A file's path from the repository root: kit files live under `wgsl/`, external shaders
-/// (EXTERNAL_SHADERS of validate.rs) are named from the root already.
+/// A file's path from the repository root: kit files live under `wgsl/`, the harness's under
+/// `harness/wgsl/`, external shaders (EXTERNAL_SHADERS of validate.rs) are named from the root.
 pub fn display_path(file: &str) -> String {
-    if file.starts_with("examples/") {
+    if file.starts_with("examples/") || file.contains('+') {
         file.to_string()
+    } else if let Some(rest) = file.strip_prefix("harness/") {
+        format!("harness/wgsl/{rest}")
     } else {
         format!("wgsl/{file}")
     }
@@ -201,12 +254,25 @@ pub fn display_path(file: &str) -> String {
 
 /// Concatenates `name` after everything it requires.
 pub fn compose(name: &str) -> Result<Composed, KitError> {
-    let files = composition_order(name)?;
+    compose_parts(&[name])
+}
+
+/// Concatenates `parts` in order, each after everything it requires, every file once: e.g.
+/// `["visibility_cssm2.wgsl", "harness/lit_surface.wgsl"]`.
+pub fn compose_parts(parts: &[&str]) -> Result<Composed, KitError> {
+    let mut files: Vec<String> = Vec::new();
+    for part in parts {
+        for f in composition_order(part)? {
+            if !files.contains(&f) {
+                files.push(f);
+            }
+        }
+    }
     let texts: Vec<(String, &str)> = files
         .iter()
         .map(|f| Ok((f.clone(), source(f)?)))
         .collect::<Result<_, KitError>>()?;
-    Ok(concatenate(name, texts))
+    Ok(concatenate(&parts.join("+"), texts))
 }
 
 /// Composes a shader that lives outside the kit (an engine's, an example's): the kit files its
@@ -217,12 +283,8 @@ pub fn compose_external(name: &str, text: &str) -> Result<Composed, KitError> {
         .find_map(|l| l.strip_prefix("// requires:"))
         .unwrap_or("");
     let mut files: Vec<String> = Vec::new();
-    for dep in requires
-        .split([' ', ','])
-        .map(str::trim)
-        .filter(|d| !d.is_empty() && *d != "none")
-    {
-        for f in composition_order(dep)? {
+    for dep in list(requires) {
+        for f in composition_order(&dep)? {
             if !files.contains(&f) {
                 files.push(f);
             }
@@ -255,9 +317,84 @@ fn concatenate(name: &str, texts: Vec<(String, &str)>) -> Composed {
     }
 }
 
-/// Headers of all kit files, by path.
+/// Headers of all kit files, by kit name.
 pub fn all_headers() -> Result<BTreeMap<String, ModuleHeader>, KitError> {
     files()
         .map(|(n, _)| header(n).map(|h| (n.to_string(), h)))
         .collect()
+}
+
+/// Every way the kit's files are used: each file alone, and each module that `composes-with:`
+/// others once with every module its patterns match (methods + receivers, sources + passes).
+pub fn compositions() -> Result<Vec<Vec<String>>, KitError> {
+    let mut out = Vec::new();
+    for (name, header) in all_headers()? {
+        if header.composes_with.is_empty() {
+            out.push(vec![name]);
+            continue;
+        }
+        let mut any = false;
+        for pattern in &header.composes_with {
+            for with in matching(pattern) {
+                any = true;
+                out.push(vec![with, name.clone()]);
+            }
+        }
+        if !any {
+            return Err(KitError::Header {
+                file: display_path(&name),
+                line: 0,
+                message: format!(
+                    "`composes-with: {}` matches no kit file",
+                    header.composes_with.join(" ")
+                ),
+            });
+        }
+    }
+    Ok(out)
+}
+
+/// A struct's layout as a header states it: `struct Name { a: T @0, b: U @16 } (32 bytes)`.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct StatedLayout {
+    pub name: String,
+    /// (member, byte offset).
+    pub members: Vec<(String, u32)>,
+    pub size: u32,
+}
+
+/// The struct layouts a header's `provides:` states (entries with `@offset`s and `(N bytes)`).
+pub fn stated_layouts(header: &ModuleHeader) -> Vec<StatedLayout> {
+    let mut out = Vec::new();
+    for item in &header.provides {
+        let Some(rest) = item.strip_prefix("struct ") else {
+            continue;
+        };
+        let Some((name, body)) = rest.split_once('{') else {
+            continue;
+        };
+        let Some((fields, tail)) = body.rsplit_once('}') else {
+            continue;
+        };
+        let size = tail
+            .trim()
+            .strip_prefix('(')
+            .and_then(|t| t.strip_suffix("bytes)"))
+            .and_then(|n| n.trim().parse().ok());
+        let Some(size) = size else { continue };
+        let members = fields
+            .split(',')
+            .filter_map(|f| {
+                let (member, offset) = f.rsplit_once('@')?;
+                let member = member.split(':').next()?.trim().to_string();
+                Some((member, offset.trim().parse().ok()?))
+            })
+            .collect();
+        out.push(StatedLayout {
+            name: name.trim().to_string(),
+            members,
+            size,
+        });
+    }
+    out
 }

@@ -1,13 +1,16 @@
 //! Harness for the CSSM WGSL kit: validates the modules, runs them headless (lavapipe or any
 //! Vulkan adapter, falling back to GL) over OBJ scenes, and measures what they compute.
 
+pub mod casters;
 pub mod compare;
 pub mod gpu;
 pub mod gpu_scene;
 pub mod image_io;
 pub mod kit;
 pub mod methods;
+pub mod mirror;
 pub mod probe;
+pub mod receivers;
 pub mod render;
 pub mod scene;
 pub mod text;

@@ -85,7 +85,7 @@ enum Command {
 struct MethodArgs {
     /// Shadow method: cssm2, cssm2-msaa and cssm1 (this paper), wil78, end10, gos04, fil09
     /// (the baselines; docs/algorithms.md).
-    #[arg(long, default_value = "cssm2", value_parser = clap::builder::PossibleValuesParser::new(methods::ALGOS))]
+    #[arg(long, default_value = "cssm2", value_parser = clap::builder::PossibleValuesParser::new(methods::names()))]
     algo: String,
     #[command(flatten)]
     variant: VariantArgs,
@@ -329,12 +329,7 @@ fn run_compare(
     out: &Path,
 ) -> Result<()> {
     for a in algos {
-        if !methods::ALGOS.contains(&a.as_str()) {
-            bail!(
-                "--algos: unknown method {a:?}; available: {}",
-                methods::ALGOS.join(", ")
-            );
-        }
+        methods::spec(a).map_err(|e| anyhow::anyhow!("--algos: {e}"))?;
     }
     let (scene, options, ctx) = open(scene_path, variant)?;
     let comparison = cssm::compare::compare(&ctx, &scene, algos, &options, seeds)?;

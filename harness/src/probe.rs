@@ -8,9 +8,10 @@ use wgpu::util::DeviceExt as _;
 use crate::gpu::{GpuContext, PassTimer};
 use crate::gpu_scene::{uniform_layout_entry, GpuScene};
 use crate::methods::ShadowMethod;
+use crate::mirror::Mirror;
 use crate::scene::Scene;
 
-/// `ProbeParams` of harness/probe_common.wgsl (96 bytes with WGSL's padding).
+/// `ProbeParams` of harness/wgsl/probe_points.wgsl.
 #[repr(C)]
 #[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
 struct ProbeParams {
@@ -18,8 +19,15 @@ struct ProbeParams {
     ds_dx: [f32; 2],
     ds_dy: [f32; 2],
     count: u32,
-    wavelengths: u32,
-    _pad: [u32; 2],
+    _pad: [u32; 3],
+}
+
+pub fn mirrors() -> Vec<Mirror> {
+    vec![
+        crate::mirror!(ProbeParams => "ProbeParams" in "harness/probe_points.wgsl" {
+            "light_from_world": light_from_world, "ds_dx": ds_dx, "ds_dy": ds_dy, "count": count,
+        }),
+    ]
 }
 
 #[derive(Clone, Debug)]
@@ -158,8 +166,9 @@ pub fn probe(
             points.len()
         );
     }
-    let (module, entry) = method.probe_module();
-    let shader = ctx.shader(module)?;
+    let visibility = method.visibility();
+    let module = format!("{}+harness/wgsl/probe_points.wgsl", visibility.module);
+    let shader = ctx.shader(&[visibility.module, "harness/probe_points.wgsl"])?;
     let storage = |binding, read_only| wgpu::BindGroupLayoutEntry {
         binding,
         visibility: wgpu::ShaderStages::COMPUTE,
@@ -170,14 +179,14 @@ pub fn probe(
         },
         count: None,
     };
-    let mut entries = vec![
+    let entries = vec![
         uniform_layout_entry(0, wgpu::ShaderStages::COMPUTE),
         storage(1, true),
         storage(2, false),
     ];
-    entries.extend(method.lookup_layout_entries(3, wgpu::ShaderStages::COMPUTE));
 
-    let light_from_world = scene.light_from_world();
+    let light = scene.shadow_light();
+    let light_from_world = light.light_from_world;
     let size = scene.shadow_map_size as f32;
     let f = options.footprint_texels / size;
     let params = ProbeParams {
@@ -185,8 +194,7 @@ pub fn probe(
         ds_dx: [f, 0.0],
         ds_dy: [0.0, f],
         count: points.len() as u32,
-        wavelengths: method.shadow_params()[0],
-        _pad: [0; 2],
+        _pad: [0; 3],
     };
     let bias = scene.depth_bias();
     let point_data: Vec<[f32; 4]> = points
@@ -200,7 +208,7 @@ pub fn probe(
     let out_size = (points.len() * 16) as u64;
 
     let (pipeline, bind_group, out_buffer) =
-        ctx.checked(&format!("probe pipeline (wgsl/{module})"), || {
+        ctx.checked(&format!("probe pipeline ({module})"), || {
             let layout = ctx
                 .device
                 .create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
@@ -211,7 +219,7 @@ pub fn probe(
                 ctx.device
                     .create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
                         label: Some("probe"),
-                        bind_group_layouts: &[Some(&layout)],
+                        bind_group_layouts: &[Some(&layout), None, None, Some(&visibility.layout)],
                         immediate_size: 0,
                     });
             let pipeline = ctx
@@ -220,7 +228,7 @@ pub fn probe(
                     label: Some("probe"),
                     layout: Some(&pipeline_layout),
                     module: &shader,
-                    entry_point: Some(entry),
+                    entry_point: Some("cs_probe"),
                     compilation_options: Default::default(),
                     cache: None,
                 });
@@ -244,26 +252,16 @@ pub fn probe(
                 usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
                 mapped_at_creation: false,
             });
-            let mut bind_entries = vec![
-                wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: params_buffer.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 1,
-                    resource: points_buffer.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 2,
-                    resource: out_buffer.as_entire_binding(),
-                },
-            ];
-            bind_entries.extend(method.lookup_entries(3));
-            let bind_group = ctx.device.create_bind_group(&wgpu::BindGroupDescriptor {
-                label: Some("probe"),
-                layout: &layout,
-                entries: &bind_entries,
-            });
+            let bind_group = crate::gpu_scene::bind_group(
+                &ctx.device,
+                "probe",
+                &layout,
+                &[
+                    params_buffer.as_entire_binding(),
+                    points_buffer.as_entire_binding(),
+                    out_buffer.as_entire_binding(),
+                ],
+            );
             (pipeline, bind_group, out_buffer)
         })?;
 
@@ -275,7 +273,7 @@ pub fn probe(
         method.generate(
             ctx,
             gpu_scene,
-            light_from_world,
+            &light,
             scene.seed.wrapping_add(k),
             &mut timer,
         )?;
@@ -285,6 +283,7 @@ pub fn probe(
                 let mut pass = encoder.begin_compute_pass(&Default::default());
                 pass.set_pipeline(&pipeline);
                 pass.set_bind_group(0, &bind_group, &[]);
+                pass.set_bind_group(3, &visibility.group, &[]);
                 pass.dispatch_workgroups((n as u32).div_ceil(64), 1, 1);
             }
             ctx.queue.submit([encoder.finish()]);

@@ -1,5 +1,6 @@
-//! `cssm render`: the camera view lit by one shadow-casting light through a method's lookup
-//! (harness/lit_<method>.wgsl), the shadow-map picture and the pass timings.
+//! `cssm render`: the camera view lit by one shadow-casting light through a method's visibility
+//! module (harness/wgsl/lit_surface.wgsl composed with the method's visibility_*.wgsl), the
+//! shadow-map picture and the pass timings.
 
 use anyhow::Result;
 use wgpu::util::DeviceExt as _;
@@ -8,21 +9,8 @@ use crate::gpu::{GpuContext, PassTimer};
 use crate::gpu_scene::{self, GpuScene};
 use crate::image_io;
 use crate::methods::ShadowMethod;
-use crate::scene::{LightKind, Scene};
-
-/// `FrameUniforms` of harness/lit_common.wgsl (224 bytes).
-#[repr(C)]
-#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
-struct FrameUniforms {
-    clip_from_world: [[f32; 4]; 4],
-    light_from_world: [[f32; 4]; 4],
-    light_color: [f32; 4],
-    light_position: [f32; 4],
-    spot_direction: [f32; 4],
-    ambient: [f32; 4],
-    bias: [f32; 4],
-    shadow_params: [u32; 4],
-}
+use crate::receivers::ReceiverView;
+use crate::scene::Scene;
 
 const HDR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
 const CAMERA_DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
@@ -39,9 +27,9 @@ pub struct RenderOutput {
     pub gpu_timestamps: bool,
 }
 
-/// The camera pipelines of one method's lit module.
+/// The camera pipelines of one method: lit_surface.wgsl composed with its visibility module.
 pub struct LitPipelines {
-    frame_layout: wgpu::BindGroupLayout,
+    view_layout: wgpu::BindGroupLayout,
     opaque: wgpu::RenderPipeline,
     transmit: wgpu::RenderPipeline,
     reflect_add: wgpu::RenderPipeline,
@@ -49,33 +37,40 @@ pub struct LitPipelines {
 
 impl LitPipelines {
     pub fn new(ctx: &GpuContext, gpu_scene: &GpuScene, method: &dyn ShadowMethod) -> Result<Self> {
-        let module = method.lit_module();
-        let shader = ctx.shader(module)?;
-        let mut entries = vec![gpu_scene::uniform_layout_entry(
+        let visibility = method.visibility();
+        let shader = ctx.shader(&[visibility.module, "harness/lit_surface.wgsl"])?;
+        let entries = [gpu_scene::uniform_layout_entry(
             0,
             wgpu::ShaderStages::VERTEX_FRAGMENT,
         )];
-        entries.extend(method.lookup_layout_entries(1, wgpu::ShaderStages::FRAGMENT));
-        ctx.checked(&format!("camera pipelines (wgsl/{module})"), || {
-            let frame_layout =
-                ctx.device
-                    .create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-                        label: Some("FrameUniforms"),
-                        entries: &entries,
+        ctx.checked(
+            &format!(
+                "camera pipelines ({}+harness/wgsl/lit_surface.wgsl)",
+                visibility.module
+            ),
+            || {
+                let view_layout =
+                    ctx.device
+                        .create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+                            label: Some("ReceiverView"),
+                            entries: &entries,
+                        });
+                let layout = ctx
+                    .device
+                    .create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                        label: Some("camera"),
+                        bind_group_layouts: &[
+                            Some(&view_layout),
+                            Some(&gpu_scene.draw_layout),
+                            Some(&gpu_scene.material_layout),
+                            Some(&visibility.layout),
+                        ],
+                        immediate_size: 0,
                     });
-            let layout = ctx
-                .device
-                .create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-                    label: Some("camera"),
-                    bind_group_layouts: &[
-                        Some(&frame_layout),
-                        Some(&gpu_scene.draw_layout),
-                        Some(&gpu_scene.material_layout),
-                    ],
-                    immediate_size: 0,
-                });
-            let make =
-                |label: &str, entry: &str, blend: Option<wgpu::BlendState>, depth_write: bool| {
+                let make = |label: &str,
+                            entry: &str,
+                            blend: Option<wgpu::BlendState>,
+                            depth_write: bool| {
                     ctx.device
                         .create_render_pipeline(&wgpu::RenderPipelineDescriptor {
                             label: Some(label),
@@ -109,69 +104,45 @@ impl LitPipelines {
                             cache: None,
                         })
                 };
-            let multiply = wgpu::BlendComponent {
-                src_factor: wgpu::BlendFactor::Zero,
-                dst_factor: wgpu::BlendFactor::Src,
-                operation: wgpu::BlendOperation::Add,
-            };
-            let add = wgpu::BlendComponent {
-                src_factor: wgpu::BlendFactor::One,
-                dst_factor: wgpu::BlendFactor::One,
-                operation: wgpu::BlendOperation::Add,
-            };
-            let keep_alpha = wgpu::BlendComponent {
-                src_factor: wgpu::BlendFactor::Zero,
-                dst_factor: wgpu::BlendFactor::One,
-                operation: wgpu::BlendOperation::Add,
-            };
-            Self {
-                opaque: make("camera opaque", "fs_lit_reflect", None, true),
-                transmit: make(
-                    "camera transmit",
-                    "fs_lit_transmit",
-                    Some(wgpu::BlendState {
-                        color: multiply,
-                        alpha: keep_alpha,
-                    }),
-                    false,
-                ),
-                reflect_add: make(
-                    "camera reflect",
-                    "fs_lit_reflect",
-                    Some(wgpu::BlendState {
-                        color: add,
-                        alpha: keep_alpha,
-                    }),
-                    false,
-                ),
-                frame_layout,
-            }
-        })
-    }
-}
-
-fn frame_uniforms(scene: &Scene, method: &dyn ShadowMethod) -> FrameUniforms {
-    let (constant, slope, max) = scene.depth_bias();
-    let spot = match scene.light.kind {
-        LightKind::Spot {
-            direction,
-            cone_angle_deg,
-            ..
-        } => {
-            let d = direction.normalize();
-            [d.x, d.y, d.z, (cone_angle_deg.to_radians() * 0.5).cos()]
-        }
-        LightKind::Directional { .. } => [0.0, -1.0, 0.0, -1.0],
-    };
-    FrameUniforms {
-        clip_from_world: scene.clip_from_world().to_cols_array_2d(),
-        light_from_world: scene.light_from_world().to_cols_array_2d(),
-        light_color: scene.light.color.extend(1.0).to_array(),
-        light_position: scene.light_position_uniform(),
-        spot_direction: spot,
-        ambient: scene.ambient.extend(0.0).to_array(),
-        bias: [constant, slope, max, 0.0],
-        shadow_params: method.shadow_params(),
+                let multiply = wgpu::BlendComponent {
+                    src_factor: wgpu::BlendFactor::Zero,
+                    dst_factor: wgpu::BlendFactor::Src,
+                    operation: wgpu::BlendOperation::Add,
+                };
+                let add = wgpu::BlendComponent {
+                    src_factor: wgpu::BlendFactor::One,
+                    dst_factor: wgpu::BlendFactor::One,
+                    operation: wgpu::BlendOperation::Add,
+                };
+                let keep_alpha = wgpu::BlendComponent {
+                    src_factor: wgpu::BlendFactor::Zero,
+                    dst_factor: wgpu::BlendFactor::One,
+                    operation: wgpu::BlendOperation::Add,
+                };
+                Self {
+                    opaque: make("camera opaque", "fs_lit_reflect", None, true),
+                    transmit: make(
+                        "camera transmit",
+                        "fs_lit_transmit",
+                        Some(wgpu::BlendState {
+                            color: multiply,
+                            alpha: keep_alpha,
+                        }),
+                        false,
+                    ),
+                    reflect_add: make(
+                        "camera reflect",
+                        "fs_lit_reflect",
+                        Some(wgpu::BlendState {
+                            color: add,
+                            alpha: keep_alpha,
+                        }),
+                        false,
+                    ),
+                    view_layout,
+                }
+            },
+        )
     }
 }
 
@@ -204,7 +175,7 @@ pub fn render_with(
     method.generate(
         ctx,
         gpu_scene,
-        scene.light_from_world(),
+        &scene.shadow_light(),
         scene.seed,
         &mut timer,
     )?;
@@ -216,26 +187,22 @@ pub fn render_with(
             "image {width}x{height} exceeds this device's max_texture_dimension_2d {max}"
         );
     }
-    let uniforms = frame_uniforms(scene, method);
+    let uniforms = ReceiverView::new(scene);
     let start = std::time::Instant::now();
     let target = ctx.checked("camera pass", || {
-        let frame_buffer = ctx
+        let view_buffer = ctx
             .device
             .create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some("FrameUniforms"),
+                label: Some("ReceiverView"),
                 contents: bytemuck::bytes_of(&uniforms),
                 usage: wgpu::BufferUsages::UNIFORM,
             });
-        let mut entries = vec![wgpu::BindGroupEntry {
-            binding: 0,
-            resource: frame_buffer.as_entire_binding(),
-        }];
-        entries.extend(method.lookup_entries(1));
-        let frame_bind_group = ctx.device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("FrameUniforms"),
-            layout: &pipelines.frame_layout,
-            entries: &entries,
-        });
+        let view_group = gpu_scene::bind_group(
+            &ctx.device,
+            "ReceiverView",
+            &pipelines.view_layout,
+            &[view_buffer.as_entire_binding()],
+        );
         let extent = wgpu::Extent3d {
             width,
             height,
@@ -305,7 +272,8 @@ pub fn render_with(
                 occlusion_query_set: None,
                 multiview_mask: None,
             });
-            pass.set_bind_group(0, &frame_bind_group, &[]);
+            pass.set_bind_group(0, &view_group, &[]);
+            pass.set_bind_group(3, &method.visibility().group, &[]);
             gpu_scene.bind_geometry(&mut pass, 1);
             pass.set_pipeline(&pipelines.opaque);
             for d in gpu_scene.opaque() {

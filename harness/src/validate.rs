@@ -24,9 +24,9 @@ pub fn naga_module(composed: &Composed) -> Result<(naga::Module, naga::valid::Mo
     let report = |what: &str, line: Option<u32>, rendered: String| {
         let line = line.map(|l| l as usize).unwrap_or(1);
         anyhow::anyhow!(
-            "{}: naga {what} wgsl/{}:\n{rendered}",
+            "{}: naga {what} {}:\n{rendered}",
             composed.locate(line),
-            composed.name
+            kit::display_path(&composed.name)
         )
     };
     let module = naga::front::wgsl::parse_str(&composed.source).map_err(|e| {
@@ -52,11 +52,6 @@ pub fn naga_module(composed: &Composed) -> Result<(naga::Module, naga::valid::Mo
     Ok((module, info))
 }
 
-/// Validates kit module `name` (composed with what it requires) and writes every backend's output.
-pub fn naga_check(name: &str) -> Result<NagaReport> {
-    naga_check_composed(&kit::compose(name)?)
-}
-
 /// Validates a composed module and writes every backend's output.
 pub fn naga_check_composed(composed: &Composed) -> Result<NagaReport> {
     let name = kit::display_path(&composed.name);
@@ -69,7 +64,11 @@ pub fn naga_check_composed(composed: &Composed) -> Result<NagaReport> {
         &Default::default(),
     )
     .with_context(|| format!("{name}: naga could not resolve pipeline overrides"))?;
-    let stem = composed.name.trim_end_matches(".wgsl").replace('/', "__");
+    let stem = composed
+        .name
+        .replace(".wgsl", "")
+        .replace('/', "__")
+        .replace('+', "--");
     let mut outputs = Vec::new();
 
     let spv =
@@ -148,11 +147,14 @@ pub const EXTERNAL_SHADERS: &[(&str, &str)] = &[(
     include_str!("../../examples/drop_in/receiver.wgsl"),
 )];
 
-/// Every composed module: the kit's files (by path under `wgsl/`), then EXTERNAL_SHADERS.
+/// Every composed module: each kit file alone and in every composition its header names
+/// (`kit::compositions`), then EXTERNAL_SHADERS. Named by their parts joined with `+`.
 pub fn all_composed() -> Result<Vec<(String, Composed)>> {
     let mut out = Vec::new();
-    for (name, _) in kit::files() {
-        out.push((name.to_string(), kit::compose(name)?));
+    for parts in kit::compositions()? {
+        let parts: Vec<&str> = parts.iter().map(String::as_str).collect();
+        let composed = kit::compose_parts(&parts)?;
+        out.push((composed.name.clone(), composed));
     }
     for (name, text) in EXTERNAL_SHADERS {
         out.push((name.to_string(), kit::compose_external(name, text)?));
@@ -165,7 +167,7 @@ pub fn write_composed(dir: &Path) -> Result<Vec<(String, PathBuf)>> {
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     let mut out = Vec::new();
     for (name, composed) in all_composed()? {
-        let path = dir.join(name.replace('/', "__"));
+        let path = dir.join(name.replace('/', "__").replace('+', "--"));
         std::fs::write(&path, &composed.source)
             .with_context(|| format!("cannot write {}", path.display()))?;
         out.push((name, path));
@@ -208,7 +210,7 @@ pub enum TintUnavailable {
 
 /// Locates the repository root (the directory with package.json and tests/tint/check.mjs).
 pub fn repo_root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..")
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
 
 pub fn tint_available(root: &Path) -> Result<(), TintUnavailable> {

@@ -4,7 +4,7 @@
 
 pub mod board;
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use cssm::gpu::GpuContext;
 use cssm::gpu_scene::GpuScene;
@@ -14,7 +14,7 @@ use cssm::scene::{self, Scene};
 use glam::Vec3;
 
 pub fn repo() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
 
 pub fn context() -> GpuContext {

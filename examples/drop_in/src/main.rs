@@ -1,6 +1,7 @@
 //! The kit used as an engine would use it, with plain wgpu and no harness: read the WGSL files,
-//! concatenate each with what its header `requires:`, build the three CSSM2 passes (opaque depth,
-//! depth-to-colour copy, min-blended translucent casters) and a lit floor, render, write a PNG.
+//! concatenate each with what its header `requires:`, build the three CSSM2 passes (opaque depth
+//! from a position-only stream, depth-to-colour copy, min-blended translucent casters: the mesh
+//! caster source followed by the CSSM2 decision) and a lit floor, render, write a PNG.
 //!
 //! Scene: a white floor (y = 0, x and z in [-4, 4]) under a green glass pane (y = 1, x in [-3, 0])
 //! and a red one above it (y = 2, x in [-1, 2]), both z in [-1, 1]; a white light straight down;
@@ -50,11 +51,15 @@ fn with_requirements(
     Ok(())
 }
 
-fn shader(device: &wgpu::Device, dir: &Path, file: &str) -> Result<wgpu::ShaderModule> {
+/// One shader from `files` concatenated in order, each after what it requires, every file once.
+fn shader(device: &wgpu::Device, dir: &Path, files: &[&str]) -> Result<wgpu::ShaderModule> {
     let mut source = String::new();
-    with_requirements(dir, file, &mut Vec::new(), &mut source)?;
+    let mut done = Vec::new();
+    for file in files {
+        with_requirements(dir, file, &mut done, &mut source)?;
+    }
     Ok(device.create_shader_module(wgpu::ShaderModuleDescriptor {
-        label: Some(file),
+        label: Some(&files.join("+")),
         source: wgpu::ShaderSource::Wgsl(source.into()),
     }))
 }
@@ -123,8 +128,10 @@ pub fn render() -> Result<(u32, u32, Vec<[f32; 4]>)> {
     // The light: orthographic, straight down, fitted to the floor and the panes' heights.
     let light_view = Mat4::look_at_rh(Vec3::new(0.0, 5.0, 0.0), Vec3::ZERO, Vec3::NEG_Z);
     let light_from_world = Mat4::orthographic_rh(-4.0, 4.0, -4.0, 4.0, 0.5, 6.0) * light_view;
-    // ShadowPassUniforms { light_from_world, seed } padded to 80 bytes; DrawUniforms = identity.
+    // ShadowPassUniforms (96 bytes): light_from_world @0, light_position @64 (towards the light,
+    // w = 0: directional), seed @80; DrawUniforms = identity.
     let mut pass_uniforms = light_from_world.to_cols_array().to_vec();
+    pass_uniforms.extend([0.0, 1.0, 0.0, 0.0]);
     pass_uniforms.extend([f32::from_bits(7), 0.0, 0.0, 0.0]);
     let pass_buffer = uniform_buffer(&device, bytemuck::cast_slice(&pass_uniforms));
     let draw_buffer = uniform_buffer(
@@ -183,13 +190,18 @@ pub fn render() -> Result<(u32, u32, Vec<[f32; 4]>)> {
         })
     };
     // Layout None: wgpu derives each pipeline's bind group layouts from its shader.
+    let position_layout = wgpu::VertexBufferLayout {
+        array_stride: 32,
+        step_mode: wgpu::VertexStepMode::Vertex,
+        attributes: &wgpu::vertex_attr_array![0 => Float32x3],
+    };
     let pipeline = |module: &wgpu::ShaderModule,
                     vs: &str,
                     fs: Option<(&str, wgpu::ColorTargetState)>,
-                    buffers: bool,
+                    buffers: Option<&wgpu::VertexBufferLayout>,
                     depth| {
         let targets = fs.as_ref().map(|(_, t)| [Some(t.clone())]);
-        let vertex_buffers = [Some(vertex_layout.clone())];
+        let vertex_buffers = [buffers.cloned()];
         device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
             label: Some(vs),
             layout: None,
@@ -197,7 +209,11 @@ pub fn render() -> Result<(u32, u32, Vec<[f32; 4]>)> {
                 module,
                 entry_point: Some(vs),
                 compilation_options: Default::default(),
-                buffers: if buffers { &vertex_buffers } else { &[] },
+                buffers: if buffers.is_some() {
+                    &vertex_buffers
+                } else {
+                    &[]
+                },
             },
             primitive: Default::default(),
             depth_stencil: depth,
@@ -222,14 +238,15 @@ pub fn render() -> Result<(u32, u32, Vec<[f32; 4]>)> {
         dst_factor: wgpu::BlendFactor::One,
         operation: wgpu::BlendOperation::Min,
     };
+    // Opaque casters: the mesh caster source's position-only entry, no fragment stage.
     let opaque = pipeline(
-        &shader(&device, &dir, "shadow_depth_opaque.wgsl")?,
-        "vs_shadow_depth_opaque",
+        &shader(&device, &dir, &["caster_mesh.wgsl"])?,
+        "vs_caster_mesh_position",
         None,
-        true,
+        Some(&position_layout),
         depth_state(true, wgpu::CompareFunction::Less),
     );
-    let copy_module = shader(&device, &dir, "cssm2_copy_depth.wgsl")?;
+    let copy_module = shader(&device, &dir, &["cssm2_copy_depth.wgsl"])?;
     let copy = pipeline(
         &copy_module,
         "vs_cssm2_copy_depth",
@@ -237,28 +254,34 @@ pub fn render() -> Result<(u32, u32, Vec<[f32; 4]>)> {
             "fs_cssm2_copy_depth",
             color_state(wgpu::TextureFormat::Rgba16Float, None),
         )),
-        false,
+        None,
         None,
     );
-    let translucent_module = shader(&device, &dir, "cssm2_translucent.wgsl")?;
+    // Translucent casters: a caster source (here the kit's mesh source; an engine may write its
+    // own) followed by the CSSM2 pass module.
+    let translucent_module = shader(
+        &device,
+        &dir,
+        &["caster_mesh.wgsl", "cssm2_translucent.wgsl"],
+    )?;
     let blend = Some(wgpu::BlendState {
         color: min,
         alpha: min,
     });
     let translucent = pipeline(
         &translucent_module,
-        "vs_cssm2_translucent",
+        "vs_caster_mesh",
         Some((
             "fs_cssm2_translucent",
             color_state(wgpu::TextureFormat::Rgba16Float, blend),
         )),
-        true,
+        Some(&vertex_layout),
         depth_state(false, wgpu::CompareFunction::Less),
     );
     let floor_module = shader(
         &device,
         Path::new(env!("CARGO_MANIFEST_DIR")),
-        "receiver.wgsl",
+        &["receiver.wgsl"],
     )?;
     let floor_layout = wgpu::VertexBufferLayout {
         array_stride: 32,

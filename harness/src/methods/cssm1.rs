@@ -1,32 +1,88 @@
 //! CSSM1 (paper sec. 3.2): one stochastic depth shadow map per wavelength, a layer each of a
-//! Depth32Float array. Per wavelength: opaque casters (wgsl/shadow_depth_opaque.wgsl), then
-//! translucent casters that discard where xi_lambda >= rho_lambda (wgsl/stochastic_depth.wgsl),
-//! with t_lambda from the material (spectral samples, or the box rule for RGB materials; see
-//! scene/spectrum.rs and wgsl/cssm1_lookup.wgsl). Lookup: 9-tap PCF per layer, band means to RGB.
+//! Depth32Float array. Per wavelength: opaque casters (caster_mesh.wgsl's position-only depth
+//! pass), then translucent casters that discard where xi_lambda >= rho_lambda
+//! (wgsl/stochastic_depth.wgsl) with the wavelength's own xi stream. t_lambda: RGB materials and
+//! particles give their band's t (the box rule, through the pass's one-hot weights); spectral
+//! materials bind their t at that wavelength (scene/spectrum.rs). Lookup: visibility_cssm1.wgsl,
+//! 9-tap PCF per layer, band means to RGB.
 
 use anyhow::{bail, Result};
-use glam::Mat4;
 
-use super::{
-    begin_depth_pass, draw_opaque, draw_stochastic, opaque_depth_pipeline,
-    stochastic_depth_pipeline, MethodOptions, PcfDepthMap, ShadowMethod, ShadowPass,
-    StochasticCaster, SHADOW_DEPTH_FORMAT,
+use super::{params_buffer, uniform_type, MethodOptions, PcfDepthMap, ShadowMethod, Visibility};
+use crate::casters::{
+    begin_depth_pass, draw_opaque, opaque_depth_pipeline, CasterPass, CasterPipelines, ShadowLight,
+    ShadowPass, SHADOW_DEPTH_FORMAT,
 };
 use crate::gpu::{GpuContext, PassTimer};
-use crate::gpu_scene::GpuScene;
+use crate::gpu_scene::{bind_group, uniform_layout_entry, GpuScene, MaterialUniforms};
+use crate::mirror::Mirror;
 use crate::scene::spectrum;
 
 /// CSSM1_MAX_WAVELENGTHS of wgsl/cssm1_lookup.wgsl.
 pub const MAX_WAVELENGTHS: u32 = 16;
+
+/// `StochasticDepthPass` of wgsl/stochastic_depth.wgsl.
+#[repr(C)]
+#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct StochasticDepthPass {
+    pub transmission_weights: [f32; 3],
+    pub stream: u32,
+}
+
+/// `Cssm1Params` of wgsl/visibility_cssm1.wgsl, padded to a 16-byte uniform.
+#[repr(C)]
+#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+struct Cssm1Params {
+    wavelengths: u32,
+    _pad: [u32; 3],
+}
+
+pub fn mirrors() -> Vec<Mirror> {
+    vec![
+        crate::mirror!(StochasticDepthPass => "StochasticDepthPass" in "stochastic_depth.wgsl" {
+            "transmission_weights": transmission_weights, "stream": stream,
+        }),
+        crate::mirror!(Cssm1Params => "Cssm1Params" in "visibility_cssm1.wgsl" {
+            "wavelengths": wavelengths,
+        }),
+    ]
+}
+
+impl StochasticDepthPass {
+    /// The pass's group 3 (its layout and a group holding this value).
+    pub fn group(&self, ctx: &GpuContext) -> (wgpu::BindGroupLayout, wgpu::BindGroup) {
+        let layout = ctx
+            .device
+            .create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+                label: Some("StochasticDepthPass"),
+                entries: &[uniform_layout_entry(0, wgpu::ShaderStages::FRAGMENT)],
+            });
+        let buffer = params_buffer(ctx, "StochasticDepthPass", bytemuck::bytes_of(self));
+        let group = bind_group(
+            &ctx.device,
+            "StochasticDepthPass",
+            &layout,
+            &[buffer.as_entire_binding()],
+        );
+        (layout, group)
+    }
+}
+
+/// One wavelength's pass: its group 3 and, when the scene has spectral materials, the material
+/// groups holding t at this wavelength.
+struct Wavelength {
+    group: wgpu::BindGroup,
+    materials: Option<Vec<wgpu::BindGroup>>,
+}
 
 pub struct Cssm1 {
     wavelengths: u32,
     shadow_pass: ShadowPass,
     map: PcfDepthMap,
     opaque_pipeline: wgpu::RenderPipeline,
-    stochastic_pipeline: wgpu::RenderPipeline,
-    /// [wavelength][material] caster groups.
-    caster_groups: Vec<Vec<wgpu::BindGroup>>,
+    stochastic: CasterPipelines,
+    passes: Vec<Wavelength>,
+    visibility: Visibility,
 }
 
 impl Cssm1 {
@@ -44,33 +100,76 @@ impl Cssm1 {
         let size = options.shadow_map_size;
         let shadow_pass = ShadowPass::new(ctx);
         let map = PcfDepthMap::new(ctx, "cssm1 depth maps", size, n)?;
-        let caster_groups = (0..n)
+        let spectral = scene
+            .materials
+            .iter()
+            .any(|m| m.spectral_transmission.is_some());
+        let mut layout = None;
+        let passes = (0..n)
             .map(|w| {
-                (0..scene.materials.len())
-                    .map(|m| {
-                        let caster = StochasticCaster {
-                            transmission: scene.materials[m].transmission_at(w, n),
-                            alpha: scene.materials[m].alpha,
-                            wavelength: w,
-                            _pad: 0,
-                        };
-                        scene.material_bind_group_with(
-                            ctx,
-                            m,
-                            "cssm1 caster",
-                            bytemuck::bytes_of(&caster),
-                        )
-                    })
-                    .collect()
+                let band = spectrum::band(spectrum::wavelength_nm(w, n));
+                let mut weights = [0.0; 3];
+                weights[band] = 1.0;
+                let (l, group) = StochasticDepthPass {
+                    transmission_weights: weights,
+                    stream: w,
+                }
+                .group(ctx);
+                layout.get_or_insert(l);
+                // Spectral materials: t at this wavelength in every channel, so any one-hot
+                // weight reads it; RGB materials keep their own groups.
+                let materials = spectral.then(|| {
+                    (0..scene.materials.len())
+                        .map(|m| {
+                            let material = &scene.materials[m];
+                            let t = material.transmission_at(w, n);
+                            let uniforms = MaterialUniforms {
+                                transmission: [t; 3],
+                                alpha: material.alpha,
+                                albedo: material.albedo.extend(1.0).to_array(),
+                            };
+                            scene.material_bind_group_with(
+                                ctx,
+                                m,
+                                "cssm1 caster",
+                                bytemuck::bytes_of(&uniforms),
+                            )
+                        })
+                        .collect()
+                });
+                Wavelength { group, materials }
             })
             .collect();
+        let layout = layout.expect("at least 3 wavelengths");
+        let stochastic = CasterPass {
+            label: "cssm1 stochastic depth",
+            module: "stochastic_depth.wgsl",
+            fragment_entry: "fs_stochastic_depth",
+            targets: vec![],
+            pass_layout: Some(&layout),
+            depth: Some((true, wgpu::CompareFunction::Less)),
+            sample_count: 1,
+        }
+        .build(ctx, &shadow_pass, scene)?;
+        let params = params_buffer(
+            ctx,
+            "Cssm1Params",
+            bytemuck::bytes_of(&Cssm1Params {
+                wavelengths: n,
+                _pad: [0; 3],
+            }),
+        );
+        let mut entries = map.visibility_entries();
+        entries.push((uniform_type(), params.as_entire_binding()));
+        let visibility = Visibility::new(ctx, "visibility_cssm1.wgsl", entries)?;
         Ok(Self {
             wavelengths: n,
             opaque_pipeline: opaque_depth_pipeline(ctx, &shadow_pass, scene, 1)?,
-            stochastic_pipeline: stochastic_depth_pipeline(ctx, &shadow_pass, scene)?,
+            stochastic,
             shadow_pass,
             map,
-            caster_groups,
+            passes,
+            visibility,
         })
     }
 }
@@ -84,12 +183,12 @@ impl ShadowMethod for Cssm1 {
         &self,
         ctx: &GpuContext,
         scene: &GpuScene,
-        light_from_world: Mat4,
+        light: &ShadowLight,
         seed: u32,
         timer: &mut PassTimer,
     ) -> Result<()> {
-        self.shadow_pass.update(ctx, light_from_world, seed);
-        for (w, view) in self.map.layers.iter().enumerate() {
+        self.shadow_pass.update(ctx, light, seed);
+        for (w, (view, wavelength)) in self.map.layers.iter().zip(&self.passes).enumerate() {
             ctx.timed_pass(
                 timer,
                 &format!(
@@ -105,37 +204,17 @@ impl ShadowMethod for Cssm1 {
                         scene,
                         scene.opaque(),
                     );
-                    draw_stochastic(
-                        &mut pass,
-                        &self.stochastic_pipeline,
-                        &self.shadow_pass,
-                        scene,
-                        &self.caster_groups[w],
-                    );
+                    pass.set_bind_group(3, &wavelength.group, &[]);
+                    self.stochastic
+                        .draw(&mut pass, scene, wavelength.materials.as_deref());
                 },
             )?;
         }
         Ok(())
     }
 
-    fn probe_module(&self) -> (&'static str, &'static str) {
-        ("harness/probe_cssm1.wgsl", "cs_probe")
-    }
-
-    fn lit_module(&self) -> &'static str {
-        "harness/lit_cssm1.wgsl"
-    }
-
-    fn lookup_layout_entries(
-        &self,
-        first: u32,
-        visibility: wgpu::ShaderStages,
-    ) -> Vec<wgpu::BindGroupLayoutEntry> {
-        self.map.layout_entries(first, visibility)
-    }
-
-    fn lookup_entries(&self, first: u32) -> Vec<wgpu::BindGroupEntry<'_>> {
-        self.map.entries(first)
+    fn visibility(&self) -> &Visibility {
+        &self.visibility
     }
 
     fn shadow_map_picture(&self, ctx: &GpuContext) -> Result<(u32, u32, Vec<u8>)> {
@@ -168,9 +247,5 @@ impl ShadowMethod for Cssm1 {
             SHADOW_DEPTH_FORMAT,
             4 * self.wavelengths
         )
-    }
-
-    fn shadow_params(&self) -> [u32; 4] {
-        [self.wavelengths, 0, 0, 0]
     }
 }

@@ -18,19 +18,36 @@
 //! places the 13 taps in full-resolution texels and reads, for each, the sample in its quadrant.
 
 use anyhow::{bail, Result};
-use glam::Mat4;
-use wgpu::util::DeviceExt as _;
 
-use super::{
-    begin_depth_pass, draw_opaque, opaque_depth_pipeline, shadow_texture, CasterPipeline,
-    MethodOptions, ShadowMethod, ShadowPass, SHADOW_DEPTH_FORMAT,
+use super::{shadow_texture, MethodOptions, ShadowMethod, Visibility};
+use crate::casters::{
+    begin_depth_pass, draw_opaque, opaque_depth_pipeline, CasterPass, CasterPipelines, ShadowLight,
+    ShadowPass, SHADOW_DEPTH_FORMAT,
 };
 use crate::gpu::{GpuContext, PassTimer};
-use crate::gpu_scene::{texture_entry, uniform_layout_entry, GpuScene};
+use crate::gpu_scene::{bind_group, texture_entry, uniform_buffer, uniform_layout_entry, GpuScene};
 use crate::image_io;
+use crate::mirror::Mirror;
 
 /// Samples per pixel of CSSM2-MSAA (4x is what lavapipe, and every WebGPU device, supports).
 pub const MSAA_SAMPLES: u32 = 4;
+
+/// `Cssm2MsaaChannel` of wgsl/cssm2_translucent_msaa.wgsl, padded to a 16-byte uniform.
+#[repr(C)]
+#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+struct Cssm2MsaaChannel {
+    channel: u32,
+    sample_count: u32,
+    _pad: [u32; 2],
+}
+
+pub fn mirrors() -> Vec<Mirror> {
+    vec![
+        crate::mirror!(Cssm2MsaaChannel => "Cssm2MsaaChannel" in "cssm2_translucent_msaa.wgsl" {
+            "channel": channel, "sample_count": sample_count,
+        }),
+    ]
+}
 
 /// Colour-target formats CSSM2 supports, with bytes per texel.
 pub fn color_format_bytes(format: wgpu::TextureFormat) -> Option<u32> {
@@ -71,6 +88,14 @@ fn min_blend() -> wgpu::BlendState {
     }
 }
 
+/// The translucent draws: for CSSM2 one pass; for CSSM2-MSAA one per channel (write mask R, G,
+/// B), each with its channel uniform at group 3. Built with a depth test for scenes with opaque
+/// casters and without one otherwise (a pipeline with a depth state needs a depth attachment).
+struct TranslucentDraw {
+    pipelines: CasterPipelines,
+    channel: Option<wgpu::BindGroup>,
+}
+
 pub struct Cssm2 {
     format: wgpu::TextureFormat,
     /// 1 for CSSM2, MSAA_SAMPLES for CSSM2-MSAA.
@@ -80,13 +105,12 @@ pub struct Cssm2 {
     shadow_pass: ShadowPass,
     depth_view: wgpu::TextureView,
     color: wgpu::Texture,
-    color_view: wgpu::TextureView,
     copy_bind_group: wgpu::BindGroup,
     opaque_pipeline: wgpu::RenderPipeline,
     copy_pipeline: wgpu::RenderPipeline,
-    /// The translucent draws: one pipeline for CSSM2; one per channel (write mask R, G, B, with
-    /// its channel uniform at group 3) for CSSM2-MSAA.
-    translucent: Vec<(wgpu::RenderPipeline, Option<wgpu::BindGroup>)>,
+    translucent: Vec<TranslucentDraw>,
+    color_view: wgpu::TextureView,
+    visibility: Visibility,
 }
 
 impl Cssm2 {
@@ -142,14 +166,12 @@ impl Cssm2 {
                 aspect: wgpu::TextureAspect::DepthOnly,
                 ..Default::default()
             });
-            ctx.device.create_bind_group(&wgpu::BindGroupDescriptor {
-                label: Some("cssm2 copy depth"),
-                layout: &copy_layout,
-                entries: &[wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: wgpu::BindingResource::TextureView(&depth_sample_view),
-                }],
-            })
+            bind_group(
+                &ctx.device,
+                "cssm2 copy depth",
+                &copy_layout,
+                &[wgpu::BindingResource::TextureView(&depth_sample_view)],
+            )
         })?;
         let copy_module = if msaa {
             "cssm2_copy_depth_msaa.wgsl"
@@ -158,43 +180,18 @@ impl Cssm2 {
         };
         let copy_pipeline = copy_depth_pipeline(ctx, copy_module, &copy_layout, format, samples)?;
 
-        let translucent_pipeline =
-            |module,
-             vertex_entry,
-             fragment_entry,
-             write_mask,
-             extra: Option<&wgpu::BindGroupLayout>| {
-                let mut layouts = vec![
-                    &shadow_pass.layout,
-                    &scene.draw_layout,
-                    &scene.material_layout,
-                ];
-                layouts.extend(extra);
-                CasterPipeline {
-                    label: "cssm2 translucent",
-                    module,
-                    vertex_entry,
-                    fragment: Some((
-                        fragment_entry,
-                        vec![Some(wgpu::ColorTargetState {
-                            format,
-                            blend: Some(min_blend()),
-                            write_mask,
-                        })],
-                    )),
-                    bind_group_layouts: layouts,
-                    depth: Some((false, wgpu::CompareFunction::Less)),
-                    sample_count: samples,
-                }
-                .build(ctx)
-            };
-        let translucent = if msaa {
-            let channel_layout =
-                ctx.device
-                    .create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-                        label: Some("Cssm2MsaaChannel"),
-                        entries: &[uniform_layout_entry(0, wgpu::ShaderStages::FRAGMENT)],
-                    });
+        // Depth-tested against the opaque depth when there is one; without opaque casters the
+        // pass has no depth attachment at all (as an engine skipping steps 2-6 would do).
+        let depth_test = scene
+            .has_opaque()
+            .then_some((false, wgpu::CompareFunction::Less));
+        let channel_layout =
+            ctx.device
+                .create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+                    label: Some("Cssm2MsaaChannel"),
+                    entries: &[uniform_layout_entry(0, wgpu::ShaderStages::FRAGMENT)],
+                });
+        let passes: Vec<(&str, &str, wgpu::ColorWrites, Option<u32>)> = if msaa {
             [
                 wgpu::ColorWrites::RED,
                 wgpu::ColorWrites::GREEN,
@@ -202,46 +199,76 @@ impl Cssm2 {
             ]
             .into_iter()
             .enumerate()
-            .map(|(channel, mask)| {
-                let pipeline = translucent_pipeline(
+            .map(|(c, mask)| {
+                (
                     "cssm2_translucent_msaa.wgsl",
-                    "vs_cssm2_translucent_msaa",
                     "fs_cssm2_translucent_msaa",
                     mask,
-                    Some(&channel_layout),
-                )?;
-                // Cssm2MsaaChannel { channel, sample_count }, padded to 16 bytes.
-                let buffer = ctx
-                    .device
-                    .create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                        label: Some("Cssm2MsaaChannel"),
-                        contents: bytemuck::cast_slice(&[channel as u32, samples, 0, 0]),
-                        usage: wgpu::BufferUsages::UNIFORM,
-                    });
-                let group = ctx.device.create_bind_group(&wgpu::BindGroupDescriptor {
-                    label: Some("Cssm2MsaaChannel"),
-                    layout: &channel_layout,
-                    entries: &[wgpu::BindGroupEntry {
-                        binding: 0,
-                        resource: buffer.as_entire_binding(),
-                    }],
-                });
-                Ok((pipeline, Some(group)))
+                    Some(c as u32),
+                )
             })
-            .collect::<Result<_>>()?
+            .collect()
         } else {
             vec![(
-                translucent_pipeline(
-                    "cssm2_translucent.wgsl",
-                    "vs_cssm2_translucent",
-                    "fs_cssm2_translucent",
-                    wgpu::ColorWrites::ALL,
-                    None,
-                )?,
+                "cssm2_translucent.wgsl",
+                "fs_cssm2_translucent",
+                wgpu::ColorWrites::ALL,
                 None,
             )]
         };
+        let mut translucent = Vec::new();
+        for (module, entry, write_mask, channel) in passes {
+            let pipelines = CasterPass {
+                label: "cssm2 translucent",
+                module,
+                fragment_entry: entry,
+                targets: vec![Some(wgpu::ColorTargetState {
+                    format,
+                    blend: Some(min_blend()),
+                    write_mask,
+                })],
+                pass_layout: channel.map(|_| &channel_layout),
+                depth: depth_test,
+                sample_count: samples,
+            }
+            .build(ctx, &shadow_pass, scene)?;
+            let channel = channel.map(|c| {
+                let buffer = uniform_buffer(
+                    ctx,
+                    "Cssm2MsaaChannel",
+                    bytemuck::bytes_of(&Cssm2MsaaChannel {
+                        channel: c,
+                        sample_count: samples,
+                        _pad: [0; 2],
+                    }),
+                );
+                bind_group(
+                    &ctx.device,
+                    "Cssm2MsaaChannel",
+                    &channel_layout,
+                    &[buffer.as_entire_binding()],
+                )
+            });
+            translucent.push(TranslucentDraw { pipelines, channel });
+        }
 
+        let color_view = color.create_view(&Default::default());
+        let visibility = Visibility::new(
+            ctx,
+            if msaa {
+                "visibility_cssm2_msaa.wgsl"
+            } else {
+                "visibility_cssm2.wgsl"
+            },
+            vec![(
+                wgpu::BindingType::Texture {
+                    sample_type: wgpu::TextureSampleType::Float { filterable: false },
+                    view_dimension: wgpu::TextureViewDimension::D2,
+                    multisampled: msaa,
+                },
+                wgpu::BindingResource::TextureView(&color_view),
+            )],
+        )?;
         Ok(Self {
             format,
             samples,
@@ -249,11 +276,12 @@ impl Cssm2 {
             opaque_pipeline: opaque_depth_pipeline(ctx, &shadow_pass, scene, samples)?,
             shadow_pass,
             depth_view: depth.create_view(&Default::default()),
-            color_view: color.create_view(&Default::default()),
             color,
             copy_bind_group,
             copy_pipeline,
             translucent,
+            color_view,
+            visibility,
         })
     }
 
@@ -271,7 +299,7 @@ fn copy_depth_pipeline(
     format: wgpu::TextureFormat,
     samples: u32,
 ) -> Result<wgpu::RenderPipeline> {
-    let shader = ctx.shader(module)?;
+    let shader = ctx.shader(&[module])?;
     let stem = module.trim_end_matches(".wgsl");
     let (vs, fs) = (format!("vs_{stem}"), format!("fs_{stem}"));
     ctx.checked(&format!("pipeline {stem} (wgsl/{module})"), || {
@@ -314,17 +342,15 @@ fn copy_depth_pipeline(
     })
 }
 
-/// A render pass into the colour target. `depth`: None for no depth attachment (the copy),
-/// Some(None) for the opaque depth attached read-only, Some(Some(ops)) for a cleared one. The
-/// colour target is cleared to 1.0 when this pass is the first to write it, loaded otherwise.
+/// A render pass into the colour target: the copy (no depth, clears the target to 1.0), or the
+/// translucent casters (`depth` attached read-only, the copy's result loaded; without opaque
+/// casters no depth and the target cleared to 1.0).
 fn begin_color_pass<'e>(
     encoder: &'e mut wgpu::CommandEncoder,
     color_view: &wgpu::TextureView,
-    depth_view: &wgpu::TextureView,
-    depth: Option<Option<wgpu::Operations<f32>>>,
+    depth: Option<&wgpu::TextureView>,
     timestamps: Option<wgpu::RenderPassTimestampWrites<'_>>,
 ) -> wgpu::RenderPass<'e> {
-    let first_write = !matches!(depth, Some(None));
     encoder
         .begin_render_pass(&wgpu::RenderPassDescriptor {
             label: Some("cssm2 colour"),
@@ -333,20 +359,18 @@ fn begin_color_pass<'e>(
                 depth_slice: None,
                 resolve_target: None,
                 ops: wgpu::Operations {
-                    load: if first_write {
-                        wgpu::LoadOp::Clear(wgpu::Color::WHITE)
-                    } else {
+                    load: if depth.is_some() {
                         wgpu::LoadOp::Load
+                    } else {
+                        wgpu::LoadOp::Clear(wgpu::Color::WHITE)
                     },
                     store: wgpu::StoreOp::Store,
                 },
             })],
-            depth_stencil_attachment: depth.map(|depth_ops| {
-                wgpu::RenderPassDepthStencilAttachment {
-                    view: depth_view,
-                    depth_ops,
-                    stencil_ops: None,
-                }
+            depth_stencil_attachment: depth.map(|view| wgpu::RenderPassDepthStencilAttachment {
+                view,
+                depth_ops: None,
+                stencil_ops: None,
             }),
             timestamp_writes: timestamps,
             occlusion_query_set: None,
@@ -368,13 +392,13 @@ impl ShadowMethod for Cssm2 {
         &self,
         ctx: &GpuContext,
         scene: &GpuScene,
-        light_from_world: Mat4,
+        light: &ShadowLight,
         seed: u32,
         timer: &mut PassTimer,
     ) -> Result<()> {
-        self.shadow_pass.update(ctx, light_from_world, seed);
+        self.shadow_pass.update(ctx, light, seed);
         let name = self.name();
-        let has_opaque = scene.opaque().next().is_some();
+        let has_opaque = scene.has_opaque();
         if has_opaque {
             ctx.timed_pass(timer, &format!("{name} opaque depth"), |encoder, ts| {
                 let mut pass = begin_depth_pass(encoder, &self.depth_view, ts);
@@ -387,68 +411,32 @@ impl ShadowMethod for Cssm2 {
                 );
             })?;
             ctx.timed_pass(timer, &format!("{name} copy depth"), |encoder, ts| {
-                let mut pass =
-                    begin_color_pass(encoder, &self.color_view, &self.depth_view, None, ts);
+                let mut pass = begin_color_pass(encoder, &self.color_view, None, ts);
                 pass.set_pipeline(&self.copy_pipeline);
                 pass.set_bind_group(0, &self.copy_bind_group, &[]);
                 pass.draw(0..3, 0..1);
             })?;
         }
-        if scene.translucent().next().is_some() || !has_opaque {
-            // Read-only over the opaque depth; without opaque casters a depth buffer cleared to 1.0.
-            let depth_ops = Some((!has_opaque).then_some(wgpu::Operations {
-                load: wgpu::LoadOp::Clear(1.0),
-                store: wgpu::StoreOp::Discard,
-            }));
+        if scene.has_translucent() || !has_opaque {
+            // Read-only over the opaque depth; without opaque casters no depth attachment, and
+            // the colour target is cleared to 1.0 (no occluder) here.
+            let depth = has_opaque.then_some(&self.depth_view);
             ctx.timed_pass(timer, &format!("{name} translucent"), |encoder, ts| {
-                let mut pass =
-                    begin_color_pass(encoder, &self.color_view, &self.depth_view, depth_ops, ts);
+                let mut pass = begin_color_pass(encoder, &self.color_view, depth, ts);
                 pass.set_bind_group(0, &self.shadow_pass.bind_group, &[]);
-                scene.bind_geometry(&mut pass, 1);
-                for (pipeline, channel) in &self.translucent {
-                    pass.set_pipeline(pipeline);
-                    if let Some(channel) = channel {
+                for draw in &self.translucent {
+                    if let Some(channel) = &draw.channel {
                         pass.set_bind_group(3, channel, &[]);
                     }
-                    for d in scene.translucent() {
-                        scene.draw(&mut pass, d, Some(2));
-                    }
+                    draw.pipelines.draw(&mut pass, scene, None);
                 }
             })?;
         }
         Ok(())
     }
 
-    fn probe_module(&self) -> (&'static str, &'static str) {
-        let module = if self.msaa() {
-            "harness/probe_cssm2_msaa.wgsl"
-        } else {
-            "harness/probe_cssm2.wgsl"
-        };
-        (module, "cs_probe")
-    }
-
-    fn lit_module(&self) -> &'static str {
-        if self.msaa() {
-            "harness/lit_cssm2_msaa.wgsl"
-        } else {
-            "harness/lit_cssm2.wgsl"
-        }
-    }
-
-    fn lookup_layout_entries(
-        &self,
-        first: u32,
-        visibility: wgpu::ShaderStages,
-    ) -> Vec<wgpu::BindGroupLayoutEntry> {
-        vec![texture_entry(first, visibility, false, self.msaa())]
-    }
-
-    fn lookup_entries(&self, first: u32) -> Vec<wgpu::BindGroupEntry<'_>> {
-        vec![wgpu::BindGroupEntry {
-            binding: first,
-            resource: wgpu::BindingResource::TextureView(&self.color_view),
-        }]
+    fn visibility(&self) -> &Visibility {
+        &self.visibility
     }
 
     fn shadow_map_picture(&self, ctx: &GpuContext) -> Result<(u32, u32, Vec<u8>)> {

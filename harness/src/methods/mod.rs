@@ -1,6 +1,8 @@
-//! Shadow methods. Each renders its shadow data from the shared `GpuScene` and exposes the
-//! resources its kit lookup reads, so the probe and the camera pass plug any method in the same
-//! way. The shared pieces (light uniforms, caster pipelines) live here, once.
+//! Shadow methods. Each renders its shadow data from the shared `GpuScene` through the caster
+//! passes (casters.rs) and exposes its kit visibility module (`visibility_*.wgsl`) with the bind
+//! group it reads at the receivers' shadow group, so every receiver (lit surfaces, particles, fog
+//! planes, probes) takes every method without a file per pair. `METHODS` is the one table of
+//! methods: the CLI, `compare` and the tests read it.
 
 pub mod cssm1;
 pub mod cssm2;
@@ -8,158 +10,64 @@ pub mod pcf_depth;
 pub mod tinted;
 
 use anyhow::{bail, Result};
-use glam::Mat4;
-use wgpu::util::DeviceExt as _;
 
+use crate::casters::{ShadowLight, SHADOW_DEPTH_FORMAT};
 use crate::gpu::{GpuContext, PassTimer};
 use crate::gpu_scene::{self, GpuScene};
+use crate::mirror::Mirror;
 
-/// `ShadowPassUniforms` of shadow_caster.wgsl (80 bytes with WGSL's padding).
-#[repr(C)]
-#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
-pub struct ShadowPassUniforms {
-    pub light_from_world: [[f32; 4]; 4],
-    pub seed: u32,
-    pub _pad: [u32; 3],
-}
+/// The receivers' shadow group (`@group(3)` of every visibility_*.wgsl).
+pub const SHADOW_GROUP: u32 = 3;
 
-/// Group 0 of every caster pass: the light's transform and the seed.
-pub struct ShadowPass {
+/// Stages a visibility group is visible to: every receiver kind (vertex-lit particles,
+/// fragment-lit surfaces, compute probes).
+pub const RECEIVER_STAGES: wgpu::ShaderStages = wgpu::ShaderStages::all();
+
+/// What a method hands to the receivers: its visibility module and the group it reads.
+pub struct Visibility {
+    /// Kit name of the visibility module, concatenated before the receiver.
+    pub module: &'static str,
     pub layout: wgpu::BindGroupLayout,
-    pub buffer: wgpu::Buffer,
-    pub bind_group: wgpu::BindGroup,
+    pub group: wgpu::BindGroup,
 }
 
-impl ShadowPass {
-    pub fn new(ctx: &GpuContext) -> Self {
-        let layout = ctx
-            .device
-            .create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-                label: Some("ShadowPassUniforms"),
-                entries: &[gpu_scene::uniform_layout_entry(
-                    0,
-                    wgpu::ShaderStages::VERTEX_FRAGMENT,
-                )],
-            });
-        let buffer = ctx
-            .device
-            .create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some("ShadowPassUniforms"),
-                contents: bytemuck::bytes_of(&ShadowPassUniforms {
-                    light_from_world: Mat4::IDENTITY.to_cols_array_2d(),
-                    seed: 0,
-                    _pad: [0; 3],
-                }),
-                usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-            });
-        let bind_group = ctx.device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("ShadowPassUniforms"),
-            layout: &layout,
-            entries: &[wgpu::BindGroupEntry {
-                binding: 0,
-                resource: buffer.as_entire_binding(),
-            }],
-        });
-        Self {
-            layout,
-            buffer,
-            bind_group,
-        }
-    }
-
-    pub fn update(&self, ctx: &GpuContext, light_from_world: Mat4, seed: u32) {
-        ctx.queue.write_buffer(
-            &self.buffer,
-            0,
-            bytemuck::bytes_of(&ShadowPassUniforms {
-                light_from_world: light_from_world.to_cols_array_2d(),
-                seed,
-                _pad: [0; 3],
-            }),
-        );
+impl Visibility {
+    /// Builds the layout and group from (layout entry, resource) pairs, numbered from 0.
+    pub fn new(
+        ctx: &GpuContext,
+        module: &'static str,
+        entries: Vec<(wgpu::BindingType, wgpu::BindingResource<'_>)>,
+    ) -> Result<Self> {
+        ctx.checked(&format!("shadow group of {module}"), || {
+            let layout_entries: Vec<wgpu::BindGroupLayoutEntry> = entries
+                .iter()
+                .enumerate()
+                .map(|(i, (ty, _))| wgpu::BindGroupLayoutEntry {
+                    binding: i as u32,
+                    visibility: RECEIVER_STAGES,
+                    ty: *ty,
+                    count: None,
+                })
+                .collect();
+            let layout = ctx
+                .device
+                .create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+                    label: Some(module),
+                    entries: &layout_entries,
+                });
+            let resources: Vec<wgpu::BindingResource> =
+                entries.into_iter().map(|(_, r)| r).collect();
+            let group = gpu_scene::bind_group(&ctx.device, module, &layout, &resources);
+            Self {
+                module,
+                layout,
+                group,
+            }
+        })
     }
 }
 
-/// The light-space depth format of every method's depth pass.
-pub const SHADOW_DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
-
-/// A caster pipeline (vertex stream of shadow_caster.wgsl, cull none) of kit module `module`.
-pub struct CasterPipeline<'a> {
-    pub label: &'a str,
-    pub module: &'a str,
-    pub vertex_entry: &'a str,
-    /// (entry point, colour targets); None for depth-only passes.
-    pub fragment: Option<(&'a str, Vec<Option<wgpu::ColorTargetState>>)>,
-    pub bind_group_layouts: Vec<&'a wgpu::BindGroupLayout>,
-    /// (depth write, compare) against a SHADOW_DEPTH_FORMAT attachment; None for no depth.
-    pub depth: Option<(bool, wgpu::CompareFunction)>,
-    pub sample_count: u32,
-}
-
-impl CasterPipeline<'_> {
-    pub fn build(self, ctx: &GpuContext) -> Result<wgpu::RenderPipeline> {
-        let shader = ctx.shader(self.module)?;
-        let layouts: Vec<Option<&wgpu::BindGroupLayout>> =
-            self.bind_group_layouts.iter().copied().map(Some).collect();
-        ctx.checked(
-            &format!("pipeline {} (wgsl/{})", self.label, self.module),
-            || {
-                let layout = ctx
-                    .device
-                    .create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-                        label: Some(self.label),
-                        bind_group_layouts: &layouts,
-                        immediate_size: 0,
-                    });
-                let targets;
-                let fragment = match &self.fragment {
-                    Some((entry, t)) => {
-                        targets = t.clone();
-                        Some(wgpu::FragmentState {
-                            module: &shader,
-                            entry_point: Some(entry),
-                            compilation_options: Default::default(),
-                            targets: &targets,
-                        })
-                    }
-                    None => None,
-                };
-                ctx.device
-                    .create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-                        label: Some(self.label),
-                        layout: Some(&layout),
-                        vertex: wgpu::VertexState {
-                            module: &shader,
-                            entry_point: Some(self.vertex_entry),
-                            compilation_options: Default::default(),
-                            buffers: &[Some(gpu_scene::vertex_layout())],
-                        },
-                        primitive: wgpu::PrimitiveState {
-                            cull_mode: None,
-                            ..Default::default()
-                        },
-                        depth_stencil: self.depth.map(|(write, compare)| wgpu::DepthStencilState {
-                            format: SHADOW_DEPTH_FORMAT,
-                            depth_write_enabled: Some(write),
-                            depth_compare: Some(compare),
-                            stencil: Default::default(),
-                            bias: Default::default(),
-                        }),
-                        multisample: wgpu::MultisampleState {
-                            count: self.sample_count,
-                            ..Default::default()
-                        },
-                        fragment,
-                        multiview_mask: None,
-                        cache: None,
-                    })
-            },
-        )
-    }
-}
-
-/// What a method hands to the lookup passes (probe, camera): its kit files and its resources,
-/// bound after the pass's own bindings.
+/// A shadow method: generates its shadow data and is looked up through its visibility module.
 pub trait ShadowMethod {
     /// The `--algo` name.
     fn name(&self) -> &'static str;
@@ -168,109 +76,17 @@ pub trait ShadowMethod {
         &self,
         ctx: &GpuContext,
         scene: &GpuScene,
-        light_from_world: Mat4,
+        light: &ShadowLight,
         seed: u32,
         timer: &mut PassTimer,
     ) -> Result<()>;
-    /// Kit pass module and entry point of the probe compute shader.
-    fn probe_module(&self) -> (&'static str, &'static str);
-    /// Kit pass module of the camera pass (entry points vs_lit, fs_lit_reflect, fs_lit_transmit).
-    fn lit_module(&self) -> &'static str;
-    /// Layout entries of the lookup's resources, numbered from `first`.
-    fn lookup_layout_entries(
-        &self,
-        first: u32,
-        visibility: wgpu::ShaderStages,
-    ) -> Vec<wgpu::BindGroupLayoutEntry>;
-    /// The matching bind group entries.
-    fn lookup_entries(&self, first: u32) -> Vec<wgpu::BindGroupEntry<'_>>;
-    /// The shadow map as an image (Figure 2, right) of `width` x `height` RGBA8 sRGB.
+    /// The visibility module and its bound resources (valid after `generate`).
+    fn visibility(&self) -> &Visibility;
+    /// The shadow map as an image (Figure 2, right): width, height, RGBA8 sRGB.
     fn shadow_map_picture(&self, ctx: &GpuContext) -> Result<(u32, u32, Vec<u8>)>;
     /// One line about the resources, for reports (format, size, bytes per texel).
     fn describe(&self) -> String;
-    /// Method parameters the lookup reads from the pass uniforms (`shadow_params` of
-    /// harness/lit_common.wgsl, `wavelengths` of harness/probe_common.wgsl): x = CSSM1's
-    /// wavelength count.
-    fn shadow_params(&self) -> [u32; 4] {
-        [0; 4]
-    }
 }
-
-/// `StochasticCaster` of wgsl/stochastic_depth.wgsl (16 bytes).
-#[repr(C)]
-#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
-pub struct StochasticCaster {
-    pub transmission: f32,
-    pub alpha: f32,
-    pub wavelength: u32,
-    pub _pad: u32,
-}
-
-/// The discard-based stochastic depth pipeline (wgsl/stochastic_depth.wgsl) of CSSM1 and End10.
-pub fn stochastic_depth_pipeline(
-    ctx: &GpuContext,
-    shadow_pass: &ShadowPass,
-    scene: &GpuScene,
-) -> Result<wgpu::RenderPipeline> {
-    CasterPipeline {
-        label: "stochastic depth",
-        module: "stochastic_depth.wgsl",
-        vertex_entry: "vs_stochastic_depth",
-        fragment: Some(("fs_stochastic_depth", vec![])),
-        bind_group_layouts: vec![
-            &shadow_pass.layout,
-            &scene.draw_layout,
-            &scene.material_layout,
-        ],
-        depth: Some((true, wgpu::CompareFunction::Less)),
-        sample_count: 1,
-    }
-    .build(ctx)
-}
-
-/// Draws the translucent casters with the stochastic depth pipeline, binding each material's
-/// group from `groups` (indexed by material).
-pub fn draw_stochastic(
-    pass: &mut wgpu::RenderPass<'_>,
-    pipeline: &wgpu::RenderPipeline,
-    shadow_pass: &ShadowPass,
-    scene: &GpuScene,
-    groups: &[wgpu::BindGroup],
-) {
-    pass.set_pipeline(pipeline);
-    pass.set_bind_group(0, &shadow_pass.bind_group, &[]);
-    scene.bind_geometry(pass, 1);
-    for d in scene.translucent() {
-        pass.set_bind_group(2, &groups[d.material], &[]);
-        scene.draw(pass, d, None);
-    }
-}
-
-/// Grey picture of a depth map (nearer = darker, 1.0 = white), optionally multiplied by a colour
-/// map of the same size (Gos04 / Fil09).
-pub fn depth_picture(depths: &[f32], tint: Option<&[[f32; 4]]>) -> Vec<u8> {
-    let texels: Vec<[f32; 4]> = depths.iter().map(|&d| [d, d, d, 1.0]).collect();
-    let mut rgba = crate::image_io::depth_map_picture(&texels);
-    if let Some(tint) = tint {
-        for (px, t) in rgba.chunks_exact_mut(4).zip(tint) {
-            for c in 0..3 {
-                px[c] = (px[c] as f32 * crate::image_io::linear_to_srgb(t[c])) as u8;
-            }
-        }
-    }
-    rgba
-}
-
-/// The methods `--algo` accepts.
-pub const ALGOS: &[&str] = &[
-    "cssm2",
-    "cssm2-msaa",
-    "cssm1",
-    "wil78",
-    "end10",
-    "gos04",
-    "fil09",
-];
 
 /// Options that select a method's variant.
 #[derive(Clone, Debug)]
@@ -295,43 +111,124 @@ impl Default for MethodOptions {
     }
 }
 
+/// One row of the method table.
+pub struct MethodSpec {
+    /// The `--algo` name.
+    pub name: &'static str,
+    /// Who and what, for picture labels.
+    pub label: &'static str,
+    /// The options of `MethodOptions` it reads (besides the map size).
+    pub variants: &'static [&'static str],
+    /// Its shadow-map passes, in order (docs/algorithms.md describes each).
+    pub passes: &'static [&'static str],
+    pub create: fn(&GpuContext, &GpuScene, &MethodOptions) -> Result<Box<dyn ShadowMethod>>,
+}
+
+/// Every method, in the order `compare` shows them.
+pub const METHODS: &[MethodSpec] = &[
+    MethodSpec {
+        name: "cssm2",
+        label: "CSSM2 (McGuire & Enderton 2011)",
+        variants: &["--format"],
+        passes: &["opaque depth", "copy depth", "translucent (MIN blend)"],
+        create: |ctx, scene, o| Ok(Box::new(cssm2::Cssm2::new(ctx, scene, o, false)?)),
+    },
+    MethodSpec {
+        name: "cssm1",
+        label: "CSSM1: one map per wavelength",
+        variants: &["--wavelengths"],
+        passes: &["per wavelength: opaque depth + stochastic depth"],
+        create: |ctx, scene, o| Ok(Box::new(cssm1::Cssm1::new(ctx, scene, o)?)),
+    },
+    MethodSpec {
+        name: "wil78",
+        label: "Williams 1978: glass is opaque",
+        variants: &["--wil78-ignore-translucent"],
+        passes: &["depth (translucent casters as opaque)"],
+        create: |ctx, scene, o| {
+            Ok(Box::new(pcf_depth::PcfDepth::new(
+                ctx,
+                scene,
+                o,
+                pcf_depth::Variant::Wil78,
+            )?))
+        },
+    },
+    MethodSpec {
+        name: "end10",
+        label: "Enderton 2010: no colour",
+        variants: &[],
+        passes: &["opaque depth + stochastic depth (mean t)"],
+        create: |ctx, scene, o| {
+            Ok(Box::new(pcf_depth::PcfDepth::new(
+                ctx,
+                scene,
+                o,
+                pcf_depth::Variant::End10,
+            )?))
+        },
+    },
+    MethodSpec {
+        name: "gos04",
+        label: "Gosselin 2004: colour regardless of depth",
+        variants: &[],
+        passes: &["opaque depth", "transmittance product (no depth test)"],
+        create: |ctx, scene, o| {
+            Ok(Box::new(tinted::Tinted::new(
+                ctx,
+                scene,
+                o,
+                tinted::Variant::Gos04,
+            )?))
+        },
+    },
+    MethodSpec {
+        name: "fil09",
+        label: "StarCraft II (Filion 2008)",
+        variants: &[],
+        passes: &["opaque depth", "transmittance product (depth tested)"],
+        create: |ctx, scene, o| {
+            Ok(Box::new(tinted::Tinted::new(
+                ctx,
+                scene,
+                o,
+                tinted::Variant::Fil09,
+            )?))
+        },
+    },
+    MethodSpec {
+        name: "cssm2-msaa",
+        label: "CSSM2, 4x MSAA at half resolution",
+        variants: &["--format"],
+        passes: &[
+            "opaque depth (4x)",
+            "copy depth per sample",
+            "translucent per channel (sample mask)",
+        ],
+        create: |ctx, scene, o| Ok(Box::new(cssm2::Cssm2::new(ctx, scene, o, true)?)),
+    },
+];
+
+/// The names `--algo` accepts.
+pub fn names() -> Vec<&'static str> {
+    METHODS.iter().map(|m| m.name).collect()
+}
+
+pub fn spec(name: &str) -> Result<&'static MethodSpec> {
+    METHODS.iter().find(|m| m.name == name).ok_or_else(|| {
+        anyhow::anyhow!("unknown method {name:?}; available: {}", names().join(", "))
+    })
+}
+
 pub fn create(
     algo: &str,
     ctx: &GpuContext,
     scene: &GpuScene,
     options: &MethodOptions,
 ) -> Result<Box<dyn ShadowMethod>> {
+    let spec = spec(algo)?;
     check_map_size(ctx, algo, options.shadow_map_size)?;
-    Ok(match algo {
-        "cssm2" => Box::new(cssm2::Cssm2::new(ctx, scene, options, false)?),
-        "cssm2-msaa" => Box::new(cssm2::Cssm2::new(ctx, scene, options, true)?),
-        "cssm1" => Box::new(cssm1::Cssm1::new(ctx, scene, options)?),
-        "wil78" => Box::new(pcf_depth::PcfDepth::new(
-            ctx,
-            scene,
-            options,
-            pcf_depth::Variant::Wil78,
-        )?),
-        "end10" => Box::new(pcf_depth::PcfDepth::new(
-            ctx,
-            scene,
-            options,
-            pcf_depth::Variant::End10,
-        )?),
-        "gos04" => Box::new(tinted::Tinted::new(
-            ctx,
-            scene,
-            options,
-            tinted::Variant::Gos04,
-        )?),
-        "fil09" => Box::new(tinted::Tinted::new(
-            ctx,
-            scene,
-            options,
-            tinted::Variant::Fil09,
-        )?),
-        other => bail!("unknown --algo {other:?}; available: {}", ALGOS.join(", ")),
-    })
+    (spec.create)(ctx, scene, options)
 }
 
 fn check_map_size(ctx: &GpuContext, algo: &str, size: u32) -> Result<()> {
@@ -340,6 +237,28 @@ fn check_map_size(ctx: &GpuContext, algo: &str, size: u32) -> Result<()> {
         bail!("{algo}: shadow map size {size} is outside 1..={max} (this device's max_texture_dimension_2d)");
     }
     Ok(())
+}
+
+pub fn mirrors() -> Vec<Mirror> {
+    let mut out = crate::casters::mirrors();
+    out.extend(cssm1::mirrors());
+    out.extend(cssm2::mirrors());
+    out
+}
+
+/// Grey picture of a depth map (nearer = darker, 1.0 = white), optionally multiplied by a colour
+/// map of the same size (Gos04 / Fil09).
+pub fn depth_picture(depths: &[f32], tint: Option<&[[f32; 4]]>) -> Vec<u8> {
+    let texels: Vec<[f32; 4]> = depths.iter().map(|&d| [d, d, d, 1.0]).collect();
+    let mut rgba = crate::image_io::depth_map_picture(&texels);
+    if let Some(tint) = tint {
+        for (px, t) in rgba.chunks_exact_mut(4).zip(tint) {
+            for c in 0..3 {
+                px[c] = (px[c] as f32 * crate::image_io::linear_to_srgb(t[c])) as u8;
+            }
+        }
+    }
+    rgba
 }
 
 /// A `size` x `size` texture with `layers` layers and `samples` samples.
@@ -380,97 +299,6 @@ pub fn linear_sampler(ctx: &GpuContext) -> wgpu::Sampler {
     })
 }
 
-pub fn depth_texture_entry(
-    binding: u32,
-    visibility: wgpu::ShaderStages,
-    view_dimension: wgpu::TextureViewDimension,
-) -> wgpu::BindGroupLayoutEntry {
-    wgpu::BindGroupLayoutEntry {
-        binding,
-        visibility,
-        ty: wgpu::BindingType::Texture {
-            sample_type: wgpu::TextureSampleType::Depth,
-            view_dimension,
-            multisampled: false,
-        },
-        count: None,
-    }
-}
-
-pub fn sampler_entry(
-    binding: u32,
-    visibility: wgpu::ShaderStages,
-    ty: wgpu::SamplerBindingType,
-) -> wgpu::BindGroupLayoutEntry {
-    wgpu::BindGroupLayoutEntry {
-        binding,
-        visibility,
-        ty: wgpu::BindingType::Sampler(ty),
-        count: None,
-    }
-}
-
-/// The depth-only pipeline of opaque casters (wgsl/shadow_depth_opaque.wgsl), shared by every
-/// method's depth pass.
-pub fn opaque_depth_pipeline(
-    ctx: &GpuContext,
-    shadow_pass: &ShadowPass,
-    scene: &GpuScene,
-    samples: u32,
-) -> Result<wgpu::RenderPipeline> {
-    CasterPipeline {
-        label: "opaque depth",
-        module: "shadow_depth_opaque.wgsl",
-        vertex_entry: "vs_shadow_depth_opaque",
-        fragment: None,
-        bind_group_layouts: vec![&shadow_pass.layout, &scene.draw_layout],
-        depth: Some((true, wgpu::CompareFunction::Less)),
-        sample_count: samples,
-    }
-    .build(ctx)
-}
-
-/// A depth-only render pass cleared to 1.0.
-pub fn begin_depth_pass<'e>(
-    encoder: &'e mut wgpu::CommandEncoder,
-    view: &wgpu::TextureView,
-    timestamps: Option<wgpu::RenderPassTimestampWrites<'_>>,
-) -> wgpu::RenderPass<'e> {
-    encoder
-        .begin_render_pass(&wgpu::RenderPassDescriptor {
-            label: Some("shadow depth"),
-            color_attachments: &[],
-            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                view,
-                depth_ops: Some(wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(1.0),
-                    store: wgpu::StoreOp::Store,
-                }),
-                stencil_ops: None,
-            }),
-            timestamp_writes: timestamps,
-            occlusion_query_set: None,
-            multiview_mask: None,
-        })
-        .forget_lifetime()
-}
-
-/// Draws `draws` with the opaque depth pipeline on `pass`.
-pub fn draw_opaque<'a>(
-    pass: &mut wgpu::RenderPass<'_>,
-    pipeline: &wgpu::RenderPipeline,
-    shadow_pass: &ShadowPass,
-    scene: &GpuScene,
-    draws: impl Iterator<Item = &'a gpu_scene::Draw>,
-) {
-    pass.set_pipeline(pipeline);
-    pass.set_bind_group(0, &shadow_pass.bind_group, &[]);
-    scene.bind_geometry(pass, 1);
-    for d in draws {
-        scene.draw(pass, d, None);
-    }
-}
-
 /// A depth map filtered by the 9-tap PCF (wgsl/pcf9_lookup.wgsl), one layer or one per
 /// wavelength, with its comparison sampler: the shadow data of Williams 78 and End10, the depth
 /// part of Gos04 / Fil09, and CSSM1's layers.
@@ -480,9 +308,9 @@ pub struct PcfDepthMap {
     /// Render-target view of each layer.
     pub layers: Vec<wgpu::TextureView>,
     /// What the lookup binds: a 2-D view for one layer, a 2-D array otherwise.
-    sampled: wgpu::TextureView,
-    dimension: wgpu::TextureViewDimension,
-    sampler: wgpu::Sampler,
+    pub sampled: wgpu::TextureView,
+    pub dimension: wgpu::TextureViewDimension,
+    pub sampler: wgpu::Sampler,
 }
 
 impl PcfDepthMap {
@@ -534,29 +362,22 @@ impl PcfDepthMap {
         })
     }
 
-    /// Layout entries of the map and its comparison sampler, from binding `first`.
-    pub fn layout_entries(
-        &self,
-        first: u32,
-        visibility: wgpu::ShaderStages,
-    ) -> Vec<wgpu::BindGroupLayoutEntry> {
+    /// The (layout type, resource) pairs of the map and its comparison sampler, as the
+    /// visibility modules bind them first.
+    pub fn visibility_entries(&self) -> Vec<(wgpu::BindingType, wgpu::BindingResource<'_>)> {
         vec![
-            depth_texture_entry(first, visibility, self.dimension),
-            sampler_entry(first + 1, visibility, wgpu::SamplerBindingType::Comparison),
-        ]
-    }
-
-    /// The matching bind group entries.
-    pub fn entries(&self, first: u32) -> Vec<wgpu::BindGroupEntry<'_>> {
-        vec![
-            wgpu::BindGroupEntry {
-                binding: first,
-                resource: wgpu::BindingResource::TextureView(&self.sampled),
-            },
-            wgpu::BindGroupEntry {
-                binding: first + 1,
-                resource: wgpu::BindingResource::Sampler(&self.sampler),
-            },
+            (
+                wgpu::BindingType::Texture {
+                    sample_type: wgpu::TextureSampleType::Depth,
+                    view_dimension: self.dimension,
+                    multisampled: false,
+                },
+                wgpu::BindingResource::TextureView(&self.sampled),
+            ),
+            (
+                wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Comparison),
+                wgpu::BindingResource::Sampler(&self.sampler),
+            ),
         ]
     }
 
@@ -566,4 +387,18 @@ impl PcfDepthMap {
             ctx.read_texture_layer(&self.texture, layer, wgpu::TextureAspect::DepthOnly, 4)?;
         Ok(bytemuck::cast_slice::<u8, f32>(&bytes).to_vec())
     }
+}
+
+/// A uniform binding's layout type.
+pub fn uniform_type() -> wgpu::BindingType {
+    wgpu::BindingType::Buffer {
+        ty: wgpu::BufferBindingType::Uniform,
+        has_dynamic_offset: false,
+        min_binding_size: None,
+    }
+}
+
+/// Creates a uniform buffer (for a visibility group's parameters).
+pub fn params_buffer(ctx: &GpuContext, label: &str, bytes: &[u8]) -> wgpu::Buffer {
+    gpu_scene::uniform_buffer(ctx, label, bytes)
 }

@@ -1,19 +1,19 @@
-//! The one-depth-map baselines, both looked up with the paper's 9-tap PCF (wgsl/pcf9_lookup.wgsl):
+//! The one-depth-map baselines, both looked up with the paper's 9-tap PCF (visibility_pcf9.wgsl):
 //! - `wil78`, Williams 1978: the classic shadow map. Translucent casters are rendered as opaque
-//!   (so glass casts black shadows) unless `wil78_ignore_translucent`, which leaves them out
-//!   (glass casts no shadow at all).
+//!   wherever they have any coverage (wgsl/shadow_depth_cutout.wgsl: glass casts black shadows,
+//!   cut-out holes stay holes) unless `wil78_ignore_translucent`, which leaves them out.
 //! - `end10`, Enderton et al. 2010: the stochastic transparency shadow map. Translucent casters
 //!   write depth with probability rho = (1 - t_mono) alpha (wgsl/stochastic_depth.wgsl), where
 //!   t_mono = (t_r + t_g + t_b) / 3 is the kit's reduction of t to one number (the transmitted
 //!   fraction of white light); the shadow is colourless by construction.
 
 use anyhow::Result;
-use glam::Mat4;
 
-use super::{
-    begin_depth_pass, depth_picture, draw_opaque, draw_stochastic, opaque_depth_pipeline,
-    stochastic_depth_pipeline, MethodOptions, PcfDepthMap, ShadowMethod, ShadowPass,
-    StochasticCaster, SHADOW_DEPTH_FORMAT,
+use super::cssm1::StochasticDepthPass;
+use super::{depth_picture, MethodOptions, PcfDepthMap, ShadowMethod, Visibility};
+use crate::casters::{
+    begin_depth_pass, draw_opaque, opaque_depth_pipeline, CasterPass, CasterPipelines, ShadowLight,
+    ShadowPass, SHADOW_DEPTH_FORMAT,
 };
 use crate::gpu::{GpuContext, PassTimer};
 use crate::gpu_scene::GpuScene;
@@ -26,17 +26,13 @@ pub enum Variant {
 
 pub struct PcfDepth {
     variant: Variant,
-    include_translucent: bool,
     shadow_pass: ShadowPass,
     map: PcfDepthMap,
     opaque_pipeline: wgpu::RenderPipeline,
-    /// End10 only: the stochastic pipeline and one monochrome caster group per material.
-    stochastic: Option<(wgpu::RenderPipeline, Vec<wgpu::BindGroup>)>,
-}
-
-/// End10's monochrome transmission: the mean of t over the RGB channels.
-pub fn monochrome_transmission(t: glam::Vec3) -> f32 {
-    (t.x + t.y + t.z) / 3.0
+    /// The translucent casters' depth pass (cut-out for Wil78, stochastic for End10) and its
+    /// group 3; None when Wil78 ignores them.
+    translucent: Option<(CasterPipelines, Option<wgpu::BindGroup>)>,
+    visibility: Visibility,
 }
 
 impl PcfDepth {
@@ -50,39 +46,51 @@ impl PcfDepth {
         let shadow_pass = ShadowPass::new(ctx);
         let map = PcfDepthMap::new(ctx, "depth shadow map", size, 1)?;
         let opaque_pipeline = opaque_depth_pipeline(ctx, &shadow_pass, scene, 1)?;
-        let stochastic = match variant {
-            Variant::Wil78 => None,
+        let depth = Some((true, wgpu::CompareFunction::Less));
+        let translucent = match variant {
+            Variant::Wil78 if options.wil78_ignore_translucent => None,
+            Variant::Wil78 => Some((
+                CasterPass {
+                    label: "wil78 translucent as opaque",
+                    module: "shadow_depth_cutout.wgsl",
+                    fragment_entry: "fs_shadow_depth_cutout",
+                    targets: vec![],
+                    pass_layout: None,
+                    depth,
+                    sample_count: 1,
+                }
+                .build(ctx, &shadow_pass, scene)?,
+                None,
+            )),
             Variant::End10 => {
-                let pipeline = stochastic_depth_pipeline(ctx, &shadow_pass, scene)?;
-                let groups = scene
-                    .materials
-                    .iter()
-                    .enumerate()
-                    .map(|(i, m)| {
-                        let caster = StochasticCaster {
-                            transmission: monochrome_transmission(m.transmission),
-                            alpha: m.alpha,
-                            wavelength: 0,
-                            _pad: 0,
-                        };
-                        scene.material_bind_group_with(
-                            ctx,
-                            i,
-                            "end10 caster",
-                            bytemuck::bytes_of(&caster),
-                        )
-                    })
-                    .collect();
-                Some((pipeline, groups))
+                let (layout, group) = StochasticDepthPass {
+                    transmission_weights: [1.0 / 3.0; 3],
+                    stream: 0,
+                }
+                .group(ctx);
+                Some((
+                    CasterPass {
+                        label: "end10 stochastic depth",
+                        module: "stochastic_depth.wgsl",
+                        fragment_entry: "fs_stochastic_depth",
+                        targets: vec![],
+                        pass_layout: Some(&layout),
+                        depth,
+                        sample_count: 1,
+                    }
+                    .build(ctx, &shadow_pass, scene)?,
+                    Some(group),
+                ))
             }
         };
+        let visibility = Visibility::new(ctx, "visibility_pcf9.wgsl", map.visibility_entries())?;
         Ok(Self {
             variant,
-            include_translucent: !options.wil78_ignore_translucent,
             shadow_pass,
             map,
             opaque_pipeline,
-            stochastic,
+            translucent,
+            visibility,
         })
     }
 }
@@ -99,48 +107,32 @@ impl ShadowMethod for PcfDepth {
         &self,
         ctx: &GpuContext,
         scene: &GpuScene,
-        light_from_world: Mat4,
+        light: &ShadowLight,
         seed: u32,
         timer: &mut PassTimer,
     ) -> Result<()> {
-        self.shadow_pass.update(ctx, light_from_world, seed);
+        self.shadow_pass.update(ctx, light, seed);
         let name = format!("{} depth", self.name());
         ctx.timed_pass(timer, &name, |encoder, ts| {
             let mut pass = begin_depth_pass(encoder, &self.map.layers[0], ts);
-            let casters = scene.draws.iter().filter(|d| {
-                !d.translucent || (self.variant == Variant::Wil78 && self.include_translucent)
-            });
             draw_opaque(
                 &mut pass,
                 &self.opaque_pipeline,
                 &self.shadow_pass,
                 scene,
-                casters,
+                scene.opaque(),
             );
-            if let Some((pipeline, groups)) = &self.stochastic {
-                draw_stochastic(&mut pass, pipeline, &self.shadow_pass, scene, groups);
+            if let Some((pipelines, group)) = &self.translucent {
+                if let Some(group) = group {
+                    pass.set_bind_group(3, group, &[]);
+                }
+                pipelines.draw(&mut pass, scene, None);
             }
         })
     }
 
-    fn probe_module(&self) -> (&'static str, &'static str) {
-        ("harness/probe_pcf9.wgsl", "cs_probe")
-    }
-
-    fn lit_module(&self) -> &'static str {
-        "harness/lit_pcf9.wgsl"
-    }
-
-    fn lookup_layout_entries(
-        &self,
-        first: u32,
-        visibility: wgpu::ShaderStages,
-    ) -> Vec<wgpu::BindGroupLayoutEntry> {
-        self.map.layout_entries(first, visibility)
-    }
-
-    fn lookup_entries(&self, first: u32) -> Vec<wgpu::BindGroupEntry<'_>> {
-        self.map.entries(first)
+    fn visibility(&self) -> &Visibility {
+        &self.visibility
     }
 
     fn shadow_map_picture(&self, ctx: &GpuContext) -> Result<(u32, u32, Vec<u8>)> {
@@ -152,8 +144,8 @@ impl ShadowMethod for PcfDepth {
     }
 
     fn describe(&self) -> String {
-        let what = match (self.variant, self.include_translucent) {
-            (Variant::Wil78, true) => "translucent casters rendered opaque",
+        let what = match (self.variant, self.translucent.is_some()) {
+            (Variant::Wil78, true) => "translucent casters rendered opaque where covered",
             (Variant::Wil78, false) => "translucent casters ignored",
             (Variant::End10, _) => "stochastic translucent casters, t_mono = mean(t)",
         };

@@ -1,5 +1,5 @@
 //! The "opaque depth map + transmittance colour map" baselines (wgsl/transmittance_product.wgsl,
-//! looked up with wgsl/tinted_lookup.wgsl):
+//! looked up with wgsl/visibility_tinted.wgsl):
 //! - `gos04`, Gosselin et al. 2004: the colour map multiplies every transmitter as seen from the
 //!   light, with no depth test, as a coloured gobo in front of the light (Figure 4b: the whole
 //!   shaft is tinted, points in front of a transmitter too).
@@ -10,15 +10,17 @@
 //! Both colour maps are Rgba8Unorm (the paper's 8 bits per channel).
 
 use anyhow::Result;
-use glam::Mat4;
 
 use super::{
-    begin_depth_pass, depth_picture, draw_opaque, linear_sampler, opaque_depth_pipeline,
-    sampler_entry, shadow_texture, CasterPipeline, MethodOptions, PcfDepthMap, ShadowMethod,
+    depth_picture, linear_sampler, shadow_texture, MethodOptions, PcfDepthMap, ShadowMethod,
+    Visibility,
+};
+use crate::casters::{
+    begin_depth_pass, draw_opaque, opaque_depth_pipeline, CasterPass, CasterPipelines, ShadowLight,
     ShadowPass, SHADOW_DEPTH_FORMAT,
 };
 use crate::gpu::{GpuContext, PassTimer};
-use crate::gpu_scene::{texture_entry, GpuScene};
+use crate::gpu_scene::GpuScene;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Variant {
@@ -34,9 +36,9 @@ pub struct Tinted {
     map: PcfDepthMap,
     color: wgpu::Texture,
     color_view: wgpu::TextureView,
-    linear: wgpu::Sampler,
     opaque_pipeline: wgpu::RenderPipeline,
-    product_pipeline: wgpu::RenderPipeline,
+    product: CasterPipelines,
+    visibility: Visibility,
 }
 
 impl Tinted {
@@ -64,42 +66,51 @@ impl Tinted {
             dst_factor: wgpu::BlendFactor::Src,
             operation: wgpu::BlendOperation::Add,
         };
-        let product_pipeline = CasterPipeline {
+        let product = CasterPass {
             label: "transmittance product",
             module: "transmittance_product.wgsl",
-            vertex_entry: "vs_transmittance_product",
-            fragment: Some((
-                "fs_transmittance_product",
-                vec![Some(wgpu::ColorTargetState {
-                    format: COLOR_FORMAT,
-                    blend: Some(wgpu::BlendState {
-                        color: multiply,
-                        alpha: multiply,
-                    }),
-                    write_mask: wgpu::ColorWrites::ALL,
-                })],
-            )),
-            bind_group_layouts: vec![
-                &shadow_pass.layout,
-                &scene.draw_layout,
-                &scene.material_layout,
-            ],
+            fragment_entry: "fs_transmittance_product",
+            targets: vec![Some(wgpu::ColorTargetState {
+                format: COLOR_FORMAT,
+                blend: Some(wgpu::BlendState {
+                    color: multiply,
+                    alpha: multiply,
+                }),
+                write_mask: wgpu::ColorWrites::ALL,
+            })],
+            pass_layout: None,
             depth: match variant {
                 Variant::Gos04 => None,
                 Variant::Fil09 => Some((false, wgpu::CompareFunction::Less)),
             },
             sample_count: 1,
         }
-        .build(ctx)?;
+        .build(ctx, &shadow_pass, scene)?;
+        let color_view = color.create_view(&Default::default());
+        let linear = linear_sampler(ctx);
+        let mut entries = map.visibility_entries();
+        entries.push((
+            wgpu::BindingType::Texture {
+                sample_type: wgpu::TextureSampleType::Float { filterable: true },
+                view_dimension: wgpu::TextureViewDimension::D2,
+                multisampled: false,
+            },
+            wgpu::BindingResource::TextureView(&color_view),
+        ));
+        entries.push((
+            wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
+            wgpu::BindingResource::Sampler(&linear),
+        ));
+        let visibility = Visibility::new(ctx, "visibility_tinted.wgsl", entries)?;
         Ok(Self {
             variant,
             map,
-            color_view: color.create_view(&Default::default()),
+            color_view,
             color,
-            linear: linear_sampler(ctx),
             opaque_pipeline: opaque_depth_pipeline(ctx, &shadow_pass, scene, 1)?,
-            product_pipeline,
+            product,
             shadow_pass,
+            visibility,
         })
     }
 }
@@ -116,11 +127,11 @@ impl ShadowMethod for Tinted {
         &self,
         ctx: &GpuContext,
         scene: &GpuScene,
-        light_from_world: Mat4,
+        light: &ShadowLight,
         seed: u32,
         timer: &mut PassTimer,
     ) -> Result<()> {
-        self.shadow_pass.update(ctx, light_from_world, seed);
+        self.shadow_pass.update(ctx, light, seed);
         let name = self.name();
         ctx.timed_pass(timer, &format!("{name} opaque depth"), |encoder, ts| {
             let mut pass = begin_depth_pass(encoder, &self.map.layers[0], ts);
@@ -159,50 +170,14 @@ impl ShadowMethod for Tinted {
                     occlusion_query_set: None,
                     multiview_mask: None,
                 });
-                pass.set_pipeline(&self.product_pipeline);
                 pass.set_bind_group(0, &self.shadow_pass.bind_group, &[]);
-                scene.bind_geometry(&mut pass, 1);
-                for d in scene.translucent() {
-                    scene.draw(&mut pass, d, Some(2));
-                }
+                self.product.draw(&mut pass, scene, None);
             },
         )
     }
 
-    fn probe_module(&self) -> (&'static str, &'static str) {
-        ("harness/probe_tinted.wgsl", "cs_probe")
-    }
-
-    fn lit_module(&self) -> &'static str {
-        "harness/lit_tinted.wgsl"
-    }
-
-    fn lookup_layout_entries(
-        &self,
-        first: u32,
-        visibility: wgpu::ShaderStages,
-    ) -> Vec<wgpu::BindGroupLayoutEntry> {
-        let mut entries = self.map.layout_entries(first, visibility);
-        entries.push(texture_entry(first + 2, visibility, true, false));
-        entries.push(sampler_entry(
-            first + 3,
-            visibility,
-            wgpu::SamplerBindingType::Filtering,
-        ));
-        entries
-    }
-
-    fn lookup_entries(&self, first: u32) -> Vec<wgpu::BindGroupEntry<'_>> {
-        let mut entries = self.map.entries(first);
-        entries.push(wgpu::BindGroupEntry {
-            binding: first + 2,
-            resource: wgpu::BindingResource::TextureView(&self.color_view),
-        });
-        entries.push(wgpu::BindGroupEntry {
-            binding: first + 3,
-            resource: wgpu::BindingResource::Sampler(&self.linear),
-        });
-        entries
+    fn visibility(&self) -> &Visibility {
+        &self.visibility
     }
 
     fn shadow_map_picture(&self, ctx: &GpuContext) -> Result<(u32, u32, Vec<u8>)> {

@@ -79,6 +79,30 @@ impl Material {
     }
 }
 
+/// One billboard particle: a sphere of `radius` at `center` with eq. 1's inputs.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Particle {
+    pub center: Vec3,
+    pub radius: f32,
+    pub alpha: f32,
+    pub transmission: Vec3,
+}
+
+/// A particle system (scene file `[[particles]]`): particles sharing a texture and an albedo.
+#[derive(Clone, Debug)]
+pub struct ParticleSystem {
+    /// Where it came from, for messages and labels.
+    pub name: String,
+    pub particles: Vec<Particle>,
+    /// Coverage in .r (linear); a soft disc when the scene names none.
+    pub texture: TextureImage,
+    pub albedo: Vec3,
+    /// particle_billboard.wgsl's `depth_spread`: 0 planar billboards, 1 depth spread over the sphere.
+    pub depth_spread: f32,
+    /// Soft-particle fade distance in world units (0: off).
+    pub soft_fade: f32,
+}
+
 #[derive(Clone, Debug)]
 pub struct Mesh {
     pub name: String,
@@ -139,6 +163,8 @@ pub struct Scene {
     pub dropped_degenerate: usize,
     /// Points of interest for `cssm compare` (scene file `[[marks]]`).
     pub marks: Vec<Mark>,
+    /// Billboard particle systems (scene file `[[particles]]`).
+    pub particles: Vec<ParticleSystem>,
 }
 
 /// A named world-space point that `cssm compare` circles and tabulates.
@@ -154,7 +180,7 @@ pub struct Mark {
 pub const MAX_TEXTURE_SIDE: u32 = 8192;
 
 impl Scene {
-    /// Axis-aligned bounds of all vertices.
+    /// Axis-aligned bounds of all vertices and particle spheres.
     pub fn bounds(&self) -> (Vec3, Vec3) {
         let mut lo = Vec3::splat(f32::INFINITY);
         let mut hi = Vec3::splat(f32::NEG_INFINITY);
@@ -164,6 +190,10 @@ impl Scene {
                 lo = lo.min(p);
                 hi = hi.max(p);
             }
+        }
+        for p in self.particles.iter().flat_map(|s| &s.particles) {
+            lo = lo.min(p.center - Vec3::splat(p.radius));
+            hi = hi.max(p.center + Vec3::splat(p.radius));
         }
         if !lo.is_finite() {
             return (Vec3::splat(-1.0), Vec3::splat(1.0));
@@ -244,6 +274,14 @@ impl Scene {
                 let fov = cone_angle_deg.clamp(1.0, 170.0).to_radians();
                 Mat4::perspective_rh(fov, 1.0, near, far) * view
             }
+        }
+    }
+
+    /// The light as the shadow passes and receivers see it.
+    pub fn shadow_light(&self) -> crate::casters::ShadowLight {
+        crate::casters::ShadowLight {
+            light_from_world: self.light_from_world(),
+            light_position: self.light_position_uniform(),
         }
     }
 

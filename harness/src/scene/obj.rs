@@ -43,6 +43,7 @@ pub fn load_bare(path: &Path) -> Result<Scene> {
         bias: Default::default(),
         dropped_degenerate: contents.dropped_degenerate,
         marks: Vec::new(),
+        particles: Vec::new(),
     };
     let (lo, hi) = scene.bounds();
     scene.camera = Scene::framing_camera(lo, hi);

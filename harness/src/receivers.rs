@@ -1,0 +1,63 @@
+//! What every receiver pass shares on the Rust side: `ReceiverView` (wgsl/shadow_receiver.wgsl),
+//! filled from the scene, and the mirrors of the receivers' uniform blocks.
+
+use crate::mirror::Mirror;
+use crate::scene::{LightKind, Scene};
+
+/// `ReceiverView` of wgsl/shadow_receiver.wgsl.
+#[repr(C)]
+#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct ReceiverView {
+    pub clip_from_world: [[f32; 4]; 4],
+    pub light_from_world: [[f32; 4]; 4],
+    pub camera_position: [f32; 4],
+    pub light_color: [f32; 4],
+    pub light_position: [f32; 4],
+    pub spot_direction: [f32; 4],
+    pub ambient: [f32; 4],
+    pub depth_bias: [f32; 4],
+    pub viewport: [f32; 4],
+}
+
+impl ReceiverView {
+    pub fn new(scene: &Scene) -> Self {
+        let (constant, slope, max) = scene.depth_bias();
+        let spot = match scene.light.kind {
+            LightKind::Spot {
+                direction,
+                cone_angle_deg,
+                ..
+            } => {
+                let d = direction.normalize();
+                [d.x, d.y, d.z, (cone_angle_deg.to_radians() * 0.5).cos()]
+            }
+            LightKind::Directional { .. } => [0.0, -1.0, 0.0, -1.0],
+        };
+        let (w, h) = scene.image_size;
+        let light = scene.shadow_light();
+        Self {
+            clip_from_world: scene.clip_from_world().to_cols_array_2d(),
+            light_from_world: light.light_from_world.to_cols_array_2d(),
+            camera_position: scene.camera.position.extend(1.0).to_array(),
+            light_color: scene.light.color.extend(1.0).to_array(),
+            light_position: light.light_position,
+            spot_direction: spot,
+            ambient: scene.ambient.extend(0.0).to_array(),
+            depth_bias: [constant, slope, max, 0.0],
+            viewport: [w as f32, h as f32, 1.0 / w as f32, 1.0 / h as f32],
+        }
+    }
+}
+
+pub fn mirrors() -> Vec<Mirror> {
+    let mut out = vec![
+        crate::mirror!(ReceiverView => "ReceiverView" in "shadow_receiver.wgsl" {
+            "clip_from_world": clip_from_world, "light_from_world": light_from_world,
+            "camera_position": camera_position, "light_color": light_color,
+            "light_position": light_position, "spot_direction": spot_direction, "ambient": ambient,
+            "depth_bias": depth_bias, "viewport": viewport,
+        }),
+    ];
+    out.extend(crate::probe::mirrors());
+    out
+}

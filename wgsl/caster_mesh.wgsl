@@ -1,0 +1,61 @@
+// SPDX-License-Identifier: MIT OR Apache-2.0
+// caster_mesh.wgsl: caster source for triangle meshes with one translucency material per draw:
+// t and alpha from a uniform, alpha multiplied by a coverage texture.
+// Paper: McGuire & Enderton 2011, sec. 3.1 ("transmission t and coverage alpha can vary across a
+//   texture map"), sec. 3.3 steps 4 and 8 (render all opaque / translucent surfaces).
+// requires: shadow_space.wgsl shadow_caster.wgsl shadow_pass_binding.wgsl translucency.wgsl
+// provides:
+//   struct CasterVaryings { @builtin(position) clip_position, @location(0) world_position, @location(1) uv }
+//   @vertex fn vs_caster_mesh(v: CasterVertex) -> CasterVaryings
+//   @vertex fn vs_caster_mesh_position(@location(0) position: vec3f) -> @builtin(position) vec4f
+//   fn caster_translucency(in: CasterVaryings) -> CasterSample
+//   fn caster_depth(in: CasterVaryings) -> f32
+// bindings:
+//   @group(1) @binding(0) var<uniform> draw: DrawUniforms                (vertex; 64 bytes)
+//   @group(2) @binding(0) var<uniform> caster_material: CasterMaterial   (fragment; 16 bytes, may
+//                                                                          be the prefix of a larger block)
+//   @group(2) @binding(1) var alpha_map: texture_2d<f32>                  (fragment; coverage in .r,
+//                                                                          bind 1x1 white if none)
+//   @group(2) @binding(2) var material_sampler: sampler                   (fragment, filtering)
+// pipeline: vs_caster_mesh reads the mesh vertex stream of shadow_caster.wgsl. vs_caster_mesh_position
+//   reads positions only (any stride, offset 0) and has no fragment stage: the opaque depth pass of
+//   every method (depth write on, compare Less, cleared to 1.0, Depth32Float). Cull none, so thin
+//   and single-sided casters cast.
+// conventions: see shadow_space.wgsl and shadow_caster.wgsl.
+
+struct CasterVaryings {
+    @builtin(position) clip_position: vec4f,
+    @location(0) world_position: vec3f,
+    @location(1) uv: vec2f,
+}
+
+@group(1) @binding(0) var<uniform> draw: DrawUniforms;
+@group(2) @binding(0) var<uniform> caster_material: CasterMaterial;
+@group(2) @binding(1) var alpha_map: texture_2d<f32>;
+@group(2) @binding(2) var material_sampler: sampler;
+
+@vertex
+fn vs_caster_mesh(v: CasterVertex) -> CasterVaryings {
+    let world = draw.world_from_object * vec4f(v.position, 1.0);
+    var out: CasterVaryings;
+    out.world_position = world.xyz / world.w;
+    out.clip_position = shadow_caster_clip(shadow_pass, out.world_position);
+    out.uv = v.uv;
+    return out;
+}
+
+// Opaque casters need nothing but their positions (an engine's position-only shadow stream).
+@vertex
+fn vs_caster_mesh_position(@location(0) position: vec3f) -> @builtin(position) vec4f {
+    let world = draw.world_from_object * vec4f(position, 1.0);
+    return shadow_caster_clip(shadow_pass, world.xyz / world.w);
+}
+
+fn caster_translucency(in: CasterVaryings) -> CasterSample {
+    let coverage = caster_material.alpha * textureSample(alpha_map, material_sampler, in.uv).r;
+    return CasterSample(caster_material.transmission, coverage);
+}
+
+fn caster_depth(in: CasterVaryings) -> f32 {
+    return in.clip_position.z;
+}

@@ -1,0 +1,69 @@
+// SPDX-License-Identifier: MIT OR Apache-2.0
+// shadow_receiver.wgsl: what every receiver of a shadow-casting light needs besides the method's
+// visibility: the view and light uniforms, the light's direction and cone at a point, the depth
+// bias, and shadow-coordinate derivatives from world-space ones (for explicit-derivative lookups).
+// Paper: McGuire & Enderton 2011, sec. 3.2 (shadowedLightColor step 1: the projected shadow map
+//   coordinate), sec. 3.4 eq. 4 (the lookup's jitter needs d(s)/d(screen)).
+// requires: shadow_space.wgsl
+// provides:
+//   struct ReceiverView { clip_from_world: mat4x4f @0, light_from_world: mat4x4f @64, camera_position: vec4f @128, light_color: vec4f @144, light_position: vec4f @160, spot_direction: vec4f @176, ambient: vec4f @192, depth_bias: vec4f @208, viewport: vec4f @224 } (240 bytes)
+//   fn receiver_shadow_coord(view: ReceiverView, world_position: vec3f) -> vec3f
+//   fn receiver_shadow_delta(view: ReceiverView, world_position: vec3f, s: vec3f, world_delta: vec3f) -> vec2f
+//   fn receiver_to_light(view: ReceiverView, world_position: vec3f) -> vec3f
+//   fn receiver_in_cone(view: ReceiverView, world_position: vec3f) -> f32
+//   fn receiver_depth_bias(view: ReceiverView, cos_incidence: f32) -> f32
+// bindings: none (library module); receivers bind ReceiverView at @group(0) @binding(0).
+// conventions: see shadow_space.wgsl. light_position: w = 0, xyz = unit vector towards a
+//   directional light; w = 1, xyz = the spot's position. spot_direction: xyz = unit direction the
+//   spot points along, w = cos(half cone angle) (-1 for directional lights). depth_bias: x
+//   constant, y slope-scaled (times tan of the incidence angle), z the largest bias, in
+//   light-depth units. viewport: (width, height, 1 / width, 1 / height) in pixels.
+
+struct ReceiverView {
+    clip_from_world: mat4x4f,
+    light_from_world: mat4x4f,
+    camera_position: vec4f,
+    // rgb: light colour L.
+    light_color: vec4f,
+    light_position: vec4f,
+    spot_direction: vec4f,
+    // rgb: ambient light.
+    ambient: vec4f,
+    depth_bias: vec4f,
+    viewport: vec4f,
+}
+
+fn receiver_shadow_coord(view: ReceiverView, world_position: vec3f) -> vec3f {
+    return shadow_coord_from_light_clip(view.light_from_world * vec4f(world_position, 1.0));
+}
+
+// d(s.xy) for a world-space step world_delta from world_position (whose coordinate is s): exact
+// for directional lights (the map is affine in world space), first order for spot lights.
+fn receiver_shadow_delta(view: ReceiverView, world_position: vec3f, s: vec3f, world_delta: vec3f) -> vec2f {
+    return receiver_shadow_coord(view, world_position + world_delta).xy - s.xy;
+}
+
+fn receiver_to_light(view: ReceiverView, world_position: vec3f) -> vec3f {
+    if (view.light_position.w > 0.5) {
+        return normalize(view.light_position.xyz - world_position);
+    }
+    return view.light_position.xyz;
+}
+
+// 1 inside a spot's cone (and everywhere for a directional light), else 0.
+fn receiver_in_cone(view: ReceiverView, world_position: vec3f) -> f32 {
+    if (view.light_position.w <= 0.5) {
+        return 1.0;
+    }
+    let to_light = normalize(view.light_position.xyz - world_position);
+    return select(0.0, 1.0, dot(-to_light, view.spot_direction.xyz) >= view.spot_direction.w);
+}
+
+// Constant plus slope-scaled bias for a receiver whose normal makes angle theta with the light,
+// cos_incidence = |cos theta|: a sloped receiver's depth changes by tan(theta) texel sizes per
+// texel the filter reaches. Receivers without a normal (particles, fog) pass 1.
+fn receiver_depth_bias(view: ReceiverView, cos_incidence: f32) -> f32 {
+    let c = clamp(abs(cos_incidence), 0.0, 1.0);
+    let tan_theta = sqrt(max(1.0 - c * c, 0.0)) / max(c, 1e-3);
+    return min(view.depth_bias.x + view.depth_bias.y * tan_theta, view.depth_bias.z);
+}
