@@ -12,7 +12,7 @@
 //   fn caster_depth(in: CasterVaryings) -> f32
 // bindings:
 //   @group(1) @binding(0) var<uniform> draw: DrawUniforms                (vertex; 64 bytes)
-//   @group(2) @binding(0) var<uniform> caster_material: CasterMaterial   (fragment; 16 bytes, may
+//   @group(2) @binding(0) var<uniform> caster_material: CasterMaterial   (fragment; 32 bytes, may
 //                                                                          be the prefix of a larger block)
 //   @group(2) @binding(1) var alpha_map: texture_2d<f32>                  (fragment; coverage in .r,
 //                                                                          bind 1x1 white if none)
@@ -52,7 +52,8 @@ fn vs_caster_mesh_position(@location(0) position: vec3f) -> @builtin(position) v
 }
 
 fn caster_translucency(in: CasterVaryings) -> CasterSample {
-    let coverage = caster_material.alpha * textureSample(alpha_map, material_sampler, in.uv).r;
+    let uv = in.uv * caster_material.coverage_transform.xy + caster_material.coverage_transform.zw;
+    let coverage = caster_material.alpha * textureSample(alpha_map, material_sampler, uv).r;
     return CasterSample(caster_material.transmission, coverage);
 }
 

@@ -6,7 +6,7 @@
 //   reflected (not transmitted).
 // requires: none
 // provides:
-//   struct CasterMaterial { transmission: vec3f @0, alpha: f32 @12 } (16 bytes)
+//   struct CasterMaterial { transmission: vec3f @0, alpha: f32 @12, coverage_transform: vec4f @16 } (32 bytes)
 //   fn cssm_rho(alpha: f32, transmission: vec3f) -> vec3f
 //   fn cssm_rho1(alpha: f32, transmission: f32) -> f32
 // bindings: none (library module)
@@ -19,13 +19,15 @@
 //   produce a probability outside [0, 1]. WGSL leaves clamp(NaN) indeterminate, so NaN must be
 //   rejected before it reaches the GPU (the harness refuses NaN materials at load time).
 
-// A caster's per-material translucency, laid out for a uniform buffer (16 bytes). Pass modules
-// multiply alpha by their coverage texture.
+// A caster's per-material translucency, laid out for a uniform buffer (32 bytes). Casters
+// multiply alpha by their coverage texture, read at uv * coverage_transform.xy +
+// coverage_transform.zw (MTL -s / -o; (1, 1, 0, 0) for none).
 struct CasterMaterial {
     // t per channel in [0, 1] (MTL Tf).
     transmission: vec3f,
     // Coverage in [0, 1] (MTL d, or 1 - Tr).
     alpha: f32,
+    coverage_transform: vec4f,
 }
 
 // Eq. 1 for RGB (CSSM2): rho = (1 - t) * alpha per channel.

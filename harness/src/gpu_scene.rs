@@ -29,13 +29,29 @@ pub struct DrawUniforms {
 }
 
 /// Material uniform: `CasterMaterial` (translucency.wgsl) first, so casters bind a prefix of it,
-/// then the albedo the camera pass reads (`SurfaceMaterial`, harness/wgsl/lit_surface.wgsl).
+/// then what the camera pass reads (`SurfaceMaterial`, harness/wgsl/lit_surface.wgsl).
 #[repr(C)]
 #[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
 pub struct MaterialUniforms {
     pub transmission: [f32; 3],
     pub alpha: f32,
+    pub coverage_transform: [f32; 4],
     pub albedo: [f32; 4],
+    pub albedo_transform: [f32; 4],
+    pub specular: [f32; 4],
+}
+
+impl MaterialUniforms {
+    pub fn new(m: &Material) -> Self {
+        Self {
+            transmission: m.transmission.to_array(),
+            alpha: m.alpha,
+            coverage_transform: m.coverage_transform,
+            albedo: m.albedo.extend(1.0).to_array(),
+            albedo_transform: m.albedo_transform,
+            specular: m.specular.extend(m.shininess).to_array(),
+        }
+    }
 }
 
 /// `ParticleInstance` of particle_billboard.wgsl (an instance-rate vertex stream).
@@ -62,10 +78,11 @@ pub fn mirrors() -> Vec<Mirror> {
             "world_from_object": world_from_object,
         }),
         crate::mirror!(prefix MaterialUniforms => "CasterMaterial" in "translucency.wgsl" {
-            "transmission": transmission, "alpha": alpha,
+            "transmission": transmission, "alpha": alpha, "coverage_transform": coverage_transform,
         }),
         crate::mirror!(MaterialUniforms => "SurfaceMaterial" in "harness/lit_surface.wgsl" {
-            "caster": transmission, "albedo": albedo,
+            "caster": transmission, "albedo": albedo, "albedo_transform": albedo_transform,
+            "specular": specular,
         }),
         crate::mirror!(ParticleSystemUniforms => "ParticleSystem" in "particle_billboard.wgsl" {
             "albedo": albedo, "depth_spread": depth_spread, "soft_fade": soft_fade,
@@ -100,9 +117,9 @@ pub struct GpuScene {
     /// Bindings 0-2 of particle_bindings.wgsl.
     pub particle_layout: wgpu::BindGroupLayout,
     pub particles: Vec<GpuParticles>,
-    /// Per material: (alpha_map, albedo_map) views, for methods that bind other uniforms.
-    material_views: Vec<(wgpu::TextureView, wgpu::TextureView)>,
-    material_sampler: wgpu::Sampler,
+    /// Per material: (alpha_map, albedo_map) views and its sampler, for methods that bind
+    /// other uniforms.
+    material_views: Vec<(wgpu::TextureView, wgpu::TextureView, wgpu::Sampler)>,
 }
 
 /// The mesh vertex stream of shadow_caster.wgsl (position, normal, uv).
@@ -218,12 +235,14 @@ pub fn uniform_buffer(ctx: &GpuContext, label: &str, bytes: &[u8]) -> wgpu::Buff
         })
 }
 
-fn upload_texture(ctx: &GpuContext, image: &TextureImage) -> wgpu::TextureView {
+/// Uploads a texture with its whole mip chain.
+pub fn upload_texture(ctx: &GpuContext, image: &TextureImage) -> wgpu::TextureView {
     let format = if image.srgb {
         wgpu::TextureFormat::Rgba8UnormSrgb
     } else {
         wgpu::TextureFormat::Rgba8Unorm
     };
+    let data: Vec<u8> = image.levels.concat();
     ctx.device
         .create_texture_with_data(
             &ctx.queue,
@@ -234,7 +253,7 @@ fn upload_texture(ctx: &GpuContext, image: &TextureImage) -> wgpu::TextureView {
                     height: image.height,
                     depth_or_array_layers: 1,
                 },
-                mip_level_count: 1,
+                mip_level_count: image.levels.len() as u32,
                 sample_count: 1,
                 dimension: wgpu::TextureDimension::D2,
                 format,
@@ -242,20 +261,36 @@ fn upload_texture(ctx: &GpuContext, image: &TextureImage) -> wgpu::TextureView {
                 view_formats: &[],
             },
             wgpu::util::TextureDataOrder::LayerMajor,
-            &image.rgba8,
+            &data,
         )
         .create_view(&Default::default())
 }
 
 /// A 1x1 white texture (no coverage or albedo map).
 fn white(srgb: bool) -> TextureImage {
-    TextureImage {
-        path: "1x1 white".into(),
-        width: 1,
-        height: 1,
-        rgba8: vec![255; 4],
-        srgb,
-    }
+    TextureImage::single(std::path::Path::new("1x1 white"), 1, 1, vec![255; 4], srgb)
+}
+
+/// Trilinear material sampling, repeating or clamped to the edge (`-clamp on`).
+fn material_sampler(ctx: &GpuContext, clamp: bool) -> wgpu::Sampler {
+    let address = if clamp {
+        wgpu::AddressMode::ClampToEdge
+    } else {
+        wgpu::AddressMode::Repeat
+    };
+    ctx.device.create_sampler(&wgpu::SamplerDescriptor {
+        label: Some(if clamp {
+            "material (clamp)"
+        } else {
+            "material"
+        }),
+        address_mode_u: address,
+        address_mode_v: address,
+        mag_filter: wgpu::FilterMode::Linear,
+        min_filter: wgpu::FilterMode::Linear,
+        mipmap_filter: wgpu::MipmapFilterMode::Linear,
+        ..Default::default()
+    })
 }
 
 impl GpuScene {
@@ -327,17 +362,10 @@ impl GpuScene {
                 texture_entry(3, fragment, true, false),
             ],
         });
-        let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
-            label: Some("material sampler"),
-            address_mode_u: wgpu::AddressMode::Repeat,
-            address_mode_v: wgpu::AddressMode::Repeat,
-            mag_filter: wgpu::FilterMode::Linear,
-            min_filter: wgpu::FilterMode::Linear,
-            ..Default::default()
-        });
+        let (repeat, clamp) = (material_sampler(ctx, false), material_sampler(ctx, true));
         let white_linear = upload_texture(ctx, &white(false));
         let white_srgb = upload_texture(ctx, &white(true));
-        let material_views: Vec<(wgpu::TextureView, wgpu::TextureView)> = scene
+        let material_views: Vec<_> = scene
             .materials
             .iter()
             .map(|m| {
@@ -351,7 +379,8 @@ impl GpuScene {
                     .as_ref()
                     .map(|t| upload_texture(ctx, t))
                     .unwrap_or_else(|| white_srgb.clone());
-                (alpha, albedo)
+                let sampler = if m.clamp { &clamp } else { &repeat };
+                (alpha, albedo, sampler.clone())
             })
             .collect();
         let material_bind_groups = scene
@@ -359,18 +388,12 @@ impl GpuScene {
             .iter()
             .zip(&material_views)
             .map(|(m, views)| {
-                let uniforms = MaterialUniforms {
-                    transmission: m.transmission.to_array(),
-                    alpha: m.alpha,
-                    albedo: m.albedo.extend(1.0).to_array(),
-                };
                 material_bind_group(
                     ctx,
                     &material_layout,
                     &m.name,
-                    bytemuck::bytes_of(&uniforms),
+                    bytemuck::bytes_of(&MaterialUniforms::new(m)),
                     views,
-                    &sampler,
                 )
             })
             .collect();
@@ -404,7 +427,6 @@ impl GpuScene {
             material_layout,
             material_bind_groups,
             material_views,
-            material_sampler: sampler,
             particle_layout,
             particles,
             materials: scene
@@ -434,7 +456,6 @@ impl GpuScene {
             label,
             uniform,
             &self.material_views[index],
-            &self.material_sampler,
         )
     }
 
@@ -530,8 +551,7 @@ fn material_bind_group(
     layout: &wgpu::BindGroupLayout,
     label: &str,
     uniform: &[u8],
-    (alpha, albedo): &(wgpu::TextureView, wgpu::TextureView),
-    sampler: &wgpu::Sampler,
+    (alpha, albedo, sampler): &(wgpu::TextureView, wgpu::TextureView, wgpu::Sampler),
 ) -> wgpu::BindGroup {
     let buffer = uniform_buffer(ctx, label, uniform);
     bind_group(

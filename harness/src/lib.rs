@@ -11,6 +11,7 @@ pub mod methods;
 pub mod mirror;
 pub mod probe;
 pub mod receivers;
+pub mod reference;
 pub mod render;
 pub mod scene;
 pub mod text;

@@ -212,7 +212,18 @@ fn open(
     variant: &VariantArgs,
 ) -> Result<(scene::Scene, MethodOptions, GpuContext)> {
     eprintln!("cssm: loading {}", scene_path.display());
+    let start = std::time::Instant::now();
     let mut scene = scene::config::load(scene_path)?;
+    let load_ms = start.elapsed().as_secs_f64() * 1e3;
+    eprintln!(
+        "cssm: {} triangles, {} in {load_ms:.0} ms",
+        scene.triangle_count(),
+        scene::materials::summary(&scene.materials)
+    );
+    for w in &scene.warnings {
+        eprintln!("cssm: warning: {w}");
+    }
+    scene.load_times.push(("load, total".into(), load_ms));
     let options = variant.apply(&mut scene)?;
     let ctx = GpuContext::new()?;
     eprintln!("cssm: adapter {}", ctx.adapter_summary());
@@ -227,7 +238,10 @@ fn open(
 
 fn run_render(scene_path: &Path, method_args: &MethodArgs, out: &Path) -> Result<()> {
     let (scene, options, ctx) = open(scene_path, &method_args.variant)?;
+    let start = std::time::Instant::now();
     let gpu_scene = GpuScene::upload(&ctx, &scene)?;
+    ctx.wait("scene upload")?;
+    let upload_ms = start.elapsed().as_secs_f64() * 1e3;
     let method = methods::create(&method_args.algo, &ctx, &gpu_scene, &options)?;
     eprintln!(
         "cssm: rendering {} triangles, {}x{} shadow map, {}x{} image with {}",
@@ -238,7 +252,9 @@ fn run_render(scene_path: &Path, method_args: &MethodArgs, out: &Path) -> Result
         scene.image_size.1,
         method.name()
     );
+    let start = std::time::Instant::now();
     let output = render::render(&ctx, &scene, &gpu_scene, method.as_ref())?;
+    let render_ms = start.elapsed().as_secs_f64() * 1e3;
     let algo = method.name();
     let lit = out.join(format!("lit_{algo}.png"));
     image_io::write_png(&lit, output.width, output.height, &output.image)?;
@@ -265,6 +281,24 @@ fn run_render(scene_path: &Path, method_args: &MethodArgs, out: &Path) -> Result
     let (c, s, m) = scene.depth_bias();
     report.push_str(&format!(
         "- depth bias: constant {c:.2e}, slope {s:.2e}, max {m:.2e} (light-depth units)\n"
+    ));
+    report.push_str(&format!(
+        "- {}\n",
+        scene::materials::summary(&scene.materials)
+    ));
+    if !scene.warnings.is_empty() {
+        report.push_str("\n## Material warnings\n\n");
+        for w in &scene.warnings {
+            report.push_str(&format!("- {w}\n"));
+        }
+    }
+    report.push_str("\n## Wall-clock times (CPU clock)\n\n| stage | ms |\n|---|---|\n");
+    for (stage, ms) in &scene.load_times {
+        report.push_str(&format!("| {stage} | {ms:.1} |\n"));
+    }
+    report.push_str(&format!("| GPU upload | {upload_ms:.1} |\n"));
+    report.push_str(&format!(
+        "| render (pipelines, shadow passes, camera pass, readback) | {render_ms:.1} |\n"
     ));
     report.push_str(&format!(
         "\n## Pass times ({})\n\nOne frame, not a benchmark: single run, no warm-up.\n\n| pass | ms |\n|---|---|\n",

@@ -338,7 +338,9 @@ pub fn render() -> Result<(u32, u32, Vec<[f32; 4]>)> {
     let white_view = white.create_view(&Default::default());
     let sampler = device.create_sampler(&Default::default());
     let material = |t: [f32; 3]| {
-        let buffer = uniform_buffer(&device, bytemuck::cast_slice(&[t[0], t[1], t[2], 1.0]));
+        // CasterMaterial (32 bytes): transmission @0, alpha @12, coverage_transform @16.
+        let caster_material = [t[0], t[1], t[2], 1.0, 1.0, 1.0, 0.0, 0.0];
+        let buffer = uniform_buffer(&device, bytemuck::cast_slice(&caster_material));
         group(
             &translucent,
             2,

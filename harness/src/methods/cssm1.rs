@@ -125,8 +125,7 @@ impl Cssm1 {
                             let t = material.transmission_at(w, n);
                             let uniforms = MaterialUniforms {
                                 transmission: [t; 3],
-                                alpha: material.alpha,
-                                albedo: material.albedo.extend(1.0).to_array(),
+                                ..MaterialUniforms::new(material)
                             };
                             scene.material_bind_group_with(
                                 ctx,

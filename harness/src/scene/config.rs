@@ -26,6 +26,11 @@
 //! [shadow]                       # optional
 //! depth_bias = 0.002             # light-depth units
 //! slope_bias = 0.001             # times tan(incidence angle)
+//!
+//! [materials."staklo_crveno"]    # optional, per MTL material: what the exporter got wrong
+//! transmission = [0.8, 0.15, 0.1]   # t per channel
+//! alpha = 1.0                    # coverage
+//! # opaque = true                # stone exported as glass
 //! ```
 
 use std::path::Path;
@@ -34,6 +39,7 @@ use anyhow::{bail, Context as _, Result};
 use glam::Vec3;
 use serde::Deserialize;
 
+use super::materials::{self, MaterialOverride};
 use super::{obj, BiasSettings, Camera, Light, LightKind, Scene, MAX_TEXTURE_SIDE};
 
 #[derive(Deserialize)]
@@ -49,6 +55,8 @@ struct SceneFile {
     shadow: Option<ShadowFile>,
     #[serde(default)]
     marks: Vec<MarkFile>,
+    #[serde(default)]
+    materials: std::collections::BTreeMap<String, MaterialOverride>,
 }
 
 #[derive(Deserialize)]
@@ -100,6 +108,26 @@ fn side(path: &Path, what: &str, v: u32) -> Result<u32> {
     Ok(v)
 }
 
+/// `a/b/../c` as `a/c`, so messages name files by short paths (no file system access).
+pub fn normalize(path: &Path) -> std::path::PathBuf {
+    let mut out = std::path::PathBuf::new();
+    for c in path.components() {
+        match c {
+            std::path::Component::ParentDir
+                if matches!(
+                    out.components().next_back(),
+                    Some(std::path::Component::Normal(_))
+                ) =>
+            {
+                out.pop();
+            }
+            std::path::Component::CurDir => {}
+            other => out.push(other),
+        }
+    }
+    out
+}
+
 /// Loads a scene: a `.toml` scene file, or a bare `.obj` with defaults.
 pub fn load(path: &Path) -> Result<Scene> {
     match path.extension().and_then(|e| e.to_str()) {
@@ -123,7 +151,7 @@ fn load_toml(path: &Path) -> Result<Scene> {
         anyhow::anyhow!("{}:{line}: {}", path.display(), e.message())
     })?;
     let dir = path.parent().unwrap_or(Path::new("."));
-    let mut scene = obj::load_bare(&dir.join(&file.obj))
+    let mut scene = obj::load_bare(&normalize(&dir.join(&file.obj)))
         .with_context(|| format!("{}: loading `obj`", path.display()))?;
     scene.source = path.to_path_buf();
     if let Some(seed) = file.seed {
@@ -226,6 +254,21 @@ fn load_toml(path: &Path) -> Result<Scene> {
             point: Vec3::from(m.point),
             normal,
         });
+    }
+    for (name, o) in &file.materials {
+        let Some(m) = scene.materials.iter_mut().find(|m| &m.name == name) else {
+            let known: Vec<&str> = scene.materials.iter().map(|m| m.name.as_str()).collect();
+            bail!(
+                "{}: `[materials.{name:?}]`: the OBJ has no such material (it has {})",
+                path.display(),
+                known.join(", ")
+            );
+        };
+        materials::apply_override(m, o, path)?;
+        let named = format!("material {name:?}");
+        for w in scene.warnings.iter_mut().filter(|w| w.contains(&named)) {
+            w.push_str(&format!(" [overridden by {}]", path.display()));
+        }
     }
     if let Some(s) = file.shadow {
         for (what, v) in [

@@ -4,8 +4,11 @@
 
 pub mod config;
 pub mod lint;
+pub mod materials;
+pub mod mtl;
 pub mod obj;
 pub mod spectrum;
+pub mod texture;
 
 use glam::{Mat4, Vec3};
 
@@ -18,30 +21,40 @@ pub struct Vertex {
     pub uv: [f32; 2],
 }
 
-/// A texture decoded to linear RGBA8 rows, top row first (UV origin top-left).
+/// A texture as RGBA8 rows, top row first (UV origin top-left), with its mip chain.
 #[derive(Clone, Debug)]
 pub struct TextureImage {
     pub path: std::path::PathBuf,
     pub width: u32,
     pub height: u32,
-    pub rgba8: Vec<u8>,
-    /// True for colour textures (map_Kd), stored as sRGB; false for data (map_d).
+    /// Level 0 first, down to 1x1 (texture.rs); one level for generated 1x1 textures.
+    pub levels: Vec<Vec<u8>>,
+    /// True for colour textures (map_Kd), stored as sRGB; false for data (coverage).
     pub srgb: bool,
 }
 
-/// Translucency and reflectance of a surface (paper sec. 3.1).
+/// Translucency and reflectance of a surface (paper sec. 3.1), after the MTL conventions of
+/// materials.rs.
 #[derive(Clone, Debug)]
 pub struct Material {
     pub name: String,
     /// Diffuse albedo (MTL Kd), linear.
     pub albedo: Vec3,
     pub albedo_map: Option<TextureImage>,
-    /// Transmission t per channel (MTL Tf), in [0, 1].
+    /// uv scale (xy) and offset (zw) of the albedo map (`map_Kd -s / -o`), kit texture space.
+    pub albedo_transform: [f32; 4],
+    /// Specular colour (MTL Ks) and exponent (Ns), for the camera pass's highlights.
+    pub specular: Vec3,
+    pub shininess: f32,
+    /// Transmission t per channel, in [0, 1].
     pub transmission: Vec3,
     /// Coverage alpha (MTL d, or 1 - Tr), in [0, 1].
     pub alpha: f32,
-    /// Coverage texture (MTL map_d), multiplied with alpha.
+    /// Coverage texture (map_d, or the albedo's alpha), multiplied with alpha; coverage in .r.
     pub alpha_map: Option<TextureImage>,
+    pub coverage_transform: [f32; 4],
+    /// Textures clamp to the edge (`-clamp on`) instead of repeating.
+    pub clamp: bool,
     /// Transmission per wavelength (MTL extension `Tf_spectral v1 ... vK`): K >= 2 samples at the
     /// centres of K equal bins over 400-700 nm. When set, `transmission` holds its RGB band means.
     pub spectral_transmission: Option<Vec<f32>>,
@@ -53,9 +66,14 @@ impl Default for Material {
             name: "default".into(),
             albedo: Vec3::splat(0.8),
             albedo_map: None,
+            albedo_transform: materials::IDENTITY_UV,
+            specular: Vec3::ZERO,
+            shininess: 10.0,
             transmission: Vec3::ZERO,
             alpha: 1.0,
             alpha_map: None,
+            coverage_transform: materials::IDENTITY_UV,
+            clamp: false,
             spectral_transmission: None,
         }
     }
@@ -64,7 +82,19 @@ impl Default for Material {
 impl Material {
     /// Opaque casters go to the depth pass; everything that lets any light through is translucent.
     pub fn is_translucent(&self) -> bool {
-        self.alpha < 1.0 || self.transmission.max_element() > 0.0 || self.alpha_map.is_some()
+        self.class() != materials::MaterialClass::Opaque
+    }
+
+    pub fn class(&self) -> materials::MaterialClass {
+        use materials::MaterialClass as C;
+        let coverage = self.alpha < 1.0 || self.alpha_map.is_some();
+        let transmits = self.transmission.max_element() > 0.0;
+        match (coverage, transmits) {
+            (false, false) => C::Opaque,
+            (true, false) => C::Coverage,
+            (false, true) => C::Transmissive,
+            (true, true) => C::Both,
+        }
     }
 
     /// t at sample `i` of `count` wavelengths (CSSM1, wgsl/cssm1_lookup.wgsl's sampling): the
@@ -165,6 +195,10 @@ pub struct Scene {
     pub marks: Vec<Mark>,
     /// Billboard particle systems (scene file `[[particles]]`).
     pub particles: Vec<ParticleSystem>,
+    /// What the load repaired or found ambiguous, one line each, naming the file and material.
+    pub warnings: Vec<String>,
+    /// Wall-clock milliseconds of the load's stages, for reports.
+    pub load_times: Vec<(String, f64)>,
 }
 
 /// A named world-space point that `cssm compare` circles and tabulates.

@@ -1,14 +1,16 @@
-//! OBJ + MTL loading through tobj, after lint.rs has checked the text. MTL mapping (paper sec.
-//! 3.1): `Tf` gives t per channel, `d` (or `1 - Tr`) gives alpha, `map_d` multiplies alpha,
-//! `Kd` / `map_Kd` give the albedo.
+//! OBJ + MTL loading: lint.rs checks the OBJ text while tobj parses the geometry (two threads),
+//! mtl.rs parses the materials and materials.rs applies the exporter conventions (paper sec. 3.1:
+//! t from `Tf` and `illum`, alpha from `d` / `Tr` and coverage textures), decoding textures on
+//! every core.
 
 use std::collections::HashMap;
-use std::path::{Path, PathBuf};
+use std::path::Path;
+use std::time::Instant;
 
 use anyhow::{bail, Context as _, Result};
 use glam::Vec3;
 
-use super::{lint, Light, LightKind, Material, Mesh, Scene, TextureImage, Vertex};
+use super::{lint, materials, mtl, Light, LightKind, Material, Mesh, Scene, Vertex};
 
 /// Most triangles one scene may hold (about 1.6 GB of vertices); beyond it the OBJ is refused
 /// before anything is uploaded.
@@ -19,6 +21,8 @@ pub struct ObjContents {
     pub meshes: Vec<Mesh>,
     pub materials: Vec<Material>,
     pub dropped_degenerate: usize,
+    pub warnings: Vec<String>,
+    pub load_times: Vec<(String, f64)>,
 }
 
 /// Loads `path` as a bare scene: a white directional light straight down -Y, the shadow map and
@@ -44,6 +48,8 @@ pub fn load_bare(path: &Path) -> Result<Scene> {
         dropped_degenerate: contents.dropped_degenerate,
         marks: Vec::new(),
         particles: Vec::new(),
+        warnings: contents.warnings,
+        load_times: contents.load_times,
     };
     let (lo, hi) = scene.bounds();
     scene.camera = Scene::framing_camera(lo, hi);
@@ -51,36 +57,57 @@ pub fn load_bare(path: &Path) -> Result<Scene> {
 }
 
 pub fn load_obj(path: &Path) -> Result<ObjContents> {
+    let start = Instant::now();
     let text = std::fs::read_to_string(path)
         .with_context(|| format!("{}: cannot read the OBJ file", path.display()))?;
-    let refs = lint::check_obj(path, &text)?;
-    let mut extras: HashMap<String, lint::MtlExtras> = HashMap::new();
-    for mtl in &refs.mtllibs {
-        let mtl_text = std::fs::read_to_string(mtl)
-            .with_context(|| format!("{}: cannot read the MTL file", mtl.display()))?;
-        for e in lint::check_mtl(mtl, &mtl_text)? {
-            extras.insert(e.material.clone(), e);
-        }
-    }
+    let dir = path.parent().unwrap_or(Path::new("."));
     let options = tobj::LoadOptions {
         triangulate: true,
         single_index: true,
         ..Default::default()
     };
-    let (models, materials) = tobj::load_obj(path, &options)
-        .map_err(|e| anyhow::anyhow!("{}: tobj could not load it: {e}", path.display()))?;
-    let tobj_materials = materials.map_err(|e| {
+    // The line checks and tobj's parse read the same text: run them side by side. tobj numbers
+    // materials in the order of the MTL's `newmtl` lines, which is all it is shown of them.
+    let (lint_result, parsed) = std::thread::scope(|scope| {
+        let lint = scope.spawn(|| lint::check_obj(path, &text));
+        let parsed = tobj::load_obj_buf(&mut text.as_bytes(), &options, |mtl_path| {
+            let text = std::fs::read_to_string(dir.join(mtl_path))
+                .map_err(|_| tobj::LoadError::OpenFileFailed)?;
+            tobj::load_mtl_buf(&mut mtl::names_only(&text).as_bytes())
+        });
+        (lint.join().expect("lint thread"), parsed)
+    });
+    let refs = lint_result?;
+    let (models, tobj_materials) =
+        parsed.map_err(|e| anyhow::anyhow!("{}: tobj could not load it: {e}", path.display()))?;
+    let tobj_materials = tobj_materials.map_err(|e| {
         anyhow::anyhow!("{}: tobj could not load its materials: {e}", path.display())
     })?;
-    let dir = path.parent().unwrap_or(Path::new("."));
+    let parse_ms = start.elapsed().as_secs_f64() * 1e3;
 
-    let mut out_materials = Vec::new();
-    for m in &tobj_materials {
-        out_materials.push(convert_material(m, extras.get(&m.name), dir)?);
+    let start = Instant::now();
+    let mut records = Vec::new();
+    for mtl_path in &refs.mtllibs {
+        let mtl_text = std::fs::read_to_string(mtl_path)
+            .with_context(|| format!("{}: cannot read the MTL file", mtl_path.display()))?;
+        records.extend(mtl::parse(mtl_path, &mtl_text)?);
     }
+    let (mut out_materials, warnings) = materials::resolve_all(&records)?;
+    let by_name: HashMap<&str, usize> = records
+        .iter()
+        .enumerate()
+        .map(|(i, r)| (r.name.as_str(), i))
+        .collect();
+    // tobj's material index -> ours.
+    let material_of: Vec<Option<usize>> = tobj_materials
+        .iter()
+        .map(|m| by_name.get(m.name.as_str()).copied())
+        .collect();
     let default_material = out_materials.len();
     out_materials.push(Material::default());
+    let materials_ms = start.elapsed().as_secs_f64() * 1e3;
 
+    let start = Instant::now();
     let mut meshes = Vec::new();
     let mut dropped = 0;
     let mut triangles = 0usize;
@@ -141,7 +168,7 @@ pub fn load_obj(path: &Path) -> Result<ObjContents> {
         }
         let material = m
             .material_id
-            .filter(|&i| i < tobj_materials.len())
+            .and_then(|i| material_of.get(i).copied().flatten())
             .unwrap_or(default_material);
         meshes.push(Mesh {
             name: model.name.clone(),
@@ -153,57 +180,17 @@ pub fn load_obj(path: &Path) -> Result<ObjContents> {
     if meshes.is_empty() {
         bail!("{}: no triangles with non-zero area", path.display());
     }
+    let meshes_ms = start.elapsed().as_secs_f64() * 1e3;
     Ok(ObjContents {
         meshes,
         materials: out_materials,
         dropped_degenerate: dropped,
-    })
-}
-
-fn convert_material(
-    m: &tobj::Material,
-    extra: Option<&lint::MtlExtras>,
-    dir: &Path,
-) -> Result<Material> {
-    let alpha = match (m.dissolve, extra.and_then(|e| e.transparency)) {
-        (Some(d), _) => d,
-        (None, Some(tr)) => 1.0 - tr,
-        (None, None) => 1.0,
-    };
-    let texture = |name: &Option<String>, srgb: bool| -> Result<Option<TextureImage>> {
-        let Some(name) = name else { return Ok(None) };
-        let found = extra.and_then(|e| e.textures.iter().find(|(n, _, _)| n == name));
-        let (mtl, line) = found
-            .map(|(_, f, l)| (f.display().to_string(), *l))
-            .unwrap_or_default();
-        // Textures resolve relative to the MTL file that names them.
-        let base = found.and_then(|(_, f, _)| f.parent()).unwrap_or(dir);
-        let path: PathBuf = base.join(name);
-        let img = image::open(&path)
-            .with_context(|| format!("{mtl}:{line}: cannot decode texture {}", path.display()))?;
-        let rgba = img.to_rgba8();
-        Ok(Some(TextureImage {
-            path,
-            width: rgba.width(),
-            height: rgba.height(),
-            rgba8: rgba.into_raw(),
-            srgb,
-        }))
-    };
-    Ok(Material {
-        name: m.name.clone(),
-        albedo: m.diffuse.map(Vec3::from).unwrap_or(Vec3::splat(0.8)),
-        albedo_map: texture(&m.diffuse_texture, true)?,
-        transmission: match extra.and_then(|e| e.spectral.as_deref()) {
-            Some(samples) => Vec3::from(super::spectrum::band_means(samples)),
-            None => extra
-                .and_then(|e| e.transmission)
-                .map(Vec3::from)
-                .unwrap_or(Vec3::ZERO),
-        },
-        alpha,
-        alpha_map: texture(&m.dissolve_texture, false)?,
-        spectral_transmission: extra.and_then(|e| e.spectral.clone()),
+        warnings,
+        load_times: vec![
+            ("parse OBJ (lint + tobj, 2 threads)".into(), parse_ms),
+            ("materials and textures (all cores)".into(), materials_ms),
+            ("meshes (degenerates, normals)".into(), meshes_ms),
+        ],
     })
 }
 

@@ -1,0 +1,177 @@
+//! The exact reference: a CPU ray cast from each receiver point towards the light that multiplies
+//! 1 - rho = 1 - (1 - t) alpha over every caster it crosses (eq. 1 per layer, layers multiply),
+//! sampling coverage textures at the hit. It shares no code with the GPU methods (only the scene),
+//! so it checks them independently; it is noise-free and exact up to texture filtering (level 0,
+//! bilinear, where the GPU's mips follow the light's footprint).
+//!
+//! Casters: every translucent or opaque triangle, and every particle as the light-facing quad the
+//! shadow passes draw (caster_particles.wgsl), so it covers what the harness renders.
+
+pub mod bvh;
+
+use glam::{Vec2, Vec3};
+
+use crate::scene::{LightKind, Scene, TextureImage};
+use bvh::{Bvh, Triangle};
+
+/// What one caster lets through.
+struct Caster {
+    transmission: Vec3,
+    alpha: f32,
+    /// Coverage texture (.r), its uv transform and clamping.
+    coverage: Option<(TextureImage, [f32; 4], bool)>,
+}
+
+pub struct Reference {
+    bvh: Bvh,
+    casters: Vec<Caster>,
+    light: LightKind,
+    /// Ray start offset: a receiver on a surface does not see that surface (world units).
+    epsilon: f32,
+}
+
+/// Bilinear sample of channel 0 of level 0 at kit uv (v down), repeating or clamped.
+fn sample_r(t: &TextureImage, uv: Vec2, clamp: bool) -> f32 {
+    let (w, h) = (t.width as i64, t.height as i64);
+    let x = uv.x * w as f32 - 0.5;
+    let y = uv.y * h as f32 - 0.5;
+    let (x0, y0) = (x.floor(), y.floor());
+    let (fx, fy) = (x - x0, y - y0);
+    let at = |i: i64, j: i64| {
+        let (i, j) = if clamp {
+            (i.clamp(0, w - 1), j.clamp(0, h - 1))
+        } else {
+            (i.rem_euclid(w), j.rem_euclid(h))
+        };
+        t.levels[0][((j * w + i) * 4) as usize] as f32 / 255.0
+    };
+    let (i, j) = (x0 as i64, y0 as i64);
+    let top = at(i, j) * (1.0 - fx) + at(i + 1, j) * fx;
+    let bottom = at(i, j + 1) * (1.0 - fx) + at(i + 1, j + 1) * fx;
+    top * (1.0 - fy) + bottom * fy
+}
+
+impl Reference {
+    pub fn new(scene: &Scene) -> Self {
+        let mut casters: Vec<Caster> = scene
+            .materials
+            .iter()
+            .map(|m| Caster {
+                transmission: m.transmission,
+                alpha: m.alpha,
+                coverage: m
+                    .alpha_map
+                    .clone()
+                    .map(|t| (t, m.coverage_transform, m.clamp)),
+            })
+            .collect();
+        let mut triangles = Vec::new();
+        for mesh in &scene.meshes {
+            for tri in mesh.indices.chunks_exact(3) {
+                let v = |k: usize| mesh.vertices[tri[k] as usize];
+                triangles.push(Triangle {
+                    a: Vec3::from(v(0).position),
+                    b: Vec3::from(v(1).position),
+                    c: Vec3::from(v(2).position),
+                    uv: [v(0).uv, v(1).uv, v(2).uv],
+                    caster: mesh.material as u32,
+                });
+            }
+        }
+        for system in &scene.particles {
+            for p in &system.particles {
+                let index = casters.len() as u32;
+                casters.push(Caster {
+                    transmission: p.transmission,
+                    alpha: p.alpha,
+                    coverage: Some((system.texture.clone(), [1.0, 1.0, 0.0, 0.0], true)),
+                });
+                // The light-facing quad of particle_billboard.wgsl (particle_basis).
+                let to_light = match scene.light.kind {
+                    LightKind::Directional { direction } => -direction.normalize(),
+                    LightKind::Spot { position, .. } => (position - p.center).normalize(),
+                };
+                let hint = if to_light.y.abs() > 0.99 {
+                    Vec3::Z
+                } else {
+                    Vec3::Y
+                };
+                let right = hint.cross(to_light).normalize();
+                let up = to_light.cross(right);
+                let corner = |cx: f32, cy: f32| p.center + p.radius * (right * cx + up * cy);
+                let uv = |cx: f32, cy: f32| [0.5 * cx + 0.5, -0.5 * cy + 0.5];
+                for (a, b, c) in [
+                    ((-1.0, -1.0), (1.0, -1.0), (1.0, 1.0)),
+                    ((-1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)),
+                ] {
+                    triangles.push(Triangle {
+                        a: corner(a.0, a.1),
+                        b: corner(b.0, b.1),
+                        c: corner(c.0, c.1),
+                        uv: [uv(a.0, a.1), uv(b.0, b.1), uv(c.0, c.1)],
+                        caster: index,
+                    });
+                }
+            }
+        }
+        let (lo, hi) = scene.bounds();
+        Self {
+            bvh: Bvh::build(triangles),
+            casters,
+            light: scene.light.kind,
+            epsilon: (hi - lo).max_element().max(1e-3) * 1e-4,
+        }
+    }
+
+    /// Visibility I / L at `p`: the product of 1 - rho over the casters between p and the light.
+    pub fn visibility(&self, p: Vec3) -> Vec3 {
+        let (dir, t1) = match self.light {
+            LightKind::Directional { direction } => (-direction.normalize(), f32::INFINITY),
+            LightKind::Spot { position, .. } => {
+                let d = position - p;
+                (d.normalize_or(Vec3::Y), d.length())
+            }
+        };
+        let mut through = Vec3::ONE;
+        self.bvh
+            .for_each_hit(p, dir, self.epsilon, t1, |tri, _, u, v| {
+                let caster = &self.casters[tri.caster as usize];
+                let mut coverage = caster.alpha;
+                if let Some((texture, transform, clamp)) = &caster.coverage {
+                    let w = 1.0 - u - v;
+                    let uv = Vec2::from(tri.uv[0]) * w
+                        + Vec2::from(tri.uv[1]) * u
+                        + Vec2::from(tri.uv[2]) * v;
+                    let uv = uv * Vec2::new(transform[0], transform[1])
+                        + Vec2::new(transform[2], transform[3]);
+                    coverage *= sample_r(texture, uv, *clamp);
+                }
+                let rho = (Vec3::ONE - caster.transmission.clamp(Vec3::ZERO, Vec3::ONE))
+                    * coverage.clamp(0.0, 1.0);
+                through *= Vec3::ONE - rho;
+                through.max_element() > 0.0
+            });
+        through
+    }
+
+    /// `visibility` at every point, on all cores.
+    pub fn visibility_many(&self, points: &[Vec3]) -> Vec<Vec3> {
+        let threads = std::thread::available_parallelism()
+            .map(|n| n.get())
+            .unwrap_or(2);
+        let chunk = points.len().div_ceil(threads).max(1);
+        std::thread::scope(|scope| {
+            let handles: Vec<_> = points
+                .chunks(chunk)
+                .map(|part| {
+                    scope
+                        .spawn(move || part.iter().map(|&p| self.visibility(p)).collect::<Vec<_>>())
+                })
+                .collect();
+            handles
+                .into_iter()
+                .flat_map(|h| h.join().expect("reference thread"))
+                .collect()
+        })
+    }
+}

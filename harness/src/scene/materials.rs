@@ -1,0 +1,292 @@
+//! The material conventions real exporters write, turned into eq. 1's t and alpha. One function
+//! per rule; docs/materials.md lists them with their tests.
+//!
+//! - Transmission (t): `illum` 4, 6, 7 or 9 with `Tf` transmits t = Tf. `Tf` with no `illum`
+//!   line transmits when it is not white (hand-written files). `Tf 1 1 1` with a
+//!   non-transmitting `illum` (0-3, 5, 8, 10) is the 3ds Max / Maya export default: opaque.
+//!   A non-white `Tf` under a non-transmitting `illum` is ambiguous: opaque, with a warning.
+//! - Coverage (alpha): `d`; `1 - Tr` where `d` is absent; when both are given and disagree, `d`
+//!   wins with a warning. `map_d` multiplies it (a scalar: see texture.rs); without `map_d`, an
+//!   albedo texture whose alpha varies carries the cut-out.
+//! - Scene files override what an exporter got wrong: `[materials."name"]` with `transmission`,
+//!   `alpha`, `opaque = true`.
+
+use std::path::Path;
+
+use anyhow::Result;
+use glam::Vec3;
+
+use super::mtl::{MtlRecord, TextureRef};
+use super::texture::{self, Decoded};
+use super::{Material, TextureImage};
+
+/// `illum` models that transmit light (MTL spec: 4, 6, 7, 9 are the glass / refraction models).
+pub const TRANSMITTING_ILLUM: [u32; 4] = [4, 6, 7, 9];
+
+/// How a material casts, for the load summary.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub enum MaterialClass {
+    Opaque,
+    /// Partial coverage only (alpha < 1 or a coverage texture): screens, cut-out foliage.
+    Coverage,
+    /// Transmission only: glass, gels.
+    Transmissive,
+    Both,
+}
+
+impl MaterialClass {
+    pub fn label(self) -> &'static str {
+        match self {
+            MaterialClass::Opaque => "opaque",
+            MaterialClass::Coverage => "coverage/alpha-tested",
+            MaterialClass::Transmissive => "transmissive",
+            MaterialClass::Both => "coverage + transmissive",
+        }
+    }
+}
+
+/// t from `Tf` and `illum`, with a warning for the ambiguous case.
+pub fn transmission(m: &MtlRecord, warnings: &mut Vec<String>) -> Vec3 {
+    let Some(tf) = m.tf else { return Vec3::ZERO };
+    let t = Vec3::from(tf.value);
+    let white = t.min_element() >= 1.0;
+    match m.illum.map(|i| i.value) {
+        Some(illum) if TRANSMITTING_ILLUM.contains(&illum) => t,
+        Some(illum) if !white => {
+            warnings.push(format!(
+                "{}:{}: material {:?}: `Tf {} {} {}` ignored because `illum {illum}` does not transmit (opaque); \
+                 set `[materials.{:?}] transmission` in the scene file if it is glass",
+                m.file.display(),
+                tf.line,
+                m.name,
+                t.x,
+                t.y,
+                t.z,
+                m.name
+            ));
+            Vec3::ZERO
+        }
+        Some(_) => Vec3::ZERO,
+        None if white => {
+            warnings.push(format!(
+                "{}:{}: material {:?}: `Tf 1 1 1` with no `illum` line read as the exporter default (opaque); \
+                 give `illum 4` (or `[materials.{:?}] transmission`) for clear glass",
+                m.file.display(),
+                tf.line,
+                m.name,
+                m.name
+            ));
+            Vec3::ZERO
+        }
+        None => t,
+    }
+}
+
+/// alpha from `d` and `Tr`, with a warning where they disagree.
+pub fn alpha(m: &MtlRecord, warnings: &mut Vec<String>) -> f32 {
+    match (m.d, m.tr) {
+        (Some(d), Some(tr)) => {
+            if (1.0 - tr.value - d.value).abs() > 1e-3 {
+                warnings.push(format!(
+                    "{}:{}: material {:?}: `d {}` and `Tr {}` disagree (Tr should be 1 - d); using d",
+                    m.file.display(),
+                    tr.line,
+                    m.name,
+                    d.value,
+                    tr.value
+                ));
+            }
+            d.value
+        }
+        (Some(d), None) => d.value,
+        (None, Some(tr)) => 1.0 - tr.value,
+        (None, None) => 1.0,
+    }
+}
+
+/// A texture statement's uv transform in the kit's texture space (v down): OBJ's uv' = uv s + o
+/// with v up becomes (u s_u + o_u, v s_v + 1 - s_v - o_v).
+pub fn uv_transform(t: &TextureRef) -> [f32; 4] {
+    let ([su, sv], [ou, ov]) = (t.scale, t.offset);
+    [su, sv, ou, 1.0 - sv - ov]
+}
+
+pub const IDENTITY_UV: [f32; 4] = [1.0, 1.0, 0.0, 0.0];
+
+/// Builds the material of one MTL record: conventions, then textures decoded with their coverage.
+pub fn resolve(m: &MtlRecord, warnings: &mut Vec<String>) -> Result<Material> {
+    let t = match &m.tf_spectral {
+        Some(samples) => Vec3::from(super::spectrum::band_means(samples)),
+        None => transmission(m, warnings),
+    };
+    let alpha = alpha(m, warnings);
+    for tex in [&m.map_kd, &m.map_d].into_iter().flatten() {
+        if let Some(note) = &tex.relocated {
+            warnings.push(format!("material {:?}: {note}", m.name));
+        }
+    }
+    let at = |t: &TextureRef| format!("{}:{}", m.file.display(), t.line);
+    let albedo_file = m
+        .map_kd
+        .as_ref()
+        .map(|t| Decoded::open(&t.path, &at(t)))
+        .transpose()?;
+    let (alpha_map, coverage_transform) = match (&m.map_d, &albedo_file) {
+        (Some(t), _) => {
+            let decoded = Decoded::open(&t.path, &at(t))?;
+            let coverage = decoded.mask_coverage(t.channel);
+            (
+                Some(texture::coverage_texture(
+                    &t.path,
+                    decoded.size(),
+                    &coverage,
+                )),
+                uv_transform(t),
+            )
+        }
+        // No map_d: an albedo whose alpha varies is the cut-out (foliage cards, glTF exports).
+        (None, Some(decoded)) if decoded.has_varying_alpha() => {
+            let t = m.map_kd.as_ref().unwrap();
+            (
+                Some(texture::coverage_texture(
+                    &t.path,
+                    decoded.size(),
+                    &decoded.alpha_coverage(),
+                )),
+                uv_transform(t),
+            )
+        }
+        _ => (None, IDENTITY_UV),
+    };
+    let albedo_map: Option<TextureImage> = albedo_file
+        .as_ref()
+        .map(|d| texture::color_texture(&m.map_kd.as_ref().unwrap().path, d));
+    let clamps: Vec<bool> = [&m.map_kd, &m.map_d]
+        .into_iter()
+        .flatten()
+        .map(|t| t.clamp)
+        .collect();
+    if clamps.iter().any(|&c| c) && !clamps.iter().all(|&c| c) {
+        warnings.push(format!(
+            "{}: material {:?}: `-clamp on` on one of its textures only; both are sampled with repeat",
+            m.at(),
+            m.name
+        ));
+    }
+    Ok(Material {
+        name: m.name.clone(),
+        albedo: m.kd.map(Vec3::from).unwrap_or(Vec3::splat(0.8)),
+        albedo_transform: m.map_kd.as_ref().map(uv_transform).unwrap_or(IDENTITY_UV),
+        albedo_map,
+        specular: m.ks.map(Vec3::from).unwrap_or(Vec3::ZERO),
+        shininess: m.ns.unwrap_or(10.0),
+        transmission: t,
+        alpha,
+        alpha_map,
+        coverage_transform,
+        clamp: !clamps.is_empty() && clamps.iter().all(|&c| c),
+        spectral_transmission: m.tf_spectral.clone(),
+    })
+}
+
+/// Resolves every record, decoding textures on all cores (texture decoding dominates loads of
+/// real models). Warnings come back in file order.
+pub fn resolve_all(records: &[MtlRecord]) -> Result<(Vec<Material>, Vec<String>)> {
+    let threads = std::thread::available_parallelism()
+        .map(|n| n.get())
+        .unwrap_or(2)
+        .clamp(1, 16);
+    let chunk = records.len().div_ceil(threads).max(1);
+    let results: Vec<Result<(Vec<Material>, Vec<String>)>> = std::thread::scope(|scope| {
+        let handles: Vec<_> = records
+            .chunks(chunk)
+            .map(|part| {
+                scope.spawn(move || {
+                    let mut warnings = Vec::new();
+                    let materials = part
+                        .iter()
+                        .map(|r| resolve(r, &mut warnings))
+                        .collect::<Result<Vec<_>>>()?;
+                    Ok((materials, warnings))
+                })
+            })
+            .collect();
+        handles
+            .into_iter()
+            .map(|h| h.join().expect("material thread"))
+            .collect()
+    });
+    let mut materials = Vec::new();
+    let mut warnings = Vec::new();
+    for r in results {
+        let (m, w) = r?;
+        materials.extend(m);
+        warnings.extend(w);
+    }
+    Ok((materials, warnings))
+}
+
+/// A scene file's `[materials."name"]` correction.
+#[derive(Clone, Debug, Default, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MaterialOverride {
+    pub transmission: Option<[f32; 3]>,
+    pub alpha: Option<f32>,
+    #[serde(default)]
+    pub opaque: bool,
+}
+
+/// Applies an override; `scene` names the scene file for errors.
+pub fn apply_override(
+    material: &mut Material,
+    o: &MaterialOverride,
+    scene: &Path,
+) -> anyhow::Result<()> {
+    let unit = |what: &str, v: f32| -> anyhow::Result<f32> {
+        if !(0.0..=1.0).contains(&v) {
+            anyhow::bail!(
+                "{}: `materials.{:?}.{what}` = {v} must lie in [0, 1]",
+                scene.display(),
+                material.name
+            );
+        }
+        Ok(v)
+    };
+    if o.opaque {
+        if o.transmission.is_some() || o.alpha.is_some() {
+            anyhow::bail!(
+                "{}: `materials.{:?}`: `opaque = true` cannot go with `transmission` or `alpha`",
+                scene.display(),
+                material.name
+            );
+        }
+        material.transmission = Vec3::ZERO;
+        material.spectral_transmission = None;
+        material.alpha = 1.0;
+        material.alpha_map = None;
+    }
+    if let Some(t) = o.transmission {
+        for v in t {
+            unit("transmission", v)?;
+        }
+        material.transmission = Vec3::from(t);
+        material.spectral_transmission = None;
+    }
+    if let Some(a) = o.alpha {
+        material.alpha = unit("alpha", a)?;
+    }
+    Ok(())
+}
+
+/// The load's one summary line: materials by class.
+pub fn summary(materials: &[Material]) -> String {
+    let mut counts = std::collections::BTreeMap::new();
+    for m in materials {
+        *counts.entry(m.class()).or_insert(0usize) += 1;
+    }
+    let parts: Vec<String> = counts
+        .iter()
+        .map(|(class, n)| format!("{n} {}", class.label()))
+        .collect();
+    format!("{} materials: {}", materials.len(), parts.join(", "))
+}
