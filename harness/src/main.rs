@@ -79,6 +79,15 @@ enum Command {
     },
     /// Validate every WGSL module with naga (and Tint, when node and `npm ci` are there).
     Validate,
+    /// Write one of the paper's scenes (OBJ, MTL, textures, scene file): bottles (Figure 1),
+    /// scarf_gel (Figure 5), building (Figure 8), game (Figure 7 stand-in, a million triangles).
+    Generate {
+        /// The scene's name.
+        name: String,
+        /// Output folder (default: scenes/NAME for the small committed ones, out/NAME for game).
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
 }
 
 #[derive(Args)]
@@ -197,6 +206,7 @@ fn main() -> ExitCode {
             out,
         }) => run_compare(&scene, &algos, &variant, seeds, &out),
         Some(Command::Validate) => run_validate(),
+        Some(Command::Generate { name, out }) => run_generate(&name, out),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -384,6 +394,25 @@ fn run_compare(
     print!("{}", comparison.table);
     println!("wrote {}", png.display());
     println!("wrote {}", md.display());
+    Ok(())
+}
+
+fn run_generate(name: &str, out: Option<PathBuf>) -> Result<()> {
+    let generator = cssm::generate::find(name)?;
+    let out = out.unwrap_or_else(|| {
+        if generator.committed {
+            validate::repo_root().join("scenes").join(name)
+        } else {
+            PathBuf::from("out").join(name)
+        }
+    });
+    eprintln!(
+        "cssm: generating {name} ({}) into {}",
+        generator.about,
+        out.display()
+    );
+    cssm::generate::generate(name, &out)?;
+    println!("wrote {}", out.display());
     Ok(())
 }
 

@@ -115,6 +115,35 @@ pub fn assert_expected(result: &ProbeResult, i: usize, expected: Vec3, what: &st
     }
 }
 
+/// `assert_expected` with the standard error never below the binomial model's: each of `taps`
+/// independent taps per seed passes with probability `expected`, so the mean over n seeds has
+/// standard error sqrt(p (1 - p) / (taps n)). For rare events (p = 0.002: no lit tap in 24 x 13
+/// is likely) the sample spread is 0 and would demand an exact match; the model's does not.
+pub fn assert_expected_binomial(
+    result: &ProbeResult,
+    i: usize,
+    expected: Vec3,
+    taps: f32,
+    what: &str,
+) {
+    let mean = result.mean[i];
+    let se = result.std_error(i);
+    for c in 0..3 {
+        let p = expected[c].clamp(0.0, 1.0);
+        let model = (p * (1.0 - p) / (taps * result.seeds as f32)).sqrt();
+        let bound = K_SIGMA * se[c].max(model) + DETERMINISTIC_EPS;
+        assert!(
+            (mean[c] - expected[c]).abs() <= bound,
+            "{what}: point {:?} channel {c}: mean {} over {} seeds, expected {}, |diff| {} > bound {bound}",
+            result.points[i],
+            mean[c],
+            result.seeds,
+            expected[c],
+            (mean[c] - expected[c]).abs(),
+        );
+    }
+}
+
 /// Asserts that the spread over seeds matches independent taps: each of the n taps passes with
 /// probability p = expected, so one seed's value has standard deviation sqrt(p (1 - p) / n).
 /// The sample standard deviation over 64 seeds is within +-30% of the truth with probability
@@ -170,5 +199,81 @@ pub fn assert_agree(a: &ProbeResult, b: &ProbeResult, i: usize, what: &str) {
             a.mean[i][c],
             b.mean[i][c]
         );
+    }
+}
+
+/// Where the exact reference is the same over the whole lookup footprint: the 13-tap filter
+/// reaches 7 texels plus 2 of jitter (eq. 3-4), the 9-tap PCF 2 plus bilinear, so points whose
+/// reference value is constant within 10 texels are points where every method's expectation is
+/// that value. Returns (point, reference value) for the candidates that qualify.
+pub fn uniform_reference_points(
+    scene: &Scene,
+    reference: &cssm::reference::Reference,
+    candidates: &[Vec3],
+) -> Vec<(Vec3, Vec3)> {
+    let mut out = Vec::new();
+    for &p in candidates {
+        let reach = 10.0 * scene.texel_world_size(p);
+        let centre = reference.visibility(p);
+        let uniform = (0..16).all(|k| {
+            let a = k as f32 * std::f32::consts::TAU / 16.0;
+            let r = if k % 2 == 0 { reach } else { reach * 0.5 };
+            let q = p + Vec3::new(a.cos() * r, 0.0, a.sin() * r);
+            (reference.visibility(q) - centre).abs().max_element() < 1e-3
+        });
+        if uniform {
+            out.push((p, centre));
+        }
+    }
+    out
+}
+
+/// A grid of `n` x `n` points at height y over [x0, x1] x [z0, z1].
+pub fn grid(x0: f32, x1: f32, y: f32, z0: f32, z1: f32, n: usize) -> Vec<Vec3> {
+    let mut out = Vec::new();
+    for j in 0..n {
+        for i in 0..n {
+            let fx = (i as f32 + 0.5) / n as f32;
+            let fz = (j as f32 + 0.5) / n as f32;
+            out.push(Vec3::new(x0 + (x1 - x0) * fx, y, z0 + (z1 - z0) * fz));
+        }
+    }
+    out
+}
+
+/// Probes points on upward-facing surfaces (normal +y, for the slope-scaled bias).
+pub fn probe_up(
+    ctx: &GpuContext,
+    scene: &Scene,
+    algo: &str,
+    points: &[Vec3],
+    seeds: u32,
+) -> ProbeResult {
+    let points: Vec<probe::ProbePoint> = points
+        .iter()
+        .map(|&position| probe::ProbePoint {
+            position,
+            normal: Some(Vec3::Y),
+        })
+        .collect();
+    let options = MethodOptions {
+        shadow_map_size: scene.shadow_map_size,
+        ..Default::default()
+    };
+    probe_points(ctx, scene, algo, &options, &points, seeds)
+}
+
+/// The shared models folder beside the repository (../shared/scenes), or None with a note:
+/// machines without it skip the tests of real models.
+pub fn shared_scenes() -> Option<PathBuf> {
+    let dir = repo().join("../shared/scenes");
+    if dir.join("sibenik/sibenik.obj").is_file() {
+        Some(dir)
+    } else {
+        eprintln!(
+            "SKIPPED: the shared models folder {} is not there",
+            dir.display()
+        );
+        None
     }
 }

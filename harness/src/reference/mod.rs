@@ -8,6 +8,7 @@
 //! shadow passes draw (caster_particles.wgsl), so it covers what the harness renders.
 
 pub mod bvh;
+pub mod expected;
 
 use glam::{Vec2, Vec3};
 
@@ -125,16 +126,16 @@ impl Reference {
 
     /// Visibility I / L at `p`: the product of 1 - rho over the casters between p and the light.
     pub fn visibility(&self, p: Vec3) -> Vec3 {
-        let (dir, t1) = match self.light {
-            LightKind::Directional { direction } => (-direction.normalize(), f32::INFINITY),
-            LightKind::Spot { position, .. } => {
-                let d = position - p;
-                (d.normalize_or(Vec3::Y), d.length())
-            }
-        };
+        self.visibility_beyond(p, 0.0)
+    }
+
+    /// `visibility`, counting only casters farther than `skip` (world units) from p along the
+    /// ray: what a lookup with a depth bias of that size sees.
+    pub fn visibility_beyond(&self, p: Vec3, skip: f32) -> Vec3 {
+        let (dir, t1) = self.towards_light(p);
         let mut through = Vec3::ONE;
         self.bvh
-            .for_each_hit(p, dir, self.epsilon, t1, |tri, _, u, v| {
+            .for_each_hit(p, dir, self.epsilon.max(skip), t1, |tri, _, u, v| {
                 let caster = &self.casters[tri.caster as usize];
                 let mut coverage = caster.alpha;
                 if let Some((texture, transform, clamp)) = &caster.coverage {
@@ -152,6 +153,43 @@ impl Reference {
                 through.max_element() > 0.0
             });
         through
+    }
+
+    /// The nearest surface along origin + t dir (t > 0): (hit point, caster index), where the
+    /// caster index is the material's (or, past the materials, a particle's).
+    pub fn first_hit(&self, origin: Vec3, dir: Vec3) -> Option<(Vec3, u32)> {
+        let mut best: Option<(f32, u32)> = None;
+        self.bvh
+            .for_each_hit(origin, dir, 0.0, f32::INFINITY, |tri, t, _, _| {
+                if best.is_none_or(|(b, _)| t < b) {
+                    best = Some((t, tri.caster));
+                }
+                true
+            });
+        best.map(|(t, c)| (origin + dir * t, c))
+    }
+
+    /// The casters the ray from `p` to the light crosses, nearest the receiver first.
+    pub fn casters_towards_light(&self, p: Vec3) -> Vec<u32> {
+        let (dir, t1) = self.towards_light(p);
+        let mut hits = Vec::new();
+        self.bvh
+            .for_each_hit(p, dir, self.epsilon, t1, |tri, t, _, _| {
+                hits.push((t, tri.caster));
+                true
+            });
+        hits.sort_by(|a, b| a.0.total_cmp(&b.0));
+        hits.into_iter().map(|(_, c)| c).collect()
+    }
+
+    fn towards_light(&self, p: Vec3) -> (Vec3, f32) {
+        match self.light {
+            LightKind::Directional { direction } => (-direction.normalize(), f32::INFINITY),
+            LightKind::Spot { position, .. } => {
+                let d = position - p;
+                (d.normalize_or(Vec3::Y), d.length())
+            }
+        }
     }
 
     /// `visibility` at every point, on all cores.

@@ -27,6 +27,11 @@
 //! depth_bias = 0.002             # light-depth units
 //! slope_bias = 0.001             # times tan(incidence angle)
 //!
+//! [ground]                       # optional: an opaque floor under a model that has none
+//! height = 0.0                   # default: the bottom of the model's bounds
+//! extent = 1.5                   # half size, times the model's horizontal half size
+//! albedo = [0.8, 0.8, 0.8]
+//!
 //! [materials."staklo_crveno"]    # optional, per MTL material: what the exporter got wrong
 //! transmission = [0.8, 0.15, 0.1]   # t per channel
 //! alpha = 1.0                    # coverage
@@ -57,6 +62,15 @@ struct SceneFile {
     marks: Vec<MarkFile>,
     #[serde(default)]
     materials: std::collections::BTreeMap<String, MaterialOverride>,
+    ground: Option<GroundFile>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct GroundFile {
+    height: Option<f32>,
+    extent: Option<f32>,
+    albedo: Option<[f32; 3]>,
 }
 
 #[derive(Deserialize)]
@@ -254,6 +268,20 @@ fn load_toml(path: &Path) -> Result<Scene> {
             point: Vec3::from(m.point),
             normal,
         });
+    }
+    if let Some(g) = &file.ground {
+        let (lo, hi) = scene.bounds();
+        let y = g.height.unwrap_or(lo.y);
+        let extent = g.extent.unwrap_or(1.5);
+        let albedo = g.albedo.unwrap_or([0.8; 3]);
+        finite(path, "ground.height", &[y])?;
+        finite(path, "ground.albedo", &albedo)?;
+        if !(extent.is_finite() && extent > 0.0) {
+            bail!("{}: `ground.extent` = {extent} must be > 0", path.display());
+        }
+        let c = (lo + hi) * 0.5;
+        let half = ((hi - lo).x.max((hi - lo).z) * 0.5 * extent).max(1e-3);
+        scene.add_ground(Vec3::new(c.x, y, c.z), half, Vec3::from(albedo));
     }
     for (name, o) in &file.materials {
         let Some(m) = scene.materials.iter_mut().find(|m| &m.name == name) else {

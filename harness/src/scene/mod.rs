@@ -311,12 +311,58 @@ impl Scene {
         }
     }
 
+    /// Adds an opaque square floor of half size `half` centred at `centre`, facing up.
+    pub fn add_ground(&mut self, centre: Vec3, half: f32, albedo: Vec3) {
+        let material = self.materials.len();
+        self.materials.push(Material {
+            name: "ground".into(),
+            albedo,
+            ..Default::default()
+        });
+        let v = |dx: f32, dz: f32, u: f32, w: f32| Vertex {
+            position: (centre + Vec3::new(dx * half, 0.0, dz * half)).to_array(),
+            normal: [0.0, 1.0, 0.0],
+            uv: [u, w],
+        };
+        self.meshes.push(Mesh {
+            name: "ground".into(),
+            vertices: vec![
+                v(-1.0, -1.0, 0.0, 0.0),
+                v(1.0, -1.0, 1.0, 0.0),
+                v(1.0, 1.0, 1.0, 1.0),
+                v(-1.0, 1.0, 0.0, 1.0),
+            ],
+            indices: vec![0, 2, 1, 0, 3, 2],
+            material,
+        });
+    }
+
     /// The light as the shadow passes and receivers see it.
     pub fn shadow_light(&self) -> crate::casters::ShadowLight {
         crate::casters::ShadowLight {
             light_from_world: self.light_from_world(),
             light_position: self.light_position_uniform(),
         }
+    }
+
+    /// World-space width of one shadow-map texel at `p` (exact for directional lights; for spot
+    /// lights at p's distance), for sizing filter footprints.
+    pub fn texel_world_size(&self, p: Vec3) -> f32 {
+        let m = self.light_from_world();
+        let right = match self.light.kind {
+            LightKind::Directional { direction } => {
+                let d = direction.normalize();
+                any_up(d).cross(d).normalize()
+            }
+            LightKind::Spot { position, .. } => {
+                let d = (p - position).normalize_or(Vec3::NEG_Y);
+                any_up(d).cross(d).normalize()
+            }
+        };
+        let a = m.project_point3(p);
+        let b = m.project_point3(p + right);
+        // NDC spans 2 over the map's width.
+        2.0 / (self.shadow_map_size as f32 * (b - a).truncate().length().max(1e-12))
     }
 
     /// Unit vector towards the light (directional) for shading, or the spot's position.

@@ -1,0 +1,187 @@
+//! Figure 8 stand-in (the Postsparkasse hall): a building with two layered glass roofs, glass
+//! windows and a glass mezzanine floor over half of its ground floor, so surfaces inside lie
+//! under two or three translucent shadows, and no surface texture hides the noise.
+
+use std::path::Path;
+
+use anyhow::Result;
+use glam::{Vec2, Vec3};
+
+use super::{write_file, ObjBuilder};
+
+/// Transmission of the lower roof, the upper roof and the glass floor.
+pub const LOWER_ROOF_T: [f32; 3] = [0.8, 0.9, 0.95];
+pub const UPPER_ROOF_T: [f32; 3] = [0.95, 0.88, 0.7];
+pub const GLASS_FLOOR_T: [f32; 3] = [0.7, 0.92, 0.78];
+pub const WINDOW_T: [f32; 3] = [0.75, 0.85, 0.9];
+
+/// Footprint half sizes and heights (metres).
+pub const HALF_X: f32 = 6.0;
+pub const HALF_Z: f32 = 4.0;
+pub const LOWER_ROOF_Y: f32 = 7.0;
+pub const UPPER_ROOF_Y: f32 = 7.6;
+pub const GLASS_FLOOR_Y: f32 = 3.5;
+
+/// A wall in the plane x = `x` (normal along x) or z = `z`, from `a` to `b` along the other
+/// horizontal axis, with windows: per 2 m bay, glass between heights 1-2.5 and 4.5-6.
+fn wall(
+    b: &mut ObjBuilder,
+    windows: &mut Vec<[Vec3; 4]>,
+    along_x: bool,
+    fixed: f32,
+    a: f32,
+    bb: f32,
+    height: f32,
+) {
+    let point = |u: f32, y: f32| {
+        if along_x {
+            Vec3::new(u, y, fixed)
+        } else {
+            Vec3::new(fixed, y, u)
+        }
+    };
+    let bays = ((bb - a) / 2.0).round() as usize;
+    let bands = [
+        (0.0, 1.0, false),
+        (1.0, 2.5, true),
+        (2.5, 4.5, false),
+        (4.5, 6.0, true),
+        (6.0, height, false),
+    ];
+    for bay in 0..bays {
+        let (u0, u1) = (a + 2.0 * bay as f32, a + 2.0 * bay as f32 + 2.0);
+        for (y0, y1, glazed) in bands {
+            if glazed {
+                // Stone piers 0.4 m either side of the window.
+                for (p0, p1) in [(u0, u0 + 0.4), (u1 - 0.4, u1)] {
+                    b.quad(
+                        point(p0, y0),
+                        point(p1, y0),
+                        point(p1, y1),
+                        point(p0, y1),
+                        Vec2::ONE,
+                    );
+                }
+                windows.push([
+                    point(u0 + 0.4, y0),
+                    point(u1 - 0.4, y0),
+                    point(u1 - 0.4, y1),
+                    point(u0 + 0.4, y1),
+                ]);
+            } else {
+                b.quad(
+                    point(u0, y0),
+                    point(u1, y0),
+                    point(u1, y1),
+                    point(u0, y1),
+                    Vec2::ONE,
+                );
+            }
+        }
+    }
+}
+
+pub fn write(dir: &Path) -> Result<()> {
+    let mut b = ObjBuilder::default();
+    let glass = |t: [f32; 3]| {
+        format!(
+            "Kd {} {} {}\nKs 0.2 0.2 0.2\nNs 200\nTf {} {} {}\nillum 4",
+            0.03 * t[0],
+            0.03 * t[1],
+            0.03 * t[2],
+            t[0],
+            t[1],
+            t[2]
+        )
+    };
+    b.material("ground", "Kd 0.8 0.8 0.8\nillum 2");
+    b.material("stone", "Kd 0.7 0.68 0.64\nillum 2");
+    b.material("lower_roof", &glass(LOWER_ROOF_T));
+    b.material("upper_roof", &glass(UPPER_ROOF_T));
+    b.material("glass_floor", &glass(GLASS_FLOOR_T));
+    b.material("window", &glass(WINDOW_T));
+    b.object("ground", "ground");
+    b.horizontal(-20.0, 20.0, 0.0, -20.0, 20.0);
+    b.object("walls", "stone");
+    let mut windows = Vec::new();
+    let h = LOWER_ROOF_Y;
+    wall(&mut b, &mut windows, true, HALF_Z, -HALF_X, HALF_X, h);
+    wall(&mut b, &mut windows, true, -HALF_Z, -HALF_X, HALF_X, h);
+    wall(&mut b, &mut windows, false, HALF_X, -HALF_Z, HALF_Z, h);
+    wall(&mut b, &mut windows, false, -HALF_X, -HALF_Z, HALF_Z, h);
+    // A stone band between the roofs, so no light enters sideways between them.
+    for (along_x, fixed, a, e) in [
+        (true, HALF_Z, -HALF_X, HALF_X),
+        (true, -HALF_Z, -HALF_X, HALF_X),
+        (false, HALF_X, -HALF_Z, HALF_Z),
+        (false, -HALF_X, -HALF_Z, HALF_Z),
+    ] {
+        let point = |u: f32, y: f32| {
+            if along_x {
+                Vec3::new(u, y, fixed)
+            } else {
+                Vec3::new(fixed, y, u)
+            }
+        };
+        b.quad(
+            point(a, h),
+            point(e, h),
+            point(e, UPPER_ROOF_Y),
+            point(a, UPPER_ROOF_Y),
+            Vec2::ONE,
+        );
+    }
+    b.object("windows", "window");
+    for [p0, p1, p2, p3] in windows {
+        b.quad(p0, p1, p2, p3, Vec2::ONE);
+    }
+    b.object("lower_roof", "lower_roof");
+    b.horizontal(-HALF_X, HALF_X, LOWER_ROOF_Y, -HALF_Z, HALF_Z);
+    b.object("upper_roof", "upper_roof");
+    b.horizontal(-HALF_X, HALF_X, UPPER_ROOF_Y, -HALF_Z, HALF_Z);
+    b.object("glass_floor", "glass_floor");
+    b.horizontal(-HALF_X, 0.0, GLASS_FLOOR_Y, -HALF_Z, HALF_Z);
+    b.write(
+        dir,
+        "building",
+        "Figure 8 stand-in (McGuire & Enderton 2011): two glass roofs, windows, a glass floor.\nGenerated by `cssm generate building`; do not edit.",
+    )?;
+    write_file(&dir.join("building.toml"), SCENE.as_bytes())
+}
+
+const SCENE: &str = r#"# Figure 8 stand-in (McGuire & Enderton 2011): a hall under two layered glass roofs with glass
+# windows and a glass mezzanine floor; the ground floor under the mezzanine lies under three
+# translucent shadows. No surface texture: the worst case for noise.
+# Generated by `cssm generate building`; do not edit.
+obj = "building.obj"
+seed = 1
+shadow_map_size = 2048
+image_size = [1280, 720]
+ambient = [0.08, 0.08, 0.09]
+
+[light]
+type = "directional"
+# A high sun, 70 degrees: through both roofs onto the mezzanine and the ground floor.
+direction = [0.25, -0.94, 0.23]
+color = [1.4, 1.38, 1.3]
+
+[camera]
+position = [5.2, 2.2, 3.6]
+target = [-3.0, 0.8, -2.0]
+fov_y_deg = 60
+
+[[marks]]
+name = "ground floor under both roofs and the glass floor"
+point = [-3.5, 0.0, -1.0]
+normal = [0.0, 1.0, 0.0]
+
+[[marks]]
+name = "ground floor under both roofs"
+point = [3.0, 0.0, -1.0]
+normal = [0.0, 1.0, 0.0]
+
+[[marks]]
+name = "mezzanine under both roofs"
+point = [-3.5, 3.5, 1.0]
+normal = [0.0, 1.0, 0.0]
+"#;
