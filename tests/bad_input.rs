@@ -204,3 +204,44 @@ fn absurd_shadow_map_size_is_refused_with_the_limit() {
     );
     assert!(e.contains("unknown method") && e.contains("cssm2"), "{e}");
 }
+
+#[test]
+fn malformed_particle_lines_and_fog_tables_name_the_file_and_line() {
+    let d = dir("particles");
+    write(&d, "a.obj", QUAD);
+    for (csv, wants) in [
+        ("0,1,0,0.5\n0,1,0\n", ("p.csv:2", "fields")),
+        ("0,1,0,0.5\n0,1,x,0.5\n", ("p.csv:2", "not a number")),
+        ("0,1,0,-1\n", ("p.csv:1", "radius")),
+        ("0,1,0,0.5,1.5\n", ("p.csv:1", "[0, 1]")),
+        ("0,NaN,0,0.5\n", ("p.csv:1", "not finite")),
+        ("# nothing\n", ("p.csv", "no particles")),
+    ] {
+        write(&d, "p.csv", csv);
+        let s = write(
+            &d,
+            "s.toml",
+            "obj = \"a.obj\"\n[[particles]]\npoints = \"p.csv\"\n",
+        );
+        let e = load_err(&s);
+        assert!(e.contains(wants.0) && e.contains(wants.1), "{csv:?}: {e}");
+    }
+    write(&d, "p.csv", "0,1,0,0.5\n");
+    for (fog, wants) in [
+        ("[fog]\nplanes = 0\ndensity = 0.1\n", "fog.planes"),
+        ("[fog]\ndensity = -1.0\n", "fog.density"),
+        ("[fog]\ndensity = 0.1\nanisotropy = 1.0\n", "fog.anisotropy"),
+        ("[fog]\ndensity = 0.1\nmethod = \"volumes\"\n", "fog.method"),
+    ] {
+        let s = write(&d, "f.toml", &format!("obj = \"a.obj\"\n{fog}"));
+        let e = load_err(&s);
+        assert!(e.contains("f.toml") && e.contains(wants), "{fog:?}: {e}");
+    }
+    let s = write(
+        &d,
+        "t.toml",
+        "obj = \"a.obj\"\n[[particles]]\npoints = \"p.csv\"\ntexture = \"nowhere.png\"\n",
+    );
+    let e = load_err(&s);
+    assert!(e.contains("t.toml") && e.contains("nowhere.png"), "{e}");
+}

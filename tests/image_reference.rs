@@ -136,7 +136,8 @@ fn render_mean(scene: &Scene, algo: &str) -> Vec<u8> {
     };
     let method = methods::create(algo, &ctx, &gpu_scene, &options).unwrap();
     let mut sum = vec![0f32; (SIZE * SIZE * 3) as usize];
-    let pipelines = cssm::render::LitPipelines::new(&ctx, &gpu_scene, method.as_ref()).unwrap();
+    let pipelines =
+        cssm::render::LitPipelines::new(&ctx, scene, &gpu_scene, method.as_ref()).unwrap();
     let mut s = scene.clone();
     for k in 0..SEEDS {
         s.seed = scene.seed + k;

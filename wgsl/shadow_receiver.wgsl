@@ -6,8 +6,9 @@
 //   coordinate), sec. 3.4 eq. 4 (the lookup's jitter needs d(s)/d(screen)).
 // requires: shadow_space.wgsl
 // provides:
-//   struct ReceiverView { clip_from_world: mat4x4f @0, light_from_world: mat4x4f @64, camera_position: vec4f @128, light_color: vec4f @144, light_position: vec4f @160, spot_direction: vec4f @176, ambient: vec4f @192, depth_bias: vec4f @208, viewport: vec4f @224 } (240 bytes)
+//   struct ReceiverView { clip_from_world: mat4x4f @0, world_from_clip: mat4x4f @64, light_from_world: mat4x4f @128, camera_position: vec4f @192, light_color: vec4f @208, light_position: vec4f @224, spot_direction: vec4f @240, ambient: vec4f @256, depth_bias: vec4f @272, viewport: vec4f @288 } (304 bytes)
 //   fn receiver_shadow_coord(view: ReceiverView, world_position: vec3f) -> vec3f
+//   fn receiver_world_from_ndc(view: ReceiverView, ndc: vec3f) -> vec3f
 //   fn receiver_shadow_delta(view: ReceiverView, world_position: vec3f, s: vec3f, world_delta: vec3f) -> vec2f
 //   fn receiver_to_light(view: ReceiverView, world_position: vec3f) -> vec3f
 //   fn receiver_in_cone(view: ReceiverView, world_position: vec3f) -> f32
@@ -21,6 +22,8 @@
 
 struct ReceiverView {
     clip_from_world: mat4x4f,
+    // The inverse of clip_from_world: screen position and depth back to world space.
+    world_from_clip: mat4x4f,
     light_from_world: mat4x4f,
     camera_position: vec4f,
     // rgb: light colour L.
@@ -35,6 +38,12 @@ struct ReceiverView {
 
 fn receiver_shadow_coord(view: ReceiverView, world_position: vec3f) -> vec3f {
     return shadow_coord_from_light_clip(view.light_from_world * vec4f(world_position, 1.0));
+}
+
+// The world point at camera NDC (x, y in [-1, 1], y up; z the depth-buffer value).
+fn receiver_world_from_ndc(view: ReceiverView, ndc: vec3f) -> vec3f {
+    let p = view.world_from_clip * vec4f(ndc, 1.0);
+    return p.xyz / p.w;
 }
 
 // d(s.xy) for a world-space step world_delta from world_position (whose coordinate is s): exact

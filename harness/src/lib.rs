@@ -3,6 +3,7 @@
 
 pub mod casters;
 pub mod compare;
+pub mod fog;
 pub mod generate;
 pub mod gpu;
 pub mod gpu_scene;

@@ -45,5 +45,6 @@ pub fn all() -> Vec<Mirror> {
     out.extend(crate::methods::mirrors());
     out.extend(crate::gpu_scene::mirrors());
     out.extend(crate::receivers::mirrors());
+    out.extend(crate::fog::mirrors());
     out
 }

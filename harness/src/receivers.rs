@@ -9,6 +9,7 @@ use crate::scene::{LightKind, Scene};
 #[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
 pub struct ReceiverView {
     pub clip_from_world: [[f32; 4]; 4],
+    pub world_from_clip: [[f32; 4]; 4],
     pub light_from_world: [[f32; 4]; 4],
     pub camera_position: [f32; 4],
     pub light_color: [f32; 4],
@@ -35,8 +36,10 @@ impl ReceiverView {
         };
         let (w, h) = scene.image_size;
         let light = scene.shadow_light();
+        let clip_from_world = scene.clip_from_world();
         Self {
-            clip_from_world: scene.clip_from_world().to_cols_array_2d(),
+            clip_from_world: clip_from_world.to_cols_array_2d(),
+            world_from_clip: clip_from_world.inverse().to_cols_array_2d(),
             light_from_world: light.light_from_world.to_cols_array_2d(),
             camera_position: scene.camera.position.extend(1.0).to_array(),
             light_color: scene.light.color.extend(1.0).to_array(),
@@ -52,7 +55,8 @@ impl ReceiverView {
 pub fn mirrors() -> Vec<Mirror> {
     let mut out = vec![
         crate::mirror!(ReceiverView => "ReceiverView" in "shadow_receiver.wgsl" {
-            "clip_from_world": clip_from_world, "light_from_world": light_from_world,
+            "clip_from_world": clip_from_world, "world_from_clip": world_from_clip,
+        "light_from_world": light_from_world,
             "camera_position": camera_position, "light_color": light_color,
             "light_position": light_position, "spot_direction": spot_direction, "ambient": ambient,
             "depth_bias": depth_bias, "viewport": viewport,

@@ -16,7 +16,7 @@
 //   @fragment fn fs_lit_reflect(in: SurfaceVaryings, @builtin(front_facing) front: bool) -> @location(0) vec4f
 //   @fragment fn fs_lit_transmit(in: SurfaceVaryings, @builtin(front_facing) front: bool) -> @location(0) vec4f
 // bindings:
-//   @group(0) @binding(0) var<uniform> view: ReceiverView            (vertex, fragment; 240 bytes)
+//   @group(0) @binding(0) var<uniform> view: ReceiverView            (vertex, fragment; 304 bytes)
 //   @group(1) @binding(0) var<uniform> draw: DrawUniforms            (vertex; 64 bytes)
 //   @group(2) @binding(0) var<uniform> material: SurfaceMaterial     (fragment; 80 bytes)
 //   @group(2) @binding(1) var alpha_map: texture_2d<f32>              (fragment; coverage in .r)

@@ -5,7 +5,9 @@
 pub mod bottles;
 pub mod building;
 pub mod game;
+pub mod hall;
 pub mod scarf_gel;
+pub mod smoke_pipes;
 
 use std::fmt::Write as _;
 use std::path::Path;
@@ -40,6 +42,18 @@ pub const GENERATORS: &[Generator] = &[
         about: "Figure 8: a building with two layered glass roofs, windows and a glass floor",
         committed: true,
         write: building::write,
+    },
+    Generator {
+        name: "hall",
+        about: "Figures 3-4: a shaft of light through a high window and a blue glass statue, with fog planes",
+        committed: true,
+        write: hall::write,
+    },
+    Generator {
+        name: "smoke_pipes",
+        about: "Figure 6: white, orange (transmissive) and cyan pipes in particle smoke that casts and receives",
+        committed: true,
+        write: smoke_pipes::write,
     },
     Generator {
         name: "game",

@@ -133,9 +133,12 @@ impl Reference {
     /// ray: what a lookup with a depth bias of that size sees.
     pub fn visibility_beyond(&self, p: Vec3, skip: f32) -> Vec3 {
         let (dir, t1) = self.towards_light(p);
-        let mut through = Vec3::ONE;
+        // Every crossing: (distance, caster, coverage). A ray through an edge shared by two
+        // triangles of one caster (a particle quad's diagonal, a mesh's seam) crosses it once.
+        let mut hits: Vec<(f32, u32, f32)> = Vec::new();
+        let mut opaque = false;
         self.bvh
-            .for_each_hit(p, dir, self.epsilon.max(skip), t1, |tri, _, u, v| {
+            .for_each_hit(p, dir, self.epsilon.max(skip), t1, |tri, t, u, v| {
                 let caster = &self.casters[tri.caster as usize];
                 let mut coverage = caster.alpha;
                 if let Some((texture, transform, clamp)) = &caster.coverage {
@@ -147,11 +150,27 @@ impl Reference {
                         + Vec2::new(transform[2], transform[3]);
                     coverage *= sample_r(texture, uv, *clamp);
                 }
-                let rho = (Vec3::ONE - caster.transmission.clamp(Vec3::ZERO, Vec3::ONE))
-                    * coverage.clamp(0.0, 1.0);
-                through *= Vec3::ONE - rho;
-                through.max_element() > 0.0
+                let coverage = coverage.clamp(0.0, 1.0);
+                opaque |= coverage >= 1.0 && caster.transmission.max_element() <= 0.0;
+                hits.push((t, tri.caster, coverage));
+                !opaque
             });
+        if opaque {
+            return Vec3::ZERO;
+        }
+        hits.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        let same = |a: &(f32, u32, f32), b: &(f32, u32, f32)| {
+            a.1 == b.1 && (a.0 - b.0).abs() <= self.epsilon * 1e-2 * (1.0 + a.0.abs())
+        };
+        let mut through = Vec3::ONE;
+        for (k, hit) in hits.iter().enumerate() {
+            if k > 0 && same(&hits[k - 1], hit) {
+                continue;
+            }
+            let t = self.casters[hit.1 as usize].transmission;
+            let rho = (Vec3::ONE - t.clamp(Vec3::ZERO, Vec3::ONE)) * hit.2;
+            through *= Vec3::ONE - rho;
+        }
         through
     }
 

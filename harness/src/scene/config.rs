@@ -5,6 +5,7 @@
 //! seed = 1                       # per-frame seed of the stochastic pass
 //! shadow_map_size = 1024         # texels per side
 //! image_size = [960, 540]
+//! particle_lighting = "fragment" # particles' shadow lookup: per "fragment" or per "vertex"
 //! ambient = [0.08, 0.08, 0.08]
 //!
 //! [light]
@@ -32,6 +33,23 @@
 //! extent = 1.5                   # half size, times the model's horizontal half size
 //! albedo = [0.8, 0.8, 0.8]
 //!
+//! [[particles]]                  # optional, repeatable: billboard particle systems
+//! points = "smoke.csv"           # one particle a line: x,y,z,radius[,alpha[,tr,tg,tb]]
+//! texture = "puff.png"           # coverage: luminance, or alpha where it varies; default a soft disc
+//! alpha = 0.5                    # defaults for lines that omit them
+//! transmission = [0.0, 0.0, 0.0]
+//! albedo = [0.8, 0.8, 0.8]
+//! depth_spread = 0.0             # 1: spread each particle's shadow-map depth over its sphere
+//! soft_fade = 0.3                # soft-particle fade distance (default: the mean radius)
+//!
+//! [fog]                          # optional: single-scattering fog lit through the shadows
+//! planes = 96                    # view-aligned planes (or ray-march steps)
+//! density = 0.02                 # scattering per world unit
+//! color = [1.0, 1.0, 1.0]        # scattering albedo
+//! anisotropy = 0.0               # Henyey-Greenstein g
+//! method = "planes"              # or "raymarch"
+//! clip_to_light = true           # draw each plane only where the light's volume is
+//!
 //! [materials."staklo_crveno"]    # optional, per MTL material: what the exporter got wrong
 //! transmission = [0.8, 0.15, 0.1]   # t per channel
 //! alpha = 1.0                    # coverage
@@ -45,7 +63,8 @@ use glam::Vec3;
 use serde::Deserialize;
 
 use super::materials::{self, MaterialOverride};
-use super::{obj, BiasSettings, Camera, Light, LightKind, Scene, MAX_TEXTURE_SIDE};
+use super::particles::{self, ParticlesFile};
+use super::{obj, BiasSettings, Camera, Fog, FogMethod, Light, LightKind, Scene, MAX_TEXTURE_SIDE};
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -55,6 +74,7 @@ struct SceneFile {
     shadow_map_size: Option<u32>,
     image_size: Option<[u32; 2]>,
     ambient: Option<[f32; 3]>,
+    particle_lighting: Option<String>,
     light: Option<LightFile>,
     camera: Option<CameraFile>,
     shadow: Option<ShadowFile>,
@@ -63,7 +83,24 @@ struct SceneFile {
     #[serde(default)]
     materials: std::collections::BTreeMap<String, MaterialOverride>,
     ground: Option<GroundFile>,
+    #[serde(default)]
+    particles: Vec<ParticlesFile>,
+    fog: Option<FogFile>,
 }
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct FogFile {
+    planes: Option<u32>,
+    density: f32,
+    color: Option<[f32; 3]>,
+    anisotropy: Option<f32>,
+    method: Option<String>,
+    clip_to_light: Option<bool>,
+}
+
+/// Most fog planes (or ray-march steps) a scene may ask for.
+pub const MAX_FOG_PLANES: u32 = 4096;
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -120,6 +157,14 @@ fn side(path: &Path, what: &str, v: u32) -> Result<u32> {
         bail!("{}: `{what}` = {v} is outside 1..={MAX_TEXTURE_SIDE} (the largest texture side the harness asks of a device)", path.display());
     }
     Ok(v)
+}
+
+pub fn parse_particle_lighting(text: &str) -> Result<super::ParticleLighting> {
+    match text {
+        "fragment" => Ok(super::ParticleLighting::Fragment),
+        "vertex" => Ok(super::ParticleLighting::Vertex),
+        other => bail!("{other:?}: expected \"fragment\" or \"vertex\""),
+    }
 }
 
 /// `a/b/../c` as `a/c`, so messages name files by short paths (no file system access).
@@ -282,6 +327,54 @@ fn load_toml(path: &Path) -> Result<Scene> {
         let c = (lo + hi) * 0.5;
         let half = ((hi - lo).x.max((hi - lo).z) * 0.5 * extent).max(1e-3);
         scene.add_ground(Vec3::new(c.x, y, c.z), half, Vec3::from(albedo));
+    }
+    if let Some(l) = &file.particle_lighting {
+        scene.particle_lighting = parse_particle_lighting(l)
+            .map_err(|e| anyhow::anyhow!("{}: `particle_lighting`: {e}", path.display()))?;
+    }
+    for p in &file.particles {
+        scene.particles.push(particles::load(path, p)?);
+    }
+    if let Some(f) = &file.fog {
+        let planes = f.planes.unwrap_or(96);
+        if !(1..=MAX_FOG_PLANES).contains(&planes) {
+            bail!(
+                "{}: `fog.planes` = {planes} is outside 1..={MAX_FOG_PLANES}",
+                path.display()
+            );
+        }
+        if !(f.density.is_finite() && f.density >= 0.0) {
+            bail!(
+                "{}: `fog.density` = {} must be finite and >= 0",
+                path.display(),
+                f.density
+            );
+        }
+        let color = f.color.unwrap_or([1.0; 3]);
+        finite(path, "fog.color", &color)?;
+        let g = f.anisotropy.unwrap_or(0.0);
+        if !(g > -1.0 && g < 1.0) {
+            bail!(
+                "{}: `fog.anisotropy` = {g} must lie in (-1, 1)",
+                path.display()
+            );
+        }
+        let method = match f.method.as_deref().unwrap_or("planes") {
+            "planes" => FogMethod::Planes,
+            "raymarch" => FogMethod::Raymarch,
+            other => bail!(
+                "{}: `fog.method` = {other:?}: expected \"planes\" or \"raymarch\"",
+                path.display()
+            ),
+        };
+        scene.fog = Some(Fog {
+            planes,
+            density: f.density,
+            color: Vec3::from(color),
+            anisotropy: g,
+            method,
+            clip_to_light: f.clip_to_light.unwrap_or(true),
+        });
     }
     for (name, o) in &file.materials {
         let Some(m) = scene.materials.iter_mut().find(|m| &m.name == name) else {

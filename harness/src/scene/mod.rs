@@ -7,6 +7,7 @@ pub mod lint;
 pub mod materials;
 pub mod mtl;
 pub mod obj;
+pub mod particles;
 pub mod spectrum;
 pub mod texture;
 
@@ -133,6 +134,40 @@ pub struct ParticleSystem {
     pub soft_fade: f32,
 }
 
+/// Where particles look their shadow up in the camera pass (wgsl/particle_camera.wgsl).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ParticleLighting {
+    /// One lookup per covered pixel.
+    Fragment,
+    /// Four lookups per particle (its corners), interpolated.
+    Vertex,
+}
+
+/// How the fog's single scattering is integrated.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FogMethod {
+    /// Mitchell 2004: view-aligned planes (the paper's Figures 3 and 4).
+    Planes,
+    /// A jittered ray march per pixel through the same visibility.
+    Raymarch,
+}
+
+/// Homogeneous fog lit by the shadow-casting light (scene file `[fog]`).
+#[derive(Clone, Debug)]
+pub struct Fog {
+    /// Planes (or ray-march steps).
+    pub planes: u32,
+    /// Scattering per world unit.
+    pub density: f32,
+    /// Single-scattering albedo.
+    pub color: Vec3,
+    /// Henyey-Greenstein g in (-1, 1).
+    pub anisotropy: f32,
+    pub method: FogMethod,
+    /// Clip each plane to the light's volume (the same image, fewer fragments).
+    pub clip_to_light: bool,
+}
+
 #[derive(Clone, Debug)]
 pub struct Mesh {
     pub name: String,
@@ -195,6 +230,10 @@ pub struct Scene {
     pub marks: Vec<Mark>,
     /// Billboard particle systems (scene file `[[particles]]`).
     pub particles: Vec<ParticleSystem>,
+    /// Where particles look their shadow up (scene file `particle_lighting`).
+    pub particle_lighting: ParticleLighting,
+    /// Fog planes of the camera pass (scene file `[fog]`); None: no fog passes at all.
+    pub fog: Option<Fog>,
     /// What the load repaired or found ambiguous, one line each, naming the file and material.
     pub warnings: Vec<String>,
     /// Wall-clock milliseconds of the load's stages, for reports.
