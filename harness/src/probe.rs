@@ -105,31 +105,10 @@ pub fn read_points(path: &std::path::Path) -> Result<Vec<ProbePoint>> {
 
 pub fn parse_points(name: &str, text: &str) -> Result<Vec<ProbePoint>> {
     let mut out = Vec::new();
-    for (i, line) in text.lines().enumerate() {
-        let line_t = line.trim();
-        if line_t.is_empty() || line_t.starts_with('#') {
-            continue;
-        }
-        let fields: Vec<&str> = line_t.split(',').map(str::trim).collect();
-        if fields.len() != 3 && fields.len() != 6 {
-            bail!(
-                "{name}:{}: expected `x,y,z` or `x,y,z,nx,ny,nz`, found {} fields",
-                i + 1,
-                fields.len()
-            );
-        }
-        let mut v = [0f32; 6];
-        for (k, f) in fields.iter().enumerate() {
-            v[k] = f
-                .parse()
-                .map_err(|_| anyhow::anyhow!("{name}:{}: `{f}` is not a number", i + 1))?;
-            if !v[k].is_finite() {
-                bail!("{name}:{}: `{f}` is not finite", i + 1);
-            }
-        }
-        let normal = (fields.len() == 6).then(|| Vec3::new(v[3], v[4], v[5]));
+    for (line, v) in crate::scene::csv::rows(name, text, &[3, 6], "`x,y,z` or `x,y,z,nx,ny,nz`")? {
+        let normal = (v.len() == 6).then(|| Vec3::new(v[3], v[4], v[5]));
         if normal.is_some_and(|n| n.length() < 1e-6) {
-            bail!("{name}:{}: the normal is zero", i + 1);
+            bail!("{name}:{line}: the normal is zero");
         }
         out.push(ProbePoint {
             position: Vec3::new(v[0], v[1], v[2]),

@@ -3,6 +3,7 @@
 //! optionally through a TOML scene file (config.rs).
 
 pub mod config;
+pub mod csv;
 pub mod lint;
 pub mod materials;
 pub mod mtl;

@@ -33,43 +33,31 @@ pub const MAX_PARTICLES: usize = 4_000_000;
 
 /// Reads the CSV `text` of `name`, filling omitted alpha and t from the defaults.
 pub fn parse_csv(name: &str, text: &str, alpha: f32, transmission: Vec3) -> Result<Vec<Particle>> {
-    let mut out = Vec::new();
-    for (i, line) in text.lines().enumerate() {
-        let line_t = line.trim();
-        if line_t.is_empty() || line_t.starts_with('#') {
-            continue;
-        }
-        let fields: Vec<&str> = line_t.split(',').map(str::trim).collect();
-        if !matches!(fields.len(), 4 | 5 | 8) {
-            bail!(
-                "{name}:{}: expected `x,y,z,radius`, `x,y,z,radius,alpha` or `x,y,z,radius,alpha,tr,tg,tb`, found {} fields",
-                i + 1,
-                fields.len()
-            );
-        }
-        let mut v = [0f32; 8];
-        for (k, f) in fields.iter().enumerate() {
-            v[k] = f
-                .parse()
-                .map_err(|_| anyhow::anyhow!("{name}:{}: `{f}` is not a number", i + 1))?;
-            if !v[k].is_finite() {
-                bail!("{name}:{}: `{f}` is not finite", i + 1);
-            }
-        }
+    let rows = super::csv::rows(
+        name,
+        text,
+        &[4, 5, 8],
+        "`x,y,z,radius`, `x,y,z,radius,alpha` or `x,y,z,radius,alpha,tr,tg,tb`",
+    )?;
+    if rows.len() > MAX_PARTICLES {
+        bail!(
+            "{name}: {} particles, more than {MAX_PARTICLES}",
+            rows.len()
+        );
+    }
+    let mut out = Vec::with_capacity(rows.len());
+    for (line, v) in rows {
         if v[3] <= 0.0 {
-            bail!("{name}:{}: the radius {} must be > 0", i + 1, v[3]);
+            bail!("{name}:{line}: the radius {} must be > 0", v[3]);
         }
-        let a = if fields.len() >= 5 { v[4] } else { alpha };
-        let t = if fields.len() == 8 {
+        let a = v.get(4).copied().unwrap_or(alpha);
+        let t = if v.len() == 8 {
             Vec3::new(v[5], v[6], v[7])
         } else {
             transmission
         };
         if !(0.0..=1.0).contains(&a) || t.min_element() < 0.0 || t.max_element() > 1.0 {
-            bail!(
-                "{name}:{}: alpha and transmission must lie in [0, 1], found {a} and {t}",
-                i + 1
-            );
+            bail!("{name}:{line}: alpha and transmission must lie in [0, 1], found {a} and {t}");
         }
         out.push(Particle {
             center: Vec3::new(v[0], v[1], v[2]),
@@ -77,9 +65,6 @@ pub fn parse_csv(name: &str, text: &str, alpha: f32, transmission: Vec3) -> Resu
             alpha: a,
             transmission: t,
         });
-        if out.len() > MAX_PARTICLES {
-            bail!("{name}: more than {MAX_PARTICLES} particles");
-        }
     }
     if out.is_empty() {
         bail!("{name}: no particles");
