@@ -160,14 +160,23 @@ const SIDE_CAMERA: &str =
 fn a_particle_is_lit_by_what_is_above_it_and_not_by_itself() {
     // A column: particles of alpha 0.5 at heights 1 to 5, radius 0.35, straight under the light.
     let csv: String = (1..=5).map(|y| format!("0,{y},0,0.35,0.5\n")).collect();
-    let scene = particle_scene("column", &csv, "", SIDE_CAMERA);
+    for lighting in ["fragment", "vertex"] {
+        let scene = particle_scene(
+            &format!("column_{lighting}"),
+            &csv,
+            "",
+            &format!("particle_lighting = \"{lighting}\"\n{SIDE_CAMERA}"),
+        );
+        column_visibility(&scene, lighting);
+    }
+}
+
+fn column_visibility(scene: &Scene, lighting: &str) {
     // Each particle's centre pixel: coverage 0.5 of albedo 1 x L x visibility over the clear
     // colour behind (a render without particles gives it). Visibility = 0.5^(particles above).
-    let mut empty = scene.clone();
-    empty.particles[0].particles.truncate(0);
     for y in [5.0f32, 4.0, 2.0] {
         let p = Vec3::new(0.0, y, 0.0);
-        let lit = mean_pixel(&scene, p, 2.0, 8);
+        let lit = mean_pixel(scene, p, 2.0, 8);
         let bg = Vec3::new(0.02, 0.02, 0.025);
         let visibility = (lit - bg * 0.5) / 0.5;
         let above = 5 - y as i32;
@@ -176,11 +185,10 @@ fn a_particle_is_lit_by_what_is_above_it_and_not_by_itself() {
         for c in 0..3 {
             assert!(
                 (visibility[c] - want).abs() < 0.08,
-                "particle at height {y}: visibility {visibility}, expected {want} (not shadowed by itself, {above} above)"
+                "{lighting} lookup: particle at height {y}: visibility {visibility}, expected {want} (not shadowed by itself, {above} above)"
             );
         }
     }
-    let _ = empty;
 }
 
 #[test]

@@ -24,8 +24,10 @@
 //   near, each twice as translucent surfaces are (appendix): fs_particle_transmit with blend
 //   dst * src (Zero, Src), then fs_particle_reflect(_vertex_lit) with One, One.
 //   vs_particle + fs_particle_reflect look the shadow up per fragment (explicit derivatives of the
-//   light-plane point); vs_particle_vertex_lit + fs_particle_reflect_vertex_lit look it up at the
-//   4 corners and interpolate (4 lookups per particle instead of one per covered pixel).
+//   light-plane point); vs_particle_vertex_lit + fs_particle_reflect_vertex_lit look it up 4 times
+//   per particle and interpolate (instead of once per covered pixel): at the 2-point
+//   Gauss-Legendre nodes (corner / sqrt(3)), so the four samples average a smooth light over the
+//   quad as its area mean would, where samples at the corners would see only its rim.
 // conventions: see shadow_receiver.wgsl and particle_billboard.wgsl. Particles are lit
 //   isotropically: albedo * (ambient + L * visibility) * coverage, coverage = alpha * texture *
 //   soft fade. Output is linear radiance.
@@ -43,6 +45,9 @@ struct ParticleVaryings {
 
 @group(0) @binding(0) var<uniform> view: ReceiverView;
 @group(0) @binding(1) var scene_depth: texture_2d<f32>;
+
+// 1 / sqrt(3): where the vertex-lit lookups sample, as a fraction of the way to each corner.
+const PARTICLE_GAUSS_NODE: f32 = 0.57735027;
 
 fn particle_camera_vertex(vertex_index: u32, particle: ParticleInstance) -> ParticleVaryings {
     let center = particle.center_radius.xyz;
@@ -80,12 +85,13 @@ fn vs_particle_vertex_lit(@builtin(vertex_index) vertex_index: u32, particle: Pa
     let center = particle.center_radius.xyz;
     let to_light = receiver_to_light(view, center);
     let basis = particle_basis(to_light);
-    let p = particle_on_light_plane(out.world_position, center, to_light);
+    let node = mix(center, out.world_position, PARTICLE_GAUSS_NODE);
+    let p = particle_on_light_plane(node, center, to_light);
     let s = receiver_shadow_coord(view, p);
     let step = 0.25 * particle.center_radius.w;
     let ds_dx = receiver_shadow_delta(view, p, s, basis[0] * step);
     let ds_dy = receiver_shadow_delta(view, p, s, basis[1] * step);
-    out.vertex_light = particle_light(out.world_position, center, ds_dx, ds_dy);
+    out.vertex_light = particle_light(node, center, ds_dx, ds_dy);
     return out;
 }
 

@@ -80,7 +80,7 @@ pub fn mirrors() -> Vec<Mirror> {
         crate::mirror!(prefix MaterialUniforms => "CasterMaterial" in "translucency.wgsl" {
             "transmission": transmission, "alpha": alpha, "coverage_transform": coverage_transform,
         }),
-        crate::mirror!(MaterialUniforms => "SurfaceMaterial" in "harness/lit_surface.wgsl" {
+        crate::mirror!(MaterialUniforms => "SurfaceMaterial" in "harness/surface.wgsl" {
             "caster": transmission, "albedo": albedo, "albedo_transform": albedo_transform,
             "specular": specular,
         }),

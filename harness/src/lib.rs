@@ -1,6 +1,8 @@
 //! Harness for the CSSM WGSL kit: validates the modules, runs them headless (lavapipe or any
 //! Vulkan adapter, falling back to GL) over OBJ scenes, and measures what they compute.
 
+pub mod accuracy;
+pub mod bench;
 pub mod casters;
 pub mod compare;
 pub mod fog;
@@ -9,6 +11,7 @@ pub mod gpu;
 pub mod gpu_scene;
 pub mod image_io;
 pub mod kit;
+pub mod measure;
 pub mod methods;
 pub mod mirror;
 pub mod probe;

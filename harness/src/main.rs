@@ -77,6 +77,73 @@ enum Command {
         #[arg(long, default_value = "out")]
         out: PathBuf,
     },
+    /// Each method's error against the exact reference (a CPU ray cast) at the camera's lit
+    /// shading points: RMSE and bias per channel, noise over seeds, chroma error, FLIP, time.
+    Accuracy {
+        /// A scene file (.toml) or a bare .obj.
+        scene: PathBuf,
+        /// Comma-separated methods.
+        #[arg(
+            long,
+            value_delimiter = ',',
+            default_value = "cssm2,cssm1,wil78,end10,gos04,fil09,cssm2-msaa"
+        )]
+        algos: Vec<String>,
+        #[command(flatten)]
+        variant: VariantArgs,
+        /// Seeds per method (noise needs at least 2).
+        #[arg(long, default_value_t = 8)]
+        seeds: u32,
+        /// Print one JSON record per method instead of the table.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Benchmark run time against error: per scene, shadow-map resolution and method, the
+    /// median over repetitions of the generation and apply (lighting) times from GPU timestamp
+    /// queries, the wall clock, and the RMSE against the exact reference. Never a test.
+    Bench {
+        /// Scene files (.toml) or bare .obj files.
+        #[arg(required = true)]
+        scenes: Vec<PathBuf>,
+        /// Comma-separated methods.
+        #[arg(long, value_delimiter = ',', default_value = "wil78,cssm2,cssm1")]
+        algos: Vec<String>,
+        /// Comma-separated shadow-map resolutions (default: each scene's own).
+        #[arg(long, value_delimiter = ',')]
+        resolutions: Vec<u32>,
+        #[command(flatten)]
+        variant: VariantArgs,
+        /// Timed repetitions per row (after the warm-up).
+        #[arg(long, default_value_t = 5)]
+        reps: u32,
+        /// Untimed frames before them.
+        #[arg(long, default_value_t = 1)]
+        warmup: u32,
+        /// Seeds for each row's RMSE against the reference (0: skip it).
+        #[arg(long, default_value_t = 4)]
+        rmse_seeds: u32,
+        /// Print one JSON record per row instead of the table.
+        #[arg(long)]
+        json: bool,
+    },
+    /// The studies behind the particle and fog design choices (docs/particles_fog.md):
+    /// `particles` (per-fragment against per-vertex lookup, planar against depth-spread
+    /// billboards) or `fog` (planes against the ray march, clipping to the light's volume).
+    Measure {
+        /// `particles` or `fog`.
+        #[arg(value_parser = ["particles", "fog"])]
+        study: String,
+        /// A scene with particles (or fog).
+        scene: PathBuf,
+        #[command(flatten)]
+        variant: VariantArgs,
+        /// Frames (seeds) per case.
+        #[arg(long, default_value_t = 8)]
+        reps: u32,
+        /// Print one JSON record per row instead of the table.
+        #[arg(long)]
+        json: bool,
+    },
     /// Validate every WGSL module with naga (and Tint, when node and `npm ci` are there).
     Validate,
     /// Write one of the paper's scenes (OBJ, MTL, textures, scene file): bottles (Figure 1),
@@ -120,6 +187,24 @@ struct VariantArgs {
     /// Williams 78: leave translucent casters out instead of rendering them opaque.
     #[arg(long)]
     wil78_ignore_translucent: bool,
+    /// Particles: look the shadow up per `fragment` or per `vertex` (overrides the scene file).
+    #[arg(long, value_parser = ["fragment", "vertex"])]
+    particle_lighting: Option<String>,
+    /// Particles: spread each particle's shadow-map depth over its sphere (0 to 1).
+    #[arg(long)]
+    depth_spread: Option<f32>,
+    /// Fog: `planes` or `raymarch` (overrides the scene file's `[fog]`).
+    #[arg(long, value_parser = ["planes", "raymarch"])]
+    fog_method: Option<String>,
+    /// Fog: number of planes (or ray-march steps).
+    #[arg(long)]
+    fog_planes: Option<u32>,
+    /// Fog: clip each plane to the light's volume (`on`, default) or draw it full screen (`off`).
+    #[arg(long, value_parser = ["on", "off"])]
+    fog_clip: Option<String>,
+    /// Fog: turn the scene's fog off.
+    #[arg(long)]
+    no_fog: bool,
 }
 
 impl VariantArgs {
@@ -138,6 +223,44 @@ impl VariantArgs {
         }
         if let Some(size) = self.image_size {
             scene.image_size = size;
+        }
+        if let Some(l) = &self.particle_lighting {
+            scene.particle_lighting = scene::config::parse_particle_lighting(l)?;
+        }
+        if let Some(d) = self.depth_spread {
+            if !(0.0..=1.0).contains(&d) {
+                bail!("--depth-spread {d} is outside 0..=1");
+            }
+            for system in &mut scene.particles {
+                system.depth_spread = d;
+            }
+        }
+        if self.no_fog {
+            scene.fog = None;
+        }
+        if let Some(fog) = &mut scene.fog {
+            if let Some(m) = &self.fog_method {
+                fog.method = if m == "raymarch" {
+                    scene::FogMethod::Raymarch
+                } else {
+                    scene::FogMethod::Planes
+                };
+            }
+            if let Some(n) = self.fog_planes {
+                if !(1..=scene::config::MAX_FOG_PLANES).contains(&n) {
+                    bail!(
+                        "--fog-planes {n} is outside 1..={}",
+                        scene::config::MAX_FOG_PLANES
+                    );
+                }
+                fog.planes = n;
+            }
+            if let Some(c) = &self.fog_clip {
+                fog.clip_to_light = c == "on";
+            }
+        } else if self.fog_method.is_some() || self.fog_planes.is_some() || self.fog_clip.is_some()
+        {
+            bail!("--fog-method, --fog-planes and --fog-clip need a scene with a `[fog]` table");
         }
         let color_format = match self.format.as_str() {
             "rgb10a2unorm" => wgpu::TextureFormat::Rgb10a2Unorm,
@@ -186,6 +309,12 @@ fn main() -> ExitCode {
                     wavelengths: 3,
                     wil78_ignore_translucent: false,
                     image_size: None,
+                    particle_lighting: None,
+                    depth_spread: None,
+                    fog_method: None,
+                    fog_planes: None,
+                    fog_clip: None,
+                    no_fog: false,
                 },
             };
             run_render(&default, &method, Path::new("out"))
@@ -205,6 +334,41 @@ fn main() -> ExitCode {
             seeds,
             out,
         }) => run_compare(&scene, &algos, &variant, seeds, &out),
+        Some(Command::Accuracy {
+            scene,
+            algos,
+            variant,
+            seeds,
+            json,
+        }) => run_accuracy(&scene, &algos, &variant, seeds, json),
+        Some(Command::Bench {
+            scenes,
+            algos,
+            resolutions,
+            variant,
+            reps,
+            warmup,
+            rmse_seeds,
+            json,
+        }) => run_bench(
+            &scenes,
+            &algos,
+            &resolutions,
+            &variant,
+            &cssm::bench::BenchOptions {
+                reps,
+                warmup,
+                rmse_seeds,
+            },
+            json,
+        ),
+        Some(Command::Measure {
+            study,
+            scene,
+            variant,
+            reps,
+            json,
+        }) => run_measure(&study, &scene, &variant, reps, json),
         Some(Command::Validate) => run_validate(),
         Some(Command::Generate { name, out }) => run_generate(&name, out),
     };
@@ -394,6 +558,205 @@ fn run_compare(
     print!("{}", comparison.table);
     println!("wrote {}", png.display());
     println!("wrote {}", md.display());
+    Ok(())
+}
+
+fn run_accuracy(
+    scene_path: &Path,
+    algos: &[String],
+    variant: &VariantArgs,
+    seeds: u32,
+    json: bool,
+) -> Result<()> {
+    for a in algos {
+        methods::spec(a).map_err(|e| anyhow::anyhow!("--algos: {e}"))?;
+    }
+    let (scene, options, ctx) = open(scene_path, variant)?;
+    let gpu_scene = GpuScene::upload(&ctx, &scene)?;
+    let start = std::time::Instant::now();
+    let reference = cssm::reference::Reference::new(&scene);
+    let mut records = Vec::new();
+    let mut points = None;
+    let mut exact = Vec::new();
+    for algo in algos {
+        let method = methods::create(algo, &ctx, &gpu_scene, &options)?;
+        if points.is_none() {
+            let pipelines =
+                cssm::accuracy::BufferPipelines::new(&ctx, &gpu_scene, method.as_ref())?;
+            let p = cssm::accuracy::shading_points(&ctx, &scene, &gpu_scene, &pipelines)?;
+            exact = cssm::accuracy::reference_visibility(&reference, &p);
+            eprintln!(
+                "cssm: reference at {} shading points in {:.0} ms",
+                p.measured().len(),
+                start.elapsed().as_secs_f64() * 1e3
+            );
+            points = Some(p);
+        }
+        eprintln!("cssm: accuracy of {algo} over {seeds} seed(s)");
+        records.push(cssm::accuracy::evaluate(
+            &ctx,
+            &scene,
+            &gpu_scene,
+            method.as_ref(),
+            points.as_ref().unwrap(),
+            &exact,
+            seeds,
+        )?);
+    }
+    if json {
+        for r in &records {
+            println!("{}", serde_json::to_string(r)?);
+        }
+    } else {
+        println!(
+            "scene {}, {}x{} image, {}x{} map, adapter {}\n",
+            scene.source.display(),
+            scene.image_size.0,
+            scene.image_size.1,
+            scene.shadow_map_size,
+            scene.shadow_map_size,
+            ctx.adapter_summary()
+        );
+        print!("{}", cssm::accuracy::table(&records, seeds));
+    }
+    Ok(())
+}
+
+fn run_bench(
+    scene_paths: &[PathBuf],
+    algos: &[String],
+    resolutions: &[u32],
+    variant: &VariantArgs,
+    options: &cssm::bench::BenchOptions,
+    json: bool,
+) -> Result<()> {
+    for a in algos {
+        methods::spec(a).map_err(|e| anyhow::anyhow!("--algos: {e}"))?;
+    }
+    if options.reps == 0 {
+        bail!("--reps must be at least 1");
+    }
+    let ctx = GpuContext::new()?;
+    eprintln!("cssm: adapter {}", ctx.adapter_summary());
+    let mut scenes = Vec::new();
+    for path in scene_paths {
+        eprintln!("cssm: loading {}", path.display());
+        let mut scene = scene::config::load(path)?;
+        let options = variant.apply(&mut scene)?;
+        scenes.push((scene, options));
+    }
+    let rows: u64 = scenes
+        .iter()
+        .map(|_| {
+            (resolutions.len().max(1) * algos.len()) as u64 * (options.reps + options.warmup) as u64
+        })
+        .sum();
+    let progress = indicatif::ProgressBar::new(rows).with_style(
+        indicatif::ProgressStyle::with_template("{bar:30} {pos}/{len} frames, {elapsed} [{msg}]")
+            .expect("progress template"),
+    );
+    let mut records = Vec::new();
+    for (scene, method_options) in &scenes {
+        let own = [scene.shadow_map_size];
+        let resolutions = if resolutions.is_empty() {
+            &own[..]
+        } else {
+            resolutions
+        };
+        for &r in resolutions {
+            if r == 0 || r > ctx.device.limits().max_texture_dimension_2d {
+                bail!(
+                    "--resolutions: {r} is outside 1..={}",
+                    ctx.device.limits().max_texture_dimension_2d
+                );
+            }
+        }
+        records.extend(cssm::bench::bench_scene(
+            &ctx,
+            scene,
+            algos,
+            resolutions,
+            method_options,
+            options,
+            &progress,
+        )?);
+    }
+    progress.finish_and_clear();
+    if json {
+        for r in &records {
+            println!("{}", serde_json::to_string(r)?);
+        }
+    } else {
+        let (w, h) = scenes[0].0.image_size;
+        println!(
+            "adapter {}; image {w}x{h}; median of {} repetitions after {} warm-up; GPU timestamps\n",
+            ctx.adapter_summary(),
+            options.reps,
+            options.warmup
+        );
+        print!("{}", cssm::bench::table(&records));
+    }
+    Ok(())
+}
+
+fn run_measure(
+    study: &str,
+    scene_path: &Path,
+    variant: &VariantArgs,
+    reps: u32,
+    json: bool,
+) -> Result<()> {
+    if reps < 2 {
+        bail!("--reps must be at least 2 (noise is a spread over frames)");
+    }
+    let (scene, _, ctx) = open(scene_path, variant)?;
+    let (w, h) = scene.image_size;
+    let head = format!(
+        "{}, {w}x{h} image, {}^2 map, cssm2, {reps} frames per case, adapter {}\n",
+        scene.source.display(),
+        scene.shadow_map_size,
+        ctx.adapter_summary()
+    );
+    match study {
+        "particles" => {
+            let rows = cssm::measure::particles(&ctx, &scene, reps)?;
+            if json {
+                for r in &rows {
+                    println!("{}", serde_json::to_string(r)?);
+                }
+            } else {
+                println!("{head}\n| lookup | depth spread | apply ms | noise in particle pixels | banding through the smoke |\n|---|---|---|---|---|");
+                for r in &rows {
+                    println!(
+                        "| {} | {} | {:.1} | {:.4} | {:.4} |",
+                        r.lighting, r.depth_spread, r.apply_ms, r.particle_noise, r.banding
+                    );
+                }
+            }
+        }
+        _ => {
+            let rows = cssm::measure::fog(&ctx, &scene, reps)?;
+            if json {
+                for r in &rows {
+                    println!("{}", serde_json::to_string(r)?);
+                }
+            } else {
+                println!("{head}\n| fog | planes / steps | clipped to the light | apply ms | RMSE per frame | error of the mean (banding) | noise |\n|---|---|---|---|---|---|---|");
+                for r in &rows {
+                    println!(
+                        "| {} | {} | {} | {:.1} | {:.4} | {:.4} | {:.4} |",
+                        r.method,
+                        r.count,
+                        r.clip_to_light,
+                        r.apply_ms,
+                        r.rmse,
+                        r.mean_error,
+                        r.noise
+                    );
+                }
+            }
+        }
+    }
     Ok(())
 }
 

@@ -5,7 +5,7 @@
 //! seed = 1                       # per-frame seed of the stochastic pass
 //! shadow_map_size = 1024         # texels per side
 //! image_size = [960, 540]
-//! particle_lighting = "fragment" # particles' shadow lookup: per "fragment" or per "vertex"
+//! particle_lighting = "vertex"   # particles' shadow lookup: per "vertex" (default) or per "fragment"
 //! ambient = [0.08, 0.08, 0.08]
 //!
 //! [light]

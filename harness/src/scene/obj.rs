@@ -48,7 +48,7 @@ pub fn load_bare(path: &Path) -> Result<Scene> {
         dropped_degenerate: contents.dropped_degenerate,
         marks: Vec::new(),
         particles: Vec::new(),
-        particle_lighting: super::ParticleLighting::Fragment,
+        particle_lighting: super::ParticleLighting::Vertex,
         fog: None,
         warnings: contents.warnings,
         load_times: contents.load_times,

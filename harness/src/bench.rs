@@ -1,0 +1,185 @@
+//! `cssm bench`: run time of each method against its error, the paper's Table 1 as ratios. Per
+//! scene, shadow-map resolution and method: a warm-up frame, then the median over repetitions of
+//! the generation time (the method's shadow passes) and the apply time (the camera passes that
+//! light the image through its lookup), separately, from GPU timestamp queries, plus the wall
+//! clock of the whole frame; and the method's RMSE against the exact reference (accuracy.rs).
+//! Benchmarks are not tests: nothing here asserts a time.
+
+use anyhow::Result;
+
+use crate::accuracy;
+use crate::gpu::GpuContext;
+use crate::gpu_scene::GpuScene;
+use crate::methods::{self, MethodOptions};
+use crate::render::{self, LitPipelines};
+use crate::scene::Scene;
+
+/// One row of `cssm bench` (and its `--json` record).
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct BenchRecord {
+    pub scene: String,
+    pub algo: String,
+    pub resolution: u32,
+    pub generate_ms: f64,
+    pub apply_ms: f64,
+    pub total_ms: f64,
+    pub wall_ms: f64,
+    /// RMSE of the visibility against the reference (None when not measured).
+    pub rmse: Option<f64>,
+    /// The generation passes' names, in order (what the method ran for this scene).
+    pub passes: Vec<String>,
+}
+
+pub struct BenchOptions {
+    pub reps: u32,
+    pub warmup: u32,
+    /// Seeds for the RMSE (0: skip it).
+    pub rmse_seeds: u32,
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    if v.is_empty() {
+        return f64::NAN;
+    }
+    let n = v.len();
+    if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        0.5 * (v[n / 2 - 1] + v[n / 2])
+    }
+}
+
+/// Benchmarks `algos` on `scene` at each resolution; `progress` is ticked once per repetition.
+pub fn bench_scene(
+    ctx: &GpuContext,
+    scene: &Scene,
+    algos: &[String],
+    resolutions: &[u32],
+    base: &MethodOptions,
+    options: &BenchOptions,
+    progress: &indicatif::ProgressBar,
+) -> Result<Vec<BenchRecord>> {
+    let gpu_scene = GpuScene::upload(ctx, scene)?;
+    let reference = (options.rmse_seeds > 0).then(|| crate::reference::Reference::new(scene));
+    let mut out = Vec::new();
+    for &resolution in resolutions {
+        let mut s = scene.clone();
+        s.shadow_map_size = resolution;
+        let method_options = MethodOptions {
+            shadow_map_size: resolution,
+            ..base.clone()
+        };
+        let mut points: Option<(accuracy::ShadingPoints, Vec<glam::Vec3>)> = None;
+        for algo in algos {
+            progress.set_message(format!("{} {algo} {resolution}^2", short(scene)));
+            let method = methods::create(algo, ctx, &gpu_scene, &method_options)?;
+            let pipelines = LitPipelines::new(ctx, &s, &gpu_scene, method.as_ref())?;
+            let (mut generate, mut apply, mut total, mut wall) =
+                (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+            let mut passes = Vec::new();
+            for k in 0..options.warmup + options.reps {
+                let start = std::time::Instant::now();
+                let frame = render::render_with(ctx, &s, &gpu_scene, method.as_ref(), &pipelines)?;
+                let wall_ms = start.elapsed().as_secs_f64() * 1e3;
+                if k < options.warmup {
+                    continue;
+                }
+                let (g, a): (Vec<_>, Vec<_>) = frame
+                    .timings
+                    .iter()
+                    .partition(|(n, _)| !n.starts_with("camera"));
+                passes = g.iter().map(|(n, _)| n.clone()).collect();
+                let (g, a) = (
+                    g.iter().map(|(_, ms)| ms).sum::<f64>(),
+                    a.iter().map(|(_, ms)| ms).sum::<f64>(),
+                );
+                generate.push(g);
+                apply.push(a);
+                total.push(g + a);
+                wall.push(wall_ms);
+                progress.inc(1);
+            }
+            let rmse = match &reference {
+                Some(reference) => {
+                    let buffers = accuracy::BufferPipelines::new(ctx, &gpu_scene, method.as_ref())?;
+                    if points.is_none() {
+                        let p = accuracy::shading_points(ctx, &s, &gpu_scene, &buffers)?;
+                        let exact = accuracy::reference_visibility(reference, &p);
+                        points = Some((p, exact));
+                    }
+                    let (p, exact) = points.as_ref().unwrap();
+                    let record = accuracy::evaluate(
+                        ctx,
+                        &s,
+                        &gpu_scene,
+                        method.as_ref(),
+                        p,
+                        exact,
+                        options.rmse_seeds,
+                    )?;
+                    Some(record.rmse)
+                }
+                None => None,
+            };
+            out.push(BenchRecord {
+                scene: scene.source.display().to_string(),
+                algo: algo.clone(),
+                resolution,
+                generate_ms: median(generate),
+                apply_ms: median(apply),
+                total_ms: median(total),
+                wall_ms: median(wall),
+                rmse,
+                passes,
+            });
+        }
+    }
+    Ok(out)
+}
+
+fn short(scene: &Scene) -> String {
+    scene
+        .source
+        .file_stem()
+        .map(|s| s.to_string_lossy().to_string())
+        .unwrap_or_default()
+}
+
+/// The records as markdown: per scene and resolution, each method with its ratios to Wil78 and,
+/// for CSSM1, to CSSM2, measured in this run.
+pub fn table(records: &[BenchRecord]) -> String {
+    let mut out = String::from(
+        "| scene | map | method | generate ms | apply ms | total ms | vs wil78 | cssm1 / cssm2 | wall ms | RMSE |\n\
+         |---|---|---|---|---|---|---|---|---|---|\n",
+    );
+    for r in records {
+        let same = |algo: &str| {
+            records
+                .iter()
+                .find(|o| o.scene == r.scene && o.resolution == r.resolution && o.algo == algo)
+        };
+        let vs_wil = same("wil78")
+            .map(|w| format!("{:.2}", r.total_ms / w.total_ms))
+            .unwrap_or_else(|| "-".into());
+        let vs_cssm2 = match (r.algo.as_str(), same("cssm2")) {
+            ("cssm1", Some(c)) => format!("{:.2}", r.total_ms / c.total_ms),
+            _ => "-".into(),
+        };
+        let scene = std::path::Path::new(&r.scene)
+            .file_name()
+            .map(|f| f.to_string_lossy().to_string())
+            .unwrap_or_default();
+        out.push_str(&format!(
+            "| {scene} | {}^2 | {} | {:.2} | {:.2} | {:.2} | {vs_wil} | {vs_cssm2} | {:.1} | {} |\n",
+            r.resolution,
+            r.algo,
+            r.generate_ms,
+            r.apply_ms,
+            r.total_ms,
+            r.wall_ms,
+            r.rmse.map(|e| format!("{e:.4}")).unwrap_or_else(|| "-".into())
+        ));
+    }
+    out
+}

@@ -1,0 +1,111 @@
+// SPDX-License-Identifier: MIT OR Apache-2.0
+// harness/wgsl/surface.wgsl: the harness's meshes as camera-pass receivers (an example of kit use,
+// not part of the drop-in kit): bindings, the vertex stage, and the material and light terms that
+// the lit pass (lit_surface.wgsl) and the accuracy buffers (surface_buffers.wgsl) share.
+// Paper: McGuire & Enderton 2011, sec. 3.2 ("ShadowedLightColor must be applied in the context of
+//   some other algorithm for rendering translucent surfaces"), appendix (eye-ray blending).
+// requires: shadow_space.wgsl translucency.wgsl shadow_caster.wgsl shadow_receiver.wgsl
+// provides:
+//   struct SurfaceMaterial { caster: CasterMaterial @0, albedo: vec4f @32, albedo_transform: vec4f @48, specular: vec4f @64 } (80 bytes)
+//   struct SurfaceVaryings, struct SurfacePoint
+//   @vertex fn vs_lit(v: CasterVertex) -> SurfaceVaryings
+//   fn surface_coverage(uv: vec2f) -> f32
+//   fn surface_fresnel(n_dot_v: f32) -> f32
+//   fn surface_point(in: SurfaceVaryings, front: bool) -> SurfacePoint
+// bindings:
+//   @group(0) @binding(0) var<uniform> view: ReceiverView            (vertex, fragment; 304 bytes)
+//   @group(1) @binding(0) var<uniform> draw: DrawUniforms            (vertex; 64 bytes)
+//   @group(2) @binding(0) var<uniform> material: SurfaceMaterial     (fragment; 80 bytes)
+//   @group(2) @binding(1) var alpha_map: texture_2d<f32>              (fragment; coverage in .r)
+//   @group(2) @binding(2) var material_sampler: sampler               (fragment, filtering)
+//   @group(2) @binding(3) var albedo_map: texture_2d<f32>             (fragment; sRGB colour)
+// conventions: see shadow_space.wgsl and shadow_receiver.wgsl; vertex stream as
+//   shadow_caster.wgsl. Radiance is linear. surface_point computes derivatives and samples
+//   textures: call it first, in uniform control flow.
+
+struct SurfaceMaterial {
+    caster: CasterMaterial,
+    // rgb: diffuse albedo (MTL Kd), multiplied by albedo_map read at uv * albedo_transform.xy +
+    // albedo_transform.zw.
+    albedo: vec4f,
+    albedo_transform: vec4f,
+    // rgb: specular colour (MTL Ks); w: exponent (MTL Ns).
+    specular: vec4f,
+}
+
+// Reflectance of dielectric glass at normal incidence (index 1.5), and the sky a transmitting
+// surface reflects, relative to the ambient light.
+const SURFACE_F0: f32 = 0.04;
+const SURFACE_SKY: f32 = 6.0;
+
+struct SurfaceVaryings {
+    @builtin(position) clip_position: vec4f,
+    @location(0) world_position: vec3f,
+    @location(1) world_normal: vec3f,
+    @location(2) uv: vec2f,
+}
+
+@group(0) @binding(0) var<uniform> view: ReceiverView;
+@group(1) @binding(0) var<uniform> draw: DrawUniforms;
+@group(2) @binding(0) var<uniform> material: SurfaceMaterial;
+@group(2) @binding(1) var alpha_map: texture_2d<f32>;
+@group(2) @binding(2) var material_sampler: sampler;
+@group(2) @binding(3) var albedo_map: texture_2d<f32>;
+
+@vertex
+fn vs_lit(v: CasterVertex) -> SurfaceVaryings {
+    let world = draw.world_from_object * vec4f(v.position, 1.0);
+    var out: SurfaceVaryings;
+    out.clip_position = view.clip_from_world * world;
+    out.world_position = world.xyz / world.w;
+    // Exact for rigid transforms with uniform scale, which is all the harness uses.
+    out.world_normal = (draw.world_from_object * vec4f(v.normal, 0.0)).xyz;
+    out.uv = v.uv;
+    return out;
+}
+
+fn surface_coverage(uv: vec2f) -> f32 {
+    let t = material.caster.coverage_transform;
+    return clamp(material.caster.alpha * textureSample(alpha_map, material_sampler, uv * t.xy + t.zw).r, 0.0, 1.0);
+}
+
+// What a receiver point needs for shading, in uniform control flow (derivatives and samples).
+struct SurfacePoint {
+    // Shadow coordinate and its screen derivatives (d(s.xy)/d(pixel)).
+    s: vec3f,
+    ds_dx: vec2f,
+    ds_dy: vec2f,
+    coverage: f32,
+    albedo: vec3f,
+    // The side facing the camera (thin surfaces are two-sided).
+    normal: vec3f,
+    to_light: vec3f,
+    to_eye: vec3f,
+    n_dot_l: f32,
+    // The light's colour at the point, unshadowed (cone included).
+    light: vec3f,
+}
+
+fn surface_point(in: SurfaceVaryings, front: bool) -> SurfacePoint {
+    var p: SurfacePoint;
+    p.s = receiver_shadow_coord(view, in.world_position);
+    p.ds_dx = dpdx(p.s.xy);
+    p.ds_dy = dpdy(p.s.xy);
+    p.coverage = surface_coverage(in.uv);
+    let a = material.albedo_transform;
+    p.albedo = material.albedo.rgb * textureSample(albedo_map, material_sampler, in.uv * a.xy + a.zw).rgb;
+    p.normal = normalize(in.world_normal) * select(-1.0, 1.0, front);
+    p.to_light = receiver_to_light(view, in.world_position);
+    p.to_eye = normalize(view.camera_position.xyz - in.world_position);
+    p.n_dot_l = dot(p.normal, p.to_light);
+    p.light = receiver_in_cone(view, in.world_position) * view.light_color.rgb;
+    return p;
+}
+
+// Schlick's Fresnel share reflected by a transmitting surface (0 for those that transmit nothing).
+fn surface_fresnel(n_dot_v: f32) -> f32 {
+    if (max(max(material.caster.transmission.r, material.caster.transmission.g), material.caster.transmission.b) <= 0.0) {
+        return 0.0;
+    }
+    return SURFACE_F0 + (1.0 - SURFACE_F0) * pow(1.0 - clamp(n_dot_v, 0.0, 1.0), 5.0);
+}

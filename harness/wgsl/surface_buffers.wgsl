@@ -1,0 +1,41 @@
+// SPDX-License-Identifier: MIT OR Apache-2.0
+// harness/wgsl/surface_buffers.wgsl: pass module of the harness: the camera's shading points for
+// `cssm accuracy`. fs_surface_buffers writes, per pixel of the nearest opaque surface, its world
+// position and the diffuse light it would receive unshadowed; fs_surface_visibility writes the
+// method's visibility there, computed exactly as lit_surface.wgsl does (same derivatives and
+// bias), so the lit image is ambient + direct * visibility for any method or the reference.
+// Paper: McGuire & Enderton 2011, sec. 3.2 (shadowedLightColor = L * visibility).
+// requires: harness/surface.wgsl
+// composes-with: visibility_*.wgsl (concatenated before this file: the method's shadow group)
+// provides:
+//   struct SurfaceBuffers { @location(0) position: vec4f, @location(1) direct: vec4f, @location(2) ambient: vec4f }
+//   @fragment fn fs_surface_buffers(in: SurfaceVaryings, @builtin(front_facing) front: bool) -> SurfaceBuffers
+//   @fragment fn fs_surface_visibility(in: SurfaceVaryings, @builtin(front_facing) front: bool) -> @location(0) vec4f
+// bindings: those of harness/surface.wgsl; @group(3): the visibility module's resources.
+// pipeline: opaque meshes only, depth test Less with depth write, no blending. Targets:
+//   Rgba32Float (position, w = 1 where covered), Rgba16Float (direct), Rgba16Float (ambient);
+//   the visibility pass one Rgba16Float target.
+// conventions: see harness/surface.wgsl. direct = albedo * max(n.l, 0) * L (in the cone),
+//   ambient = albedo * ambient light; no highlights (accuracy is about the diffuse shadow).
+
+struct SurfaceBuffers {
+    @location(0) position: vec4f,
+    @location(1) direct: vec4f,
+    @location(2) ambient: vec4f,
+}
+
+@fragment
+fn fs_surface_buffers(in: SurfaceVaryings, @builtin(front_facing) front: bool) -> SurfaceBuffers {
+    let p = surface_point(in, front);
+    var out: SurfaceBuffers;
+    out.position = vec4f(in.world_position, 1.0);
+    out.direct = vec4f(p.albedo * max(p.n_dot_l, 0.0) * p.light, 1.0);
+    out.ambient = vec4f(p.albedo * view.ambient.rgb, 1.0);
+    return out;
+}
+
+@fragment
+fn fs_surface_visibility(in: SurfaceVaryings, @builtin(front_facing) front: bool) -> @location(0) vec4f {
+    let p = surface_point(in, front);
+    return vec4f(shadow_visibility(p.s, p.ds_dx, p.ds_dy, receiver_depth_bias(view, p.n_dot_l)), 1.0);
+}
