@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# The main job: render the default scene (scenes/default.toml) into out/ with the lit image, the
-# shadow-map picture and report.md. Extra arguments go to `cssm` (try `--help`).
+# The main job: render the paper's Figure 1 (scenes/bottles: coloured glass bottles whose shadows
+# multiply) into out/ with the lit image, the shadow-map picture and report.md. Extra arguments
+# go to `cssm` (try `--help`).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh --vulkan

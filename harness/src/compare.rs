@@ -73,7 +73,8 @@ pub fn compare(
             &mut canvas,
             x0 as f32 + 10.0,
             y0 as f32 + 6.0,
-            26.0,
+            // About 60 characters across the panel.
+            (w as f32 / 34.0).clamp(10.0, 26.0),
             [235, 235, 235],
             &format!("{algo}: {}", methods::spec(algo)?.label),
         );

@@ -19,7 +19,7 @@ use cssm::{image_io, probe, render, scene, validate};
     long_about = "Validates the WGSL kit (naga and Tint), renders OBJ scenes headless with it on \
                   lavapipe or any Vulkan adapter (wgpu's GL backend as the fallback), and probes \
                   shadow visibility at points for accuracy work.\n\n\
-                  With no subcommand, renders scenes/default.toml into out/."
+                  With no subcommand, renders scenes/bottles/bottles.toml (the paper's Figure 1) into out/."
 )]
 struct Cli {
     #[command(subcommand)]
@@ -160,8 +160,9 @@ enum Command {
 #[derive(Args)]
 struct MethodArgs {
     /// Shadow method: cssm2, cssm2-msaa and cssm1 (this paper), wil78, end10, gos04, fil09
-    /// (the baselines; docs/algorithms.md).
-    #[arg(long, default_value = "cssm2", value_parser = clap::builder::PossibleValuesParser::new(methods::names()))]
+    /// (the baselines; docs/algorithms.md), or `reference` (the exact CPU ray cast; `render`
+    /// then writes ambient + direct x visibility of the opaque surfaces).
+    #[arg(long, default_value = "cssm2", value_parser = clap::builder::PossibleValuesParser::new(algo_names()))]
     algo: String,
     #[command(flatten)]
     variant: VariantArgs,
@@ -276,6 +277,13 @@ impl VariantArgs {
     }
 }
 
+/// The GPU methods, and the CPU reference.
+fn algo_names() -> Vec<&'static str> {
+    let mut names = methods::names();
+    names.push("reference");
+    names
+}
+
 fn parse_size(text: &str) -> Result<(u32, u32), String> {
     let (w, h) = text
         .split_once('x')
@@ -294,7 +302,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         None => {
-            let default = validate::repo_root().join("scenes/default.toml");
+            let default = validate::repo_root().join("scenes/bottles/bottles.toml");
             let default = default.canonicalize().unwrap_or(default);
             eprintln!(
                 "cssm: no subcommand; rendering the default scene {}",
@@ -410,7 +418,44 @@ fn open(
     Ok((scene, options, ctx))
 }
 
+fn run_render_reference(scene_path: &Path, method_args: &MethodArgs, out: &Path) -> Result<()> {
+    let (scene, options, ctx) = open(scene_path, &method_args.variant)?;
+    let gpu_scene = GpuScene::upload(&ctx, &scene)?;
+    // The shading points come from the buffers pass, composed with any method's visibility.
+    let any = methods::create("cssm2", &ctx, &gpu_scene, &options)?;
+    let pipelines = cssm::accuracy::BufferPipelines::new(&ctx, &gpu_scene, any.as_ref())?;
+    let points = cssm::accuracy::shading_points(&ctx, &scene, &gpu_scene, &pipelines)?;
+    let start = std::time::Instant::now();
+    let reference = cssm::reference::Reference::new(&scene);
+    let visibility = cssm::accuracy::reference_visibility(&reference, &points);
+    let ms = start.elapsed().as_secs_f64() * 1e3;
+    let rgb = points.composite(&visibility);
+    let rgba: Vec<u8> = rgb
+        .chunks_exact(3)
+        .flat_map(|p| [p[0], p[1], p[2], 255])
+        .collect();
+    let lit = out.join("lit_reference.png");
+    image_io::write_png(&lit, points.width, points.height, &rgba)?;
+    let report = format!(
+        "# cssm render report\n\n- scene: `{}`\n- method: reference (CPU ray cast through a BVH, {} shading points in {ms:.0} ms)\n         - image: {}x{}: ambient + direct x visibility of the nearest opaque surface per pixel (no translucent surfaces, particles or fog in view)\n\n## Files\n\n- `{}`\n",
+        scene.source.display(),
+        points.measured().len(),
+        points.width,
+        points.height,
+        lit.display()
+    );
+    let report_path = out.join("report.md");
+    std::fs::write(&report_path, report)
+        .with_context(|| format!("cannot write {}", report_path.display()))?;
+    println!("wrote {}", lit.display());
+    println!("wrote {}", report_path.display());
+    Ok(())
+}
+
 fn run_render(scene_path: &Path, method_args: &MethodArgs, out: &Path) -> Result<()> {
+    if method_args.algo == "reference" {
+        return run_render_reference(scene_path, method_args, out);
+    }
     let (scene, options, ctx) = open(scene_path, &method_args.variant)?;
     let start = std::time::Instant::now();
     let gpu_scene = GpuScene::upload(&ctx, &scene)?;
@@ -506,6 +551,21 @@ fn run_probe(
     footprint: f32,
 ) -> Result<()> {
     let points = probe::read_points(points_path)?;
+    if method_args.algo == "reference" {
+        let mut scene = scene::config::load(scene_path)?;
+        method_args.variant.apply(&mut scene)?;
+        let reference = cssm::reference::Reference::new(&scene);
+        let at: Vec<glam::Vec3> = points.iter().map(|p| p.position).collect();
+        let mean = reference.visibility_many(&at);
+        let result = probe::ProbeResult {
+            std_dev: vec![glam::Vec3::ZERO; at.len()],
+            points: at,
+            mean,
+            seeds: 1,
+        };
+        print!("{}", result.to_csv());
+        return Ok(());
+    }
     let (scene, options, ctx) = open(scene_path, &method_args.variant)?;
     let gpu_scene = GpuScene::upload(&ctx, &scene)?;
     let method = methods::create(&method_args.algo, &ctx, &gpu_scene, &options)?;

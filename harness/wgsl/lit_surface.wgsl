@@ -10,14 +10,14 @@
 // requires: harness/surface.wgsl
 // composes-with: visibility_*.wgsl (concatenated before this file: the method's shadow group)
 // provides:
-//   @fragment fn fs_lit_reflect(in: SurfaceVaryings, @builtin(front_facing) front: bool) -> @location(0) vec4f
-//   @fragment fn fs_lit_transmit(in: SurfaceVaryings, @builtin(front_facing) front: bool) -> @location(0) vec4f
+//   @fragment fn fs_lit_reflect(in: SurfaceVaryings) -> @location(0) vec4f
+//   @fragment fn fs_lit_transmit(in: SurfaceVaryings) -> @location(0) vec4f
 // bindings: those of harness/surface.wgsl; @group(3): the visibility module's resources.
 // conventions: see harness/surface.wgsl. Output is linear radiance (the harness converts to sRGB).
 
 @fragment
-fn fs_lit_reflect(in: SurfaceVaryings, @builtin(front_facing) front: bool) -> @location(0) vec4f {
-    let p = surface_point(in, front);
+fn fs_lit_reflect(in: SurfaceVaryings) -> @location(0) vec4f {
+    let p = surface_point(in);
     let visibility = shadow_visibility(p.s, p.ds_dx, p.ds_dy, receiver_depth_bias(view, p.n_dot_l));
     let light = p.light * visibility;
     let direct = max(p.n_dot_l, 0.0) * light;
@@ -33,10 +33,9 @@ fn fs_lit_reflect(in: SurfaceVaryings, @builtin(front_facing) front: bool) -> @l
 
 // Fraction of the background that survives: uncovered (1 - alpha) plus covered and transmitted.
 @fragment
-fn fs_lit_transmit(in: SurfaceVaryings, @builtin(front_facing) front: bool) -> @location(0) vec4f {
+fn fs_lit_transmit(in: SurfaceVaryings) -> @location(0) vec4f {
     let coverage = surface_coverage(in.uv);
-    let n = normalize(in.world_normal) * select(-1.0, 1.0, front);
-    let fresnel = surface_fresnel(dot(n, normalize(view.camera_position.xyz - in.world_position)));
+    let fresnel = surface_fresnel(dot(surface_normal(in), normalize(view.camera_position.xyz - in.world_position)));
     let t = clamp(material.caster.transmission, vec3f(0.0), vec3f(1.0)) * (1.0 - fresnel);
     return vec4f(vec3f(1.0 - coverage) + coverage * t, 1.0);
 }

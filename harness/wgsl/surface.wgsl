@@ -11,7 +11,8 @@
 //   @vertex fn vs_lit(v: CasterVertex) -> SurfaceVaryings
 //   fn surface_coverage(uv: vec2f) -> f32
 //   fn surface_fresnel(n_dot_v: f32) -> f32
-//   fn surface_point(in: SurfaceVaryings, front: bool) -> SurfacePoint
+//   fn surface_normal(in: SurfaceVaryings) -> vec3f
+//   fn surface_point(in: SurfaceVaryings) -> SurfacePoint
 // bindings:
 //   @group(0) @binding(0) var<uniform> view: ReceiverView            (vertex, fragment; 304 bytes)
 //   @group(1) @binding(0) var<uniform> draw: DrawUniforms            (vertex; 64 bytes)
@@ -77,7 +78,7 @@ struct SurfacePoint {
     ds_dy: vec2f,
     coverage: f32,
     albedo: vec3f,
-    // The side facing the camera (thin surfaces are two-sided).
+    // The side facing the camera (surface_normal).
     normal: vec3f,
     to_light: vec3f,
     to_eye: vec3f,
@@ -86,7 +87,15 @@ struct SurfacePoint {
     light: vec3f,
 }
 
-fn surface_point(in: SurfaceVaryings, front: bool) -> SurfacePoint {
+// The normal on the side facing the camera: thin surfaces are two-sided, and exporters' winding
+// does not always agree with their normals, so the side is chosen by the eye, not by winding.
+fn surface_normal(in: SurfaceVaryings) -> vec3f {
+    let n = normalize(in.world_normal);
+    let to_eye = view.camera_position.xyz - in.world_position;
+    return select(n, -n, dot(n, to_eye) < 0.0);
+}
+
+fn surface_point(in: SurfaceVaryings) -> SurfacePoint {
     var p: SurfacePoint;
     p.s = receiver_shadow_coord(view, in.world_position);
     p.ds_dx = dpdx(p.s.xy);
@@ -94,7 +103,7 @@ fn surface_point(in: SurfaceVaryings, front: bool) -> SurfacePoint {
     p.coverage = surface_coverage(in.uv);
     let a = material.albedo_transform;
     p.albedo = material.albedo.rgb * textureSample(albedo_map, material_sampler, in.uv * a.xy + a.zw).rgb;
-    p.normal = normalize(in.world_normal) * select(-1.0, 1.0, front);
+    p.normal = surface_normal(in);
     p.to_light = receiver_to_light(view, in.world_position);
     p.to_eye = normalize(view.camera_position.xyz - in.world_position);
     p.n_dot_l = dot(p.normal, p.to_light);

@@ -9,8 +9,8 @@
 // composes-with: visibility_*.wgsl (concatenated before this file: the method's shadow group)
 // provides:
 //   struct SurfaceBuffers { @location(0) position: vec4f, @location(1) direct: vec4f, @location(2) ambient: vec4f }
-//   @fragment fn fs_surface_buffers(in: SurfaceVaryings, @builtin(front_facing) front: bool) -> SurfaceBuffers
-//   @fragment fn fs_surface_visibility(in: SurfaceVaryings, @builtin(front_facing) front: bool) -> @location(0) vec4f
+//   @fragment fn fs_surface_buffers(in: SurfaceVaryings) -> SurfaceBuffers
+//   @fragment fn fs_surface_visibility(in: SurfaceVaryings) -> @location(0) vec4f
 // bindings: those of harness/surface.wgsl; @group(3): the visibility module's resources.
 // pipeline: opaque meshes only, depth test Less with depth write, no blending. Targets:
 //   Rgba32Float (position, w = 1 where covered), Rgba16Float (direct), Rgba16Float (ambient);
@@ -25,8 +25,8 @@ struct SurfaceBuffers {
 }
 
 @fragment
-fn fs_surface_buffers(in: SurfaceVaryings, @builtin(front_facing) front: bool) -> SurfaceBuffers {
-    let p = surface_point(in, front);
+fn fs_surface_buffers(in: SurfaceVaryings) -> SurfaceBuffers {
+    let p = surface_point(in);
     var out: SurfaceBuffers;
     out.position = vec4f(in.world_position, 1.0);
     out.direct = vec4f(p.albedo * max(p.n_dot_l, 0.0) * p.light, 1.0);
@@ -35,7 +35,7 @@ fn fs_surface_buffers(in: SurfaceVaryings, @builtin(front_facing) front: bool) -
 }
 
 @fragment
-fn fs_surface_visibility(in: SurfaceVaryings, @builtin(front_facing) front: bool) -> @location(0) vec4f {
-    let p = surface_point(in, front);
+fn fs_surface_visibility(in: SurfaceVaryings) -> @location(0) vec4f {
+    let p = surface_point(in);
     return vec4f(shadow_visibility(p.s, p.ds_dx, p.ds_dy, receiver_depth_bias(view, p.n_dot_l)), 1.0);
 }

@@ -202,7 +202,7 @@ pub fn write(dir: &Path) -> Result<()> {
     )?;
     write_file(
         &dir.join("game.toml"),
-        scene("typical view", [0.0, 12.0, -150.0], [0.0, 2.0, -60.0]).as_bytes(),
+        scene("typical view", [40.0, 45.0, -170.0], [0.0, 0.0, -60.0]).as_bytes(),
     )?;
     write_file(
         &dir.join("game_worst.toml"),
