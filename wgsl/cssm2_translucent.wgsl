@@ -16,7 +16,7 @@
 //   depth state (or keep a depth buffer cleared to 1.0 attached): WebGPU refuses a pipeline with a
 //   depth state in a pass without a depth attachment.
 // conventions: see shadow_space.wgsl. Output rgb: per-channel stochastic depth; a: the fragment's
-//   depth, so after MIN blending alpha holds the nearest caster of any kind (a Williams map of
+//   depth, so after MIN blending alpha holds the nearest caster with any coverage (a Williams map of
 //   all surfaces; the CSSM2 lookup does not read it). The decision is xi >= rho with xi on [0, 1):
 //   P(pass) = 1 - rho exactly at both ends (rho = 0 always passes, rho = 1 never does), where the
 //   paper's xi > rho on [0, 1] is equal in expectation.
@@ -24,6 +24,11 @@
 @fragment
 fn fs_cssm2_translucent(in: CasterVaryings) -> @location(0) vec4f {
     let caster = caster_translucency(in);
+    // A hole lets everything through: it would write 1 in every channel, which MIN blending
+    // ignores, so skipping it changes nothing (and saves the hash and the blend).
+    if (caster.coverage <= 0.0) {
+        discard;
+    }
     let rho = cssm_rho(caster.coverage, caster.transmission);
     let xi = cssm_xi(in.world_position, shadow_pass.seed);
     let transmitted = select(vec3f(0.0), vec3f(1.0), xi >= rho);

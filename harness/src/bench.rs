@@ -26,8 +26,8 @@ pub struct BenchRecord {
     pub wall_ms: f64,
     /// RMSE of the visibility against the reference (None when not measured).
     pub rmse: Option<f64>,
-    /// The generation passes' names, in order (what the method ran for this scene).
-    pub passes: Vec<String>,
+    /// Every pass of the frame (generation, then camera) with its median milliseconds.
+    pub passes: Vec<(String, f64)>,
 }
 
 pub struct BenchOptions {
@@ -77,7 +77,7 @@ pub fn bench_scene(
             let pipelines = LitPipelines::new(ctx, &s, &gpu_scene, method.as_ref())?;
             let (mut generate, mut apply, mut total, mut wall) =
                 (Vec::new(), Vec::new(), Vec::new(), Vec::new());
-            let mut passes = Vec::new();
+            let mut per_pass: Vec<(String, Vec<f64>)> = Vec::new();
             for k in 0..options.warmup + options.reps {
                 let start = std::time::Instant::now();
                 let frame = render::render_with(ctx, &s, &gpu_scene, method.as_ref(), &pipelines)?;
@@ -85,11 +85,16 @@ pub fn bench_scene(
                 if k < options.warmup {
                     continue;
                 }
+                for (j, (name, ms)) in frame.timings.iter().enumerate() {
+                    if per_pass.len() <= j {
+                        per_pass.push((name.clone(), Vec::new()));
+                    }
+                    per_pass[j].1.push(*ms);
+                }
                 let (g, a): (Vec<_>, Vec<_>) = frame
                     .timings
                     .iter()
                     .partition(|(n, _)| !n.starts_with("camera"));
-                passes = g.iter().map(|(n, _)| n.clone()).collect();
                 let (g, a) = (
                     g.iter().map(|(_, ms)| ms).sum::<f64>(),
                     a.iter().map(|(_, ms)| ms).sum::<f64>(),
@@ -131,7 +136,7 @@ pub fn bench_scene(
                 total_ms: median(total),
                 wall_ms: median(wall),
                 rmse,
-                passes,
+                passes: per_pass.into_iter().map(|(n, v)| (n, median(v))).collect(),
             });
         }
     }

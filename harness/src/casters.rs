@@ -51,6 +51,10 @@ pub struct ShadowPass {
     pub layout: wgpu::BindGroupLayout,
     pub buffer: wgpu::Buffer,
     pub bind_group: wgpu::BindGroup,
+    /// The light frustum's planes (a x + b y + c z + d >= 0 inside) while culling is on: draws
+    /// wholly outside are not drawn (the planner's culling; None: draw everything).
+    frustum: std::cell::Cell<Option<[glam::Vec4; 6]>>,
+    cull: bool,
 }
 
 impl ShadowPass {
@@ -79,10 +83,48 @@ impl ShadowPass {
             layout,
             buffer,
             bind_group,
+            frustum: std::cell::Cell::new(None),
+            cull: true,
         }
     }
 
+    /// With `cull` false every draw is drawn (`--no-plan`: the full pipeline).
+    pub fn with_culling(mut self, cull: bool) -> Self {
+        self.cull = cull;
+        self
+    }
+
+    /// Whether draw `d` can cast into this light's map (inside or crossing its frustum).
+    pub fn casts(&self, d: &gpu_scene::Draw) -> bool {
+        let Some(planes) = self.frustum.get() else {
+            return true;
+        };
+        let (lo, hi) = d.bounds;
+        planes.iter().all(|p| {
+            // The box corner furthest along the plane's normal.
+            let corner = Vec3::new(
+                if p.x >= 0.0 { hi.x } else { lo.x },
+                if p.y >= 0.0 { hi.y } else { lo.y },
+                if p.z >= 0.0 { hi.z } else { lo.z },
+            );
+            p.truncate().dot(corner) + p.w >= 0.0
+        })
+    }
+
     pub fn update(&self, ctx: &GpuContext, light: &ShadowLight, seed: u32) {
+        if self.cull {
+            // Gribb and Hartmann: the planes from the rows of the clip transform (z in [0, 1]).
+            let m = light.light_from_world;
+            let r = |i: usize| m.row(i);
+            self.frustum.set(Some([
+                r(3) + r(0),
+                r(3) - r(0),
+                r(3) + r(1),
+                r(3) - r(1),
+                r(2),
+                r(3) - r(2),
+            ]));
+        }
         ctx.queue.write_buffer(
             &self.buffer,
             0,
@@ -232,13 +274,14 @@ impl CasterPipelines {
     pub fn draw(
         &self,
         pass: &mut wgpu::RenderPass<'_>,
+        shadow_pass: &ShadowPass,
         scene: &GpuScene,
         mesh_groups: Option<&[wgpu::BindGroup]>,
     ) {
         if let Some(pipeline) = &self.mesh {
             pass.set_pipeline(pipeline);
             scene.bind_geometry(pass, 1);
-            for d in scene.translucent() {
+            for d in scene.translucent().filter(|d| shadow_pass.casts(d)) {
                 let group = match mesh_groups {
                     Some(groups) => &groups[d.material],
                     None => &scene.material_bind_groups[d.material],
@@ -269,7 +312,32 @@ pub fn opaque_depth_pipeline(
     scene: &GpuScene,
     samples: u32,
 ) -> Result<wgpu::RenderPipeline> {
-    let shader = ctx.shader(&["caster_mesh.wgsl"])?;
+    opaque_pipeline(ctx, shadow_pass, scene, samples, None)
+}
+
+/// The opaque meshes' pipeline, depth only or, with `color` = (pass module, fragment entry,
+/// target format), also writing a colour target (CSSM2's direct mode, cssm2_opaque_color.wgsl).
+pub fn opaque_pipeline(
+    ctx: &GpuContext,
+    shadow_pass: &ShadowPass,
+    scene: &GpuScene,
+    samples: u32,
+    color: Option<(&str, &str, wgpu::TextureFormat)>,
+) -> Result<wgpu::RenderPipeline> {
+    let shader = match color {
+        Some((module, _, _)) => ctx.shader(&["caster_mesh.wgsl", module])?,
+        None => ctx.shader(&["caster_mesh.wgsl"])?,
+    };
+    let targets: Vec<Option<wgpu::ColorTargetState>> = color
+        .iter()
+        .map(|&(_, _, format)| {
+            Some(wgpu::ColorTargetState {
+                format,
+                blend: None,
+                write_mask: wgpu::ColorWrites::ALL,
+            })
+        })
+        .collect();
     ctx.checked("pipeline opaque depth (caster_mesh.wgsl)", || {
         let layout = ctx
             .device
@@ -297,7 +365,12 @@ pub fn opaque_depth_pipeline(
                     count: samples,
                     ..Default::default()
                 },
-                fragment: None,
+                fragment: color.map(|(_, entry, _)| wgpu::FragmentState {
+                    module: &shader,
+                    entry_point: Some(entry),
+                    compilation_options: Default::default(),
+                    targets: &targets,
+                }),
                 multiview_mask: None,
                 cache: None,
             })
@@ -315,7 +388,7 @@ pub fn draw_opaque<'a>(
     pass.set_pipeline(pipeline);
     pass.set_bind_group(0, &shadow_pass.bind_group, &[]);
     scene.bind_geometry(pass, 1);
-    for d in draws {
+    for d in draws.filter(|d| shadow_pass.casts(d)) {
         scene.draw(pass, d, None);
     }
 }

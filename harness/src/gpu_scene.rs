@@ -19,6 +19,8 @@ pub struct Draw {
     pub material: usize,
     pub translucent: bool,
     pub centroid: Vec3,
+    /// Axis-aligned bounds of the mesh (for culling against the light's frustum).
+    pub bounds: (Vec3, Vec3),
 }
 
 /// `DrawUniforms` of shadow_caster.wgsl.
@@ -310,7 +312,17 @@ impl GpuScene {
                 .map(|v| Vec3::from(v.position))
                 .sum::<Vec3>()
                 / mesh.vertices.len().max(1) as f32;
+            let bounds = mesh.vertices.iter().fold(
+                (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)),
+                |(lo, hi), v| {
+                    (
+                        lo.min(Vec3::from(v.position)),
+                        hi.max(Vec3::from(v.position)),
+                    )
+                },
+            );
             draws.push(Draw {
+                bounds,
                 first_index: indices.len() as u32,
                 index_count: mesh.indices.len() as u32,
                 base_vertex: vertices.len() as i32,

@@ -188,6 +188,10 @@ struct VariantArgs {
     /// Williams 78: leave translucent casters out instead of rendering them opaque.
     #[arg(long)]
     wil78_ignore_translucent: bool,
+    /// CSSM2: let the opaque pass write its depth into the colour target `direct`ly (the
+    /// default, measured faster), or copy it there with the paper's full-screen `pass`.
+    #[arg(long, default_value = "direct", value_parser = ["pass", "direct"])]
+    cssm2_copy: String,
     /// Particles: look the shadow up per `fragment` or per `vertex` (overrides the scene file).
     #[arg(long, value_parser = ["fragment", "vertex"])]
     particle_lighting: Option<String>,
@@ -206,6 +210,10 @@ struct VariantArgs {
     /// Fog: turn the scene's fog off.
     #[arg(long)]
     no_fog: bool,
+    /// Run the full pipeline: no skipped passes, no culling, no Williams path for scenes without
+    /// translucent casters (the planner's shortcuts give the same images; this is to compare).
+    #[arg(long)]
+    no_plan: bool,
 }
 
 impl VariantArgs {
@@ -273,6 +281,12 @@ impl VariantArgs {
             color_format,
             wavelengths: self.wavelengths,
             wil78_ignore_translucent: self.wil78_ignore_translucent,
+            cssm2_copy: if self.cssm2_copy == "direct" {
+                methods::Cssm2Copy::Direct
+            } else {
+                methods::Cssm2Copy::Pass
+            },
+            plan: !self.no_plan,
         })
     }
 }
@@ -316,6 +330,7 @@ fn main() -> ExitCode {
                     seed: None,
                     wavelengths: 3,
                     wil78_ignore_translucent: false,
+                    cssm2_copy: "direct".into(),
                     image_size: None,
                     particle_lighting: None,
                     depth_spread: None,
@@ -323,6 +338,7 @@ fn main() -> ExitCode {
                     fog_planes: None,
                     fog_clip: None,
                     no_fog: false,
+                    no_plan: false,
                 },
             };
             run_render(&default, &method, Path::new("out"))
@@ -471,6 +487,7 @@ fn run_render(scene_path: &Path, method_args: &MethodArgs, out: &Path) -> Result
         scene.image_size.1,
         method.name()
     );
+    eprintln!("cssm: plan: {}", method.plan().summary);
     let start = std::time::Instant::now();
     let output = render::render(&ctx, &scene, &gpu_scene, method.as_ref())?;
     let render_ms = start.elapsed().as_secs_f64() * 1e3;
@@ -493,6 +510,7 @@ fn run_render(scene_path: &Path, method_args: &MethodArgs, out: &Path) -> Result
     ));
     report.push_str(&format!("- adapter: {}\n", ctx.adapter_summary()));
     report.push_str(&format!("- method: {}\n", method.describe()));
+    report.push_str(&format!("- plan: {}\n", method.plan().summary));
     report.push_str(&format!(
         "- image: {}x{}, seed {}\n",
         output.width, output.height, scene.seed

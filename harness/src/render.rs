@@ -363,7 +363,9 @@ pub fn render_with(
             "image {width}x{height} exceeds this device's max_texture_dimension_2d {max}"
         );
     }
-    let split = pipelines.particles.is_some() || pipelines.fog.is_some();
+    // The two-pass camera path when particles or fog need the opaque depth; always without
+    // the planner (the single pass is its shortcut).
+    let split = pipelines.particles.is_some() || pipelines.fog.is_some() || !method.plan().enabled;
     let extent = wgpu::Extent3d {
         width,
         height,
@@ -405,14 +407,8 @@ pub fn render_with(
     );
     let visibility = &method.visibility().group;
 
-    // Pass 1: opaque meshes (and, without particles and fog, the translucent ones too).
-    let mut translucent: Vec<_> = gpu_scene.translucent().collect();
-    let eye = scene.camera.position;
-    translucent.sort_by(|a, b| {
-        (b.centroid - eye)
-            .length()
-            .total_cmp(&(a.centroid - eye).length())
-    });
+    // Pass 1: opaque meshes (and, without particles and fog, the translucent ones too, in the
+    // same far-to-near order as the two-pass path, so both give the same image).
     let draw_mesh = |pass: &mut wgpu::RenderPass<'_>, d: &gpu_scene::Draw| {
         pass.set_pipeline(&pipelines.transmit);
         gpu_scene.draw(pass, d, Some(2));
@@ -442,8 +438,10 @@ pub fn render_with(
             gpu_scene.draw(&mut pass, d, Some(2));
         }
         if !split {
-            for d in &translucent {
-                draw_mesh(&mut pass, d);
+            for item in far_to_near(scene, gpu_scene, &[]) {
+                if let Item::Mesh(i) = item {
+                    draw_mesh(&mut pass, &gpu_scene.draws[i]);
+                }
             }
         }
     })?;

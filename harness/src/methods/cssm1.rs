@@ -76,6 +76,7 @@ struct Wavelength {
 }
 
 pub struct Cssm1 {
+    plan: super::Plan,
     wavelengths: u32,
     shadow_pass: ShadowPass,
     map: PcfDepthMap,
@@ -98,7 +99,7 @@ impl Cssm1 {
             );
         }
         let size = options.shadow_map_size;
-        let shadow_pass = ShadowPass::new(ctx);
+        let shadow_pass = ShadowPass::new(ctx).with_culling(options.plan);
         let map = PcfDepthMap::new(ctx, "cssm1 depth maps", size, n)?;
         let spectral = scene
             .materials
@@ -162,6 +163,12 @@ impl Cssm1 {
         entries.push((uniform_type(), params.as_entire_binding()));
         let visibility = Visibility::new(ctx, "visibility_cssm1.wgsl", entries)?;
         Ok(Self {
+            plan: super::Plan::new(
+                options,
+                scene,
+                "cssm1",
+                &["per wavelength: opaque depth + stochastic depth"],
+            ),
             wavelengths: n,
             opaque_pipeline: opaque_depth_pipeline(ctx, &shadow_pass, scene, 1)?,
             stochastic,
@@ -204,8 +211,12 @@ impl ShadowMethod for Cssm1 {
                         scene.opaque(),
                     );
                     pass.set_bind_group(3, &wavelength.group, &[]);
-                    self.stochastic
-                        .draw(&mut pass, scene, wavelength.materials.as_deref());
+                    self.stochastic.draw(
+                        &mut pass,
+                        &self.shadow_pass,
+                        scene,
+                        wavelength.materials.as_deref(),
+                    );
                 },
             )?;
         }
@@ -235,6 +246,10 @@ impl ShadowMethod for Cssm1 {
             self.map.size,
             crate::image_io::depth_map_picture(&texels),
         ))
+    }
+
+    fn plan(&self) -> &super::Plan {
+        &self.plan
     }
 
     fn describe(&self) -> String {

@@ -19,10 +19,10 @@
 
 use anyhow::{bail, Result};
 
-use super::{shadow_texture, MethodOptions, ShadowMethod, Visibility};
+use super::{shadow_texture, Cssm2Copy, MethodOptions, ShadowMethod, Visibility};
 use crate::casters::{
-    begin_depth_pass, draw_opaque, opaque_depth_pipeline, CasterPass, CasterPipelines, ShadowLight,
-    ShadowPass, SHADOW_DEPTH_FORMAT,
+    draw_opaque, opaque_pipeline, CasterPass, CasterPipelines, ShadowLight, ShadowPass,
+    SHADOW_DEPTH_FORMAT,
 };
 use crate::gpu::{GpuContext, PassTimer};
 use crate::gpu_scene::{bind_group, texture_entry, uniform_buffer, uniform_layout_entry, GpuScene};
@@ -97,6 +97,7 @@ struct TranslucentDraw {
 }
 
 pub struct Cssm2 {
+    plan: super::Plan,
     format: wgpu::TextureFormat,
     /// 1 for CSSM2, MSAA_SAMPLES for CSSM2-MSAA.
     samples: u32,
@@ -106,7 +107,9 @@ pub struct Cssm2 {
     depth_view: wgpu::TextureView,
     color: wgpu::Texture,
     copy_bind_group: wgpu::BindGroup,
+    /// Depth only (then the copy pass), or depth and colour at once (`Cssm2Copy::Direct`).
     opaque_pipeline: wgpu::RenderPipeline,
+    copy: Cssm2Copy,
     copy_pipeline: wgpu::RenderPipeline,
     translucent: Vec<TranslucentDraw>,
     color_view: wgpu::TextureView,
@@ -133,7 +136,7 @@ impl Cssm2 {
         } else {
             (1, options.shadow_map_size)
         };
-        let shadow_pass = ShadowPass::new(ctx);
+        let shadow_pass = ShadowPass::new(ctx).with_culling(options.plan);
         use wgpu::TextureUsages as U;
         let copy_src = if msaa { U::empty() } else { U::COPY_SRC };
         let depth = shadow_texture(
@@ -182,9 +185,9 @@ impl Cssm2 {
 
         // Depth-tested against the opaque depth when there is one; without opaque casters the
         // pass has no depth attachment at all (as an engine skipping steps 2-6 would do).
-        let depth_test = scene
-            .has_opaque()
-            .then_some((false, wgpu::CompareFunction::Less));
+        let full = !options.plan;
+        let depth_test =
+            (scene.has_opaque() || full).then_some((false, wgpu::CompareFunction::Less));
         let channel_layout =
             ctx.device
                 .create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
@@ -269,11 +272,29 @@ impl Cssm2 {
                 wgpu::BindingResource::TextureView(&color_view),
             )],
         )?;
+        let direct = (options.cssm2_copy == Cssm2Copy::Direct).then_some((
+            "cssm2_opaque_color.wgsl",
+            "fs_cssm2_opaque_color",
+            format,
+        ));
+        let name = if msaa { "cssm2-msaa" } else { "cssm2" };
+        let mut passes = Vec::new();
+        if scene.has_opaque() || full {
+            passes.push(match options.cssm2_copy {
+                Cssm2Copy::Direct => "opaque depth + colour",
+                Cssm2Copy::Pass => "opaque depth, copy depth",
+            });
+        }
+        if scene.has_translucent() || !scene.has_opaque() || full {
+            passes.push("translucent (MIN blend)");
+        }
         Ok(Self {
+            plan: super::Plan::new(options, scene, name, &passes),
             format,
             samples,
             pixels,
-            opaque_pipeline: opaque_depth_pipeline(ctx, &shadow_pass, scene, samples)?,
+            opaque_pipeline: opaque_pipeline(ctx, &shadow_pass, scene, samples, direct)?,
+            copy: options.cssm2_copy,
             shadow_pass,
             depth_view: depth.create_view(&Default::default()),
             color,
@@ -342,6 +363,46 @@ fn copy_depth_pipeline(
     })
 }
 
+/// The opaque pass: the depth buffer cleared to 1.0, and (direct mode) the colour target too.
+fn begin_opaque_pass<'e>(
+    encoder: &'e mut wgpu::CommandEncoder,
+    color_view: Option<&wgpu::TextureView>,
+    depth_view: &wgpu::TextureView,
+    timestamps: Option<wgpu::RenderPassTimestampWrites<'_>>,
+) -> wgpu::RenderPass<'e> {
+    let attachments: Vec<Option<wgpu::RenderPassColorAttachment>> = color_view
+        .iter()
+        .map(|view| {
+            Some(wgpu::RenderPassColorAttachment {
+                view,
+                depth_slice: None,
+                resolve_target: None,
+                ops: wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(wgpu::Color::WHITE),
+                    store: wgpu::StoreOp::Store,
+                },
+            })
+        })
+        .collect();
+    encoder
+        .begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("cssm2 opaque"),
+            color_attachments: &attachments,
+            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                view: depth_view,
+                depth_ops: Some(wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(1.0),
+                    store: wgpu::StoreOp::Store,
+                }),
+                stencil_ops: None,
+            }),
+            timestamp_writes: timestamps,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        })
+        .forget_lifetime()
+}
+
 /// A render pass into the colour target: the copy (no depth, clears the target to 1.0), or the
 /// translucent casters (`depth` attached read-only, the copy's result loaded; without opaque
 /// casters no depth and the target cleared to 1.0).
@@ -398,10 +459,18 @@ impl ShadowMethod for Cssm2 {
     ) -> Result<()> {
         self.shadow_pass.update(ctx, light, seed);
         let name = self.name();
-        let has_opaque = scene.has_opaque();
+        let full = !self.plan.enabled;
+        let has_opaque = scene.has_opaque() || full;
         if has_opaque {
-            ctx.timed_pass(timer, &format!("{name} opaque depth"), |encoder, ts| {
-                let mut pass = begin_depth_pass(encoder, &self.depth_view, ts);
+            let direct = self.copy == Cssm2Copy::Direct;
+            let label = if direct {
+                "opaque depth + colour"
+            } else {
+                "opaque depth"
+            };
+            ctx.timed_pass(timer, &format!("{name} {label}"), |encoder, ts| {
+                let color = direct.then_some(&self.color_view);
+                let mut pass = begin_opaque_pass(encoder, color, &self.depth_view, ts);
                 draw_opaque(
                     &mut pass,
                     &self.opaque_pipeline,
@@ -410,14 +479,16 @@ impl ShadowMethod for Cssm2 {
                     scene.opaque(),
                 );
             })?;
-            ctx.timed_pass(timer, &format!("{name} copy depth"), |encoder, ts| {
-                let mut pass = begin_color_pass(encoder, &self.color_view, None, ts);
-                pass.set_pipeline(&self.copy_pipeline);
-                pass.set_bind_group(0, &self.copy_bind_group, &[]);
-                pass.draw(0..3, 0..1);
-            })?;
+            if !direct {
+                ctx.timed_pass(timer, &format!("{name} copy depth"), |encoder, ts| {
+                    let mut pass = begin_color_pass(encoder, &self.color_view, None, ts);
+                    pass.set_pipeline(&self.copy_pipeline);
+                    pass.set_bind_group(0, &self.copy_bind_group, &[]);
+                    pass.draw(0..3, 0..1);
+                })?;
+            }
         }
-        if scene.has_translucent() || !has_opaque {
+        if scene.has_translucent() || !has_opaque || full {
             // Read-only over the opaque depth; without opaque casters no depth attachment, and
             // the colour target is cleared to 1.0 (no occluder) here.
             let depth = has_opaque.then_some(&self.depth_view);
@@ -428,7 +499,8 @@ impl ShadowMethod for Cssm2 {
                     if let Some(channel) = &draw.channel {
                         pass.set_bind_group(3, channel, &[]);
                     }
-                    draw.pipelines.draw(&mut pass, scene, None);
+                    draw.pipelines
+                        .draw(&mut pass, &self.shadow_pass, scene, None);
                 }
             })?;
         }
@@ -484,6 +556,10 @@ impl ShadowMethod for Cssm2 {
             self.pixels,
             image_io::depth_map_picture(&texels),
         ))
+    }
+
+    fn plan(&self) -> &super::Plan {
+        &self.plan
     }
 
     fn describe(&self) -> String {

@@ -86,6 +86,82 @@ pub trait ShadowMethod {
     fn shadow_map_picture(&self, ctx: &GpuContext) -> Result<(u32, u32, Vec<u8>)>;
     /// One line about the resources, for reports (format, size, bytes per texel).
     fn describe(&self) -> String;
+    /// What the planner decided for this scene.
+    fn plan(&self) -> &Plan;
+}
+
+/// The planner's decision for one method and scene (`MethodOptions::plan`).
+#[derive(Clone, Debug)]
+pub struct Plan {
+    /// False: the full pipeline (`--no-plan`).
+    pub enabled: bool,
+    /// One line for reports: the passes that run and what was skipped.
+    pub summary: String,
+}
+
+impl Plan {
+    /// The plan of a method that runs `passes` on `scene` (the names of the passes that will run).
+    pub fn new(options: &MethodOptions, scene: &GpuScene, name: &str, passes: &[&str]) -> Self {
+        let summary = if options.plan {
+            let mut s = format!("{name}: {}", passes.join(", "));
+            if !scene.has_opaque() {
+                s.push_str("; no opaque casters: no depth pass");
+            }
+            if scene.particles.is_empty() {
+                s.push_str("; no particle passes");
+            }
+            s.push_str("; casters outside the light's frustum culled");
+            s
+        } else {
+            format!("{name}: full pipeline (--no-plan): {}", passes.join(", "))
+        };
+        Self {
+            enabled: options.plan,
+            summary,
+        }
+    }
+}
+
+/// A method whose scene lets the planner replace it by another: a scene without translucent
+/// casters needs no stochastic map, so every method reduces to a Williams shadow map, filtered
+/// by hardware PCF (the 13-tap filter only averages stochastic noise, which such a map has none
+/// of). It keeps its own name in reports.
+struct Planned {
+    name: &'static str,
+    inner: Box<dyn ShadowMethod>,
+    plan: Plan,
+}
+
+impl ShadowMethod for Planned {
+    fn name(&self) -> &'static str {
+        self.name
+    }
+    fn generate(
+        &self,
+        ctx: &GpuContext,
+        scene: &GpuScene,
+        light: &ShadowLight,
+        seed: u32,
+        timer: &mut PassTimer,
+    ) -> Result<()> {
+        self.inner.generate(ctx, scene, light, seed, timer)
+    }
+    fn visibility(&self) -> &Visibility {
+        self.inner.visibility()
+    }
+    fn shadow_map_picture(&self, ctx: &GpuContext) -> Result<(u32, u32, Vec<u8>)> {
+        self.inner.shadow_map_picture(ctx)
+    }
+    fn describe(&self) -> String {
+        format!(
+            "{} (the Williams path: {})",
+            self.name,
+            self.inner.describe()
+        )
+    }
+    fn plan(&self) -> &Plan {
+        &self.plan
+    }
 }
 
 /// Options that select a method's variant.
@@ -98,6 +174,20 @@ pub struct MethodOptions {
     pub wavelengths: u32,
     /// Williams 78: leave translucent casters out (by default they cast opaque shadows).
     pub wil78_ignore_translucent: bool,
+    /// CSSM2: how the opaque depth reaches the colour target.
+    pub cssm2_copy: Cssm2Copy,
+    /// Run the planner's shortcuts (`plan`): passes the scene does not need are skipped, casters
+    /// outside the light's frustum are not drawn, a scene without translucent casters takes the
+    /// Williams path. False (`--no-plan`): the full pipeline, for comparison.
+    pub plan: bool,
+}
+
+/// CSSM2 steps 5-6: copy the opaque depth into the colour target with a full-screen pass, or
+/// have the opaque pass write it there directly (cssm2_opaque_color.wgsl).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Cssm2Copy {
+    Pass,
+    Direct,
 }
 
 impl Default for MethodOptions {
@@ -107,6 +197,8 @@ impl Default for MethodOptions {
             color_format: wgpu::TextureFormat::Rgba16Float,
             wavelengths: 3,
             wil78_ignore_translucent: false,
+            cssm2_copy: Cssm2Copy::Direct,
+            plan: true,
         }
     }
 }
@@ -228,6 +320,20 @@ pub fn create(
 ) -> Result<Box<dyn ShadowMethod>> {
     let spec = spec(algo)?;
     check_map_size(ctx, algo, options.shadow_map_size)?;
+    if options.plan && !scene.has_translucent() && algo != "wil78" {
+        let wil78 = self::spec("wil78")?;
+        return Ok(Box::new(Planned {
+            name: spec.name,
+            inner: (wil78.create)(ctx, scene, options)?,
+            plan: Plan {
+                enabled: true,
+                summary: format!(
+                    "{}: no translucent casters: the Williams path (one depth pass, 9-tap hardware PCF); casters outside the light's frustum culled",
+                    spec.name
+                ),
+            },
+        }));
+    }
     (spec.create)(ctx, scene, options)
 }
 

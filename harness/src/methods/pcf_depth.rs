@@ -25,6 +25,7 @@ pub enum Variant {
 }
 
 pub struct PcfDepth {
+    plan: super::Plan,
     variant: Variant,
     shadow_pass: ShadowPass,
     map: PcfDepthMap,
@@ -43,7 +44,7 @@ impl PcfDepth {
         variant: Variant,
     ) -> Result<Self> {
         let size = options.shadow_map_size;
-        let shadow_pass = ShadowPass::new(ctx);
+        let shadow_pass = ShadowPass::new(ctx).with_culling(options.plan);
         let map = PcfDepthMap::new(ctx, "depth shadow map", size, 1)?;
         let opaque_pipeline = opaque_depth_pipeline(ctx, &shadow_pass, scene, 1)?;
         let depth = Some((true, wgpu::CompareFunction::Less));
@@ -84,7 +85,17 @@ impl PcfDepth {
             }
         };
         let visibility = Visibility::new(ctx, "visibility_pcf9.wgsl", map.visibility_entries())?;
+        let name = match variant {
+            Variant::Wil78 => "wil78",
+            Variant::End10 => "end10",
+        };
         Ok(Self {
+            plan: super::Plan::new(
+                options,
+                scene,
+                name,
+                &["depth (opaque, then translucent casters)"],
+            ),
             variant,
             shadow_pass,
             map,
@@ -126,7 +137,7 @@ impl ShadowMethod for PcfDepth {
                 if let Some(group) = group {
                     pass.set_bind_group(3, group, &[]);
                 }
-                pipelines.draw(&mut pass, scene, None);
+                pipelines.draw(&mut pass, &self.shadow_pass, scene, None);
             }
         })
     }
@@ -141,6 +152,10 @@ impl ShadowMethod for PcfDepth {
             self.map.size,
             depth_picture(&self.map.read(ctx, 0)?, None),
         ))
+    }
+
+    fn plan(&self) -> &super::Plan {
+        &self.plan
     }
 
     fn describe(&self) -> String {

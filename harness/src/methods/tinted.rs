@@ -31,6 +31,7 @@ pub enum Variant {
 const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
 
 pub struct Tinted {
+    plan: super::Plan,
     variant: Variant,
     shadow_pass: ShadowPass,
     map: PcfDepthMap,
@@ -49,7 +50,7 @@ impl Tinted {
         variant: Variant,
     ) -> Result<Self> {
         let size = options.shadow_map_size;
-        let shadow_pass = ShadowPass::new(ctx);
+        let shadow_pass = ShadowPass::new(ctx).with_culling(options.plan);
         use wgpu::TextureUsages as U;
         let map = PcfDepthMap::new(ctx, "opaque depth map", size, 1)?;
         let color = shadow_texture(
@@ -102,7 +103,17 @@ impl Tinted {
             wgpu::BindingResource::Sampler(&linear),
         ));
         let visibility = Visibility::new(ctx, "visibility_tinted.wgsl", entries)?;
+        let name = match variant {
+            Variant::Gos04 => "gos04",
+            Variant::Fil09 => "fil09",
+        };
         Ok(Self {
+            plan: super::Plan::new(
+                options,
+                scene,
+                name,
+                &["opaque depth", "transmittance colour"],
+            ),
             variant,
             map,
             color_view,
@@ -171,7 +182,7 @@ impl ShadowMethod for Tinted {
                     multiview_mask: None,
                 });
                 pass.set_bind_group(0, &self.shadow_pass.bind_group, &[]);
-                self.product.draw(&mut pass, scene, None);
+                self.product.draw(&mut pass, &self.shadow_pass, scene, None);
             },
         )
     }
@@ -192,6 +203,10 @@ impl ShadowMethod for Tinted {
             self.map.size,
             depth_picture(&depths, Some(&colors)),
         ))
+    }
+
+    fn plan(&self) -> &super::Plan {
+        &self.plan
     }
 
     fn describe(&self) -> String {
