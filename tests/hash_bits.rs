@@ -1,6 +1,8 @@
 //! The kit's random xi (wgsl/stochastic_hash.wgsl) on the GPU is bit-identical to an independent
 //! CPU implementation of the documented hash (PCG3D of Jarzynski & Olano 2020, two rounds, seed
 //! mixed in between), and is uniform on [0, 1): chi-square over 16 bins of 3 x 16,384 variates.
+//! Being bit-identical, the CPU replica stands for the GPU in the independence tests below: the
+//! three channels, neighbouring texels and consecutive seeds are uncorrelated.
 
 mod common;
 
@@ -53,7 +55,7 @@ fn xi_on_the_gpu_is_bit_identical_to_the_documented_hash_and_uniform() {
             [x - 0.5, 2.0, z - 0.5, f32::from_bits((i % 4) as u32 + 1)]
         })
         .collect();
-    let composed = cssm::kit::compose_external("hash_bits.wgsl", SHADER).unwrap();
+    let composed = cssm::kit::compose_external("hash_bits.wgsl", SHADER, None).unwrap();
     let module = ctx
         .device
         .create_shader_module(wgpu::ShaderModuleDescriptor {
@@ -133,5 +135,90 @@ fn xi_on_the_gpu_is_bit_identical_to_the_documented_hash_and_uniform() {
     assert!(
         chi2 < 37.7,
         "xi is not uniform: chi-square {chi2} over bins {bins:?}"
+    );
+}
+
+/// Pearson correlation of paired samples.
+fn correlation(pairs: &[(f64, f64)]) -> f64 {
+    let n = pairs.len() as f64;
+    let (ma, mb) = (
+        pairs.iter().map(|p| p.0).sum::<f64>() / n,
+        pairs.iter().map(|p| p.1).sum::<f64>() / n,
+    );
+    let cov: f64 = pairs.iter().map(|p| (p.0 - ma) * (p.1 - mb)).sum();
+    let va: f64 = pairs.iter().map(|p| (p.0 - ma).powi(2)).sum();
+    let vb: f64 = pairs.iter().map(|p| (p.1 - mb).powi(2)).sum();
+    cov / (va * vb).sqrt()
+}
+
+/// Positions one shadow-map texel apart on a caster (a 2048^2 map over 10 world units).
+fn texel_grid(n: usize) -> Vec<[f32; 3]> {
+    let step = 10.0 / 2048.0;
+    (0..n)
+        .map(|i| {
+            let (x, z) = ((i % 256) as f32, (i / 256) as f32);
+            [-3.0 + x * step, 1.25, -2.0 + z * step]
+        })
+        .collect()
+}
+
+// Under independence the sample correlation of n pairs is about normal with standard deviation
+// 1 / sqrt(n); |r| < 4.5 / sqrt(n) fails a true null about once in 150,000.
+fn assert_uncorrelated(pairs: &[(f64, f64)], what: &str) {
+    let r = correlation(pairs);
+    let bound = 4.5 / (pairs.len() as f64).sqrt();
+    assert!(r.abs() < bound, "{what}: correlation {r} beyond {bound}");
+}
+
+#[test]
+fn xi_channels_neighbouring_texels_and_consecutive_seeds_are_uncorrelated() {
+    let n = 65_536;
+    let grid = texel_grid(n);
+    let xis: Vec<[f32; 3]> = grid.iter().map(|&p| xi(p, 7)).collect();
+    // The three channels of one fragment: CSSM2 decides each colour channel with its own.
+    for (a, b) in [(0, 1), (0, 2), (1, 2)] {
+        let pairs: Vec<(f64, f64)> = xis.iter().map(|x| (x[a] as f64, x[b] as f64)).collect();
+        assert_uncorrelated(&pairs, &format!("channels {a} and {b}"));
+        // Joint uniformity: chi-square over 8 x 8 cells (63 dof; 0.999 quantile 103.4).
+        let mut cells = [0u32; 64];
+        for x in &xis {
+            cells[(x[a] * 8.0) as usize * 8 + (x[b] * 8.0) as usize] += 1;
+        }
+        let e = n as f64 / 64.0;
+        let chi2: f64 = cells.iter().map(|&c| (c as f64 - e).powi(2) / e).sum();
+        assert!(
+            chi2 < 103.4,
+            "channels {a}, {b} not jointly uniform: chi-square {chi2}"
+        );
+    }
+    // Neighbouring texels along x and along z, and the same position in consecutive frames.
+    for c in 0..3 {
+        let along_x: Vec<(f64, f64)> = (0..n - 1)
+            .filter(|i| i % 256 != 255)
+            .map(|i| (xis[i][c] as f64, xis[i + 1][c] as f64))
+            .collect();
+        assert_uncorrelated(&along_x, &format!("channel {c}, neighbours along x"));
+        let along_z: Vec<(f64, f64)> = (0..n - 256)
+            .map(|i| (xis[i][c] as f64, xis[i + 256][c] as f64))
+            .collect();
+        assert_uncorrelated(&along_z, &format!("channel {c}, neighbours along z"));
+        let next_seed: Vec<(f64, f64)> = grid
+            .iter()
+            .zip(&xis)
+            .map(|(&p, x)| (x[c] as f64, xi(p, 8)[c] as f64))
+            .collect();
+        assert_uncorrelated(&next_seed, &format!("channel {c}, seeds 7 and 8"));
+    }
+    // Decisions, not only variates: at rho = 0.5 the blocked indicators of neighbours agree half
+    // the time (binomial, n = 65,280: 4.5 standard deviations is 0.0088).
+    let pairs: Vec<(bool, bool)> = (0..n - 1)
+        .filter(|i| i % 256 != 255)
+        .map(|i| (xis[i][1] < 0.5, xis[i + 1][1] < 0.5))
+        .collect();
+    let agree = pairs.iter().filter(|(a, b)| a == b).count() as f64 / pairs.len() as f64;
+    let bound = 4.5 * (0.25 / pairs.len() as f64).sqrt();
+    assert!(
+        (agree - 0.5).abs() < bound,
+        "neighbouring decisions agree {agree} of the time"
     );
 }

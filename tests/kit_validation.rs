@@ -300,7 +300,7 @@ fn every_module_compiles_with_tint() {
     // Every composition and every shader outside the kit (examples) was compiled.
     assert_eq!(
         reports.len(),
-        kit::compositions().unwrap().len() + validate::EXTERNAL_SHADERS.len()
+        kit::compositions().unwrap().len() + validate::external_composed().unwrap().len()
     );
     let errors: Vec<String> = reports
         .iter()
@@ -348,4 +348,34 @@ fn tint_catches_derivatives_in_non_uniform_control_flow() {
         String::from_utf8_lossy(&out.stdout)
     );
     assert!(String::from_utf8_lossy(&out.stdout).contains("uniform control flow"));
+}
+
+/// The web example compiles exactly the kit's compositions in the browser; its list
+/// (examples/web/compositions.json) is the harness's `kit::compositions`, paths from the root.
+/// `CSSM_BLESS=1` rewrites it.
+#[test]
+fn the_web_examples_composition_list_is_the_kits() {
+    let expected: Vec<Vec<String>> = kit::compositions()
+        .unwrap()
+        .into_iter()
+        .filter(|parts| parts.iter().all(|p| !p.starts_with("harness/")))
+        .map(|parts| parts.iter().map(|p| kit::display_path(p)).collect())
+        .collect();
+    let lines: Vec<String> = expected
+        .iter()
+        .map(|parts| format!("  {}", serde_json::to_string(parts).unwrap()))
+        .collect();
+    let text = format!("[\n{}\n]\n", lines.join(",\n"));
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/web/compositions.json");
+    if std::env::var_os("CSSM_BLESS").is_some() {
+        std::fs::write(&path, &text).unwrap();
+    }
+    let found = std::fs::read_to_string(&path).unwrap_or_default();
+    assert_eq!(
+        found,
+        text,
+        "{} is stale: rerun this test with CSSM_BLESS=1",
+        path.display()
+    );
 }

@@ -285,3 +285,54 @@ fn cssm1_follows_a_spectral_material_at_eight_wavelengths() {
         assert_expected(&result, i, expected, "cssm1, 8 wavelengths, spectral gel");
     }
 }
+
+/// The shared xi (the kit's default, CSSM2_XI = 1) nests the channels' decisions: under one
+/// green pane (t = 0.1, 0.9, 0.1) every tap that passes red or blue passes green, so each seed's
+/// green is at least its red and blue, and red equals blue. With the paper's xi per channel
+/// (CSSM2_XI = 0) some seed breaks that, so the pipeline constant provably reaches the pass.
+#[test]
+fn a_shared_xi_nests_the_channels_and_the_papers_does_not() {
+    let ctx = context();
+    let scene = load("scenes/analytic/analytic.toml");
+    let points: Vec<Vec3> = (0..8)
+        .map(|k| Vec3::new(-7.5 + 0.15 * k as f32, 0.0, -0.5))
+        .collect();
+    let per_seed = |xi: cssm::methods::XiMode| -> Vec<Vec3> {
+        let mut out = Vec::new();
+        for seed in 1..=8 {
+            let mut s = scene.clone();
+            s.seed = seed;
+            let o = MethodOptions { xi, ..options() };
+            out.extend(probe_scene(&ctx, &s, "cssm2", &o, &points, 1).mean);
+        }
+        out
+    };
+    for v in per_seed(cssm::methods::XiMode::Shared) {
+        assert!(v.y >= v.x && v.y >= v.z && v.x == v.z, "shared xi: {v}");
+    }
+    let independent = per_seed(cssm::methods::XiMode::Independent);
+    assert!(
+        independent.iter().any(|v| v.x != v.z || v.y < v.x),
+        "independent xi never broke the nesting in {} lookups",
+        independent.len()
+    );
+}
+
+/// The bilinear filter (CSSM2_FILTER = 1) reads other texels than the paper's single taps, so
+/// some lookup of the same map differs; both are unbiased (tests/unbiased.rs).
+#[test]
+fn the_bilinear_filter_reaches_the_lookup() {
+    let ctx = context();
+    let scene = load("scenes/analytic/analytic.toml");
+    let (points, _) = all_points();
+    let single = probe_scene(&ctx, &scene, "cssm2", &options(), &points, 1);
+    let bilinear = MethodOptions {
+        filter: cssm::methods::Cssm2Filter::Bilinear,
+        ..options()
+    };
+    let bilinear = probe_scene(&ctx, &scene, "cssm2", &bilinear, &points, 1);
+    assert!(
+        single.mean.iter().zip(&bilinear.mean).any(|(a, b)| a != b),
+        "bilinear and single-tap lookups are identical at every point"
+    );
+}

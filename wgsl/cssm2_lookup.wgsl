@@ -7,13 +7,17 @@
 // requires: shadow_space.wgsl shadow_jitter.wgsl
 // provides:
 //   const CSSM2_TAP_COUNT: u32
+//   override CSSM2_FILTER: u32
 //   fn cssm2_tap_offset(i: u32) -> vec2f
 //   fn cssm2_visibility_grad(shadow_map: texture_2d<f32>, s: vec3f, ds_dx: vec2f, ds_dy: vec2f, depth_bias: f32) -> vec3f
 //   fn cssm2_shadowed_light_color_grad(shadow_map: texture_2d<f32>, s: vec3f, ds_dx: vec2f, ds_dy: vec2f, light_color: vec3f, depth_bias: f32) -> vec3f
 //   fn cssm2_shadowed_light_color(shadow_map: texture_2d<f32>, s: vec3f, light_color: vec3f, depth_bias: f32) -> vec3f
 // bindings: none (library module): the shadow map is a parameter, bind it as texture_2d<f32>
 //   (Rgba16Float, Rgb10a2Unorm or Rgba32Float). No sampler: every tap is a single texel
-//   (textureLoad), as the paper's "13 single taps"; CSSM2 cannot use bilinear PCF (sec. 3.5).
+//   (textureLoad), as the paper's "13 single taps". The paper says CSSM2 cannot use bilinear PCF
+//   (sec. 3.5: hardware comparison only works on depth formats), but four loads can:
+//   CSSM2_FILTER = 1 compares each tap's 2 x 2 texels and weights them bilinearly (52 loads;
+//   measured in docs/accuracy.md). The default, 0, is the paper's filter.
 // conventions: see shadow_space.wgsl. s = (u, v, depth) is the receiver's shadow coordinate;
 //   ds_dx, ds_dy are d(s.xy)/d(screen x, y) in UV units per pixel (what dpdx(s.xy) returns).
 //   depth_bias (light-depth units, >= 0) is subtracted from the receiver's depth before the
@@ -24,6 +28,9 @@
 //   computed (analytically, or with dpdx at the top of the shader before branching).
 
 const CSSM2_TAP_COUNT: u32 = 13u;
+
+// 0: the paper's 13 single-texel taps; 1: each tap bilinear over its 2 x 2 texels.
+override CSSM2_FILTER: u32 = 0u;
 
 // Eq. 3: the box-plus-cross tap pattern, in texels relative to the centre.
 fn cssm2_tap_offset(i: u32) -> vec2f {
@@ -46,6 +53,19 @@ fn cssm2_tap(shadow_map: texture_2d<f32>, map_size: vec2i, texel: vec2f, receive
     return select(vec3f(0.0), vec3f(1.0), stored > vec3f(receiver_depth));
 }
 
+// One tap, bilinear: the four texels around the tap's position compared and weighted as
+// hardware PCF weights them (position in texels; texel centres at i + 0.5).
+fn cssm2_tap_bilinear(shadow_map: texture_2d<f32>, map_size: vec2i, texel: vec2f, receiver_depth: f32) -> vec3f {
+    let p = texel - vec2f(0.5);
+    let f = fract(p);
+    let base = floor(p);
+    let a = cssm2_tap(shadow_map, map_size, base + vec2f(0.5, 0.5), receiver_depth);
+    let b = cssm2_tap(shadow_map, map_size, base + vec2f(1.5, 0.5), receiver_depth);
+    let c = cssm2_tap(shadow_map, map_size, base + vec2f(0.5, 1.5), receiver_depth);
+    let d = cssm2_tap(shadow_map, map_size, base + vec2f(1.5, 1.5), receiver_depth);
+    return mix(mix(a, b, f.x), mix(c, d, f.x), f.y);
+}
+
 // Visibility I / L in [0, 1]^3 with explicit derivatives (safe in any control flow and stage).
 fn cssm2_visibility_grad(shadow_map: texture_2d<f32>, s: vec3f, ds_dx: vec2f, ds_dy: vec2f, depth_bias: f32) -> vec3f {
     if (!shadow_coord_in_map(s)) {
@@ -55,11 +75,16 @@ fn cssm2_visibility_grad(shadow_map: texture_2d<f32>, s: vec3f, ds_dx: vec2f, ds
     let size = vec2f(map_size);
     let s_texels = s.xy * size;
     // Eq. 2: every tap shares the same micro-offset delta(s_xy).
-    let delta = cssm_jitter_texels(s_texels, ds_dx * size, ds_dy * size);
+    let delta = cssm_jitter_texels(cssm_jitter_numerator(s_texels, s.xy), ds_dx * size, ds_dy * size);
     let receiver_depth = s.z - depth_bias;
     var lit = vec3f(0.0);
     for (var i = 0u; i < CSSM2_TAP_COUNT; i++) {
-        lit += cssm2_tap(shadow_map, map_size, s_texels + cssm2_tap_offset(i) + delta, receiver_depth);
+        let p = s_texels + cssm2_tap_offset(i) + delta;
+        if (CSSM2_FILTER == 1u) {
+            lit += cssm2_tap_bilinear(shadow_map, map_size, p, receiver_depth);
+        } else {
+            lit += cssm2_tap(shadow_map, map_size, p, receiver_depth);
+        }
     }
     return lit / f32(CSSM2_TAP_COUNT);
 }

@@ -28,7 +28,7 @@ fn cssm2_msaa_visibility_grad(shadow_map: texture_multisampled_2d<f32>, s: vec3f
     let pixels = vec2i(textureDimensions(shadow_map));
     let size = 2.0 * vec2f(pixels);
     let s_texels = s.xy * size;
-    let delta = cssm_jitter_texels(s_texels, ds_dx * size, ds_dy * size);
+    let delta = cssm_jitter_texels(cssm_jitter_numerator(s_texels, s.xy), ds_dx * size, ds_dy * size);
     let receiver_depth = s.z - depth_bias;
     var lit = vec3f(0.0);
     for (var i = 0u; i < CSSM2_TAP_COUNT; i++) {

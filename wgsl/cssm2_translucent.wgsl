@@ -8,6 +8,7 @@
 // requires: shadow_caster.wgsl shadow_pass_binding.wgsl translucency.wgsl stochastic_hash.wgsl
 // composes-with: caster_*.wgsl (concatenated before this file: the vertex stage and the caster)
 // provides:
+//   override CSSM2_XI: u32
 //   @fragment fn fs_cssm2_translucent(in: CasterVaryings) -> @location(0) vec4f
 // bindings: those of shadow_pass_binding.wgsl (group 0, reads seed) and of the caster source.
 // pipeline: colour blend for RGBA: operation Min, factors One/One; depth test Less against the
@@ -19,7 +20,14 @@
 //   depth, so after MIN blending alpha holds the nearest caster with any coverage (a Williams map of
 //   all surfaces; the CSSM2 lookup does not read it). The decision is xi >= rho with xi on [0, 1):
 //   P(pass) = 1 - rho exactly at both ends (rho = 0 always passes, rho = 1 never does), where the
-//   paper's xi > rho on [0, 1] is equal in expectation.
+//   paper's xi > rho on [0, 1] is equal in expectation. CSSM2_XI = 1 (the default) decides the
+//   three channels with one xi instead of three: each channel's expectation and variance are
+//   unchanged, but the channels' decisions nest (a fragment that blocks the most transmitted
+//   channel blocks the others), so the noise is mostly in brightness, not hue: the same error,
+//   a chroma error 13-66% lower on every sample scene (docs/accuracy.md). 0 is the paper's.
+
+// 1: one xi shared by the three channels (the kit's default); 0: one per channel (the paper).
+override CSSM2_XI: u32 = 1u;
 
 @fragment
 fn fs_cssm2_translucent(in: CasterVaryings) -> @location(0) vec4f {
@@ -30,7 +38,10 @@ fn fs_cssm2_translucent(in: CasterVaryings) -> @location(0) vec4f {
         discard;
     }
     let rho = cssm_rho(caster.coverage, caster.transmission);
-    let xi = cssm_xi(in.world_position, shadow_pass.seed);
+    var xi = cssm_xi(in.world_position, shadow_pass.seed);
+    if (CSSM2_XI == 1u) {
+        xi = vec3f(xi.x);
+    }
     let transmitted = select(vec3f(0.0), vec3f(1.0), xi >= rho);
     let z = caster_depth(in);
     return vec4f(max(vec3f(z), transmitted), z);

@@ -23,6 +23,8 @@ pub struct ShadingPoints {
     pub height: u32,
     /// World position per pixel; None where no opaque surface is.
     pub positions: Vec<Option<Vec3>>,
+    /// Unit normal per pixel, the side facing the camera (zero where no surface is).
+    pub normals: Vec<Vec3>,
     pub direct: Vec<Vec3>,
     pub ambient: Vec<Vec3>,
 }
@@ -104,7 +106,7 @@ impl BufferPipelines {
                         vertex: wgpu::VertexState {
                             module: &shader,
                             entry_point: Some("vs_lit"),
-                            compilation_options: Default::default(),
+                            compilation_options: v.compilation_options(),
                             buffers: &[Some(gpu_scene::vertex_layout())],
                         },
                         primitive: Default::default(),
@@ -119,7 +121,7 @@ impl BufferPipelines {
                         fragment: Some(wgpu::FragmentState {
                             module: &shader,
                             entry_point: Some(entry),
-                            compilation_options: Default::default(),
+                            compilation_options: v.compilation_options(),
                             targets: &targets,
                         }),
                         multiview_mask: None,
@@ -256,6 +258,17 @@ fn read_rgba(
     image_io::decode_rgba(format, &bytes)
 }
 
+/// The inverse of surface_buffers.wgsl's octahedron_encode (Cigolle et al. 2014).
+fn octahedron_decode(x: f32, y: f32) -> Vec3 {
+    let z = 1.0 - x.abs() - y.abs();
+    let (x, y) = if z < 0.0 {
+        ((1.0 - y.abs()) * x.signum(), (1.0 - x.abs()) * y.signum())
+    } else {
+        (x, y)
+    };
+    Vec3::new(x, y, z).normalize_or_zero()
+}
+
 /// The camera's shading points (method-independent; `pipelines` of any method).
 pub fn shading_points(
     ctx: &GpuContext,
@@ -289,6 +302,11 @@ pub fn shading_points(
         positions: p.iter().map(|t| (t[3] > 0.5).then(|| rgb(t))).collect(),
         direct: d.iter().map(rgb).collect(),
         ambient: a.iter().map(rgb).collect(),
+        normals: d
+            .iter()
+            .zip(&a)
+            .map(|(d, a)| octahedron_decode(d[3], a[3]))
+            .collect(),
     })
 }
 
@@ -405,6 +423,35 @@ impl Accumulator {
         }
     }
 
+    /// Root mean square error of channel c over pixels and samples.
+    pub fn channel_rmse(&self, c: usize) -> f64 {
+        let samples = self.mean.len() as f64 * self.n.max(1) as f64;
+        (self.sq_err.iter().map(|e| e[c]).sum::<f64>() / samples).sqrt()
+    }
+
+    /// Root mean square error over pixels, channels and samples.
+    pub fn rmse(&self) -> f64 {
+        ((0..3).map(|c| self.channel_rmse(c).powi(2)).sum::<f64>() / 3.0).sqrt()
+    }
+
+    /// Mean over pixels and channels of (mean over samples - reference).
+    pub fn bias(&self, reference: &[Vec3]) -> f64 {
+        self.mean
+            .iter()
+            .zip(reference)
+            .map(|(m, e)| (0..3).map(|c| m[c] - e[c] as f64).sum::<f64>() / 3.0)
+            .sum::<f64>()
+            / self.mean.len().max(1) as f64
+    }
+
+    /// Mean over pixels and channels of the standard deviation over samples.
+    pub fn noise(&self) -> f64 {
+        (0..self.mean.len())
+            .map(|i| (0..3).map(|c| self.std(i, c)).sum::<f64>() / 3.0)
+            .sum::<f64>()
+            / self.mean.len().max(1) as f64
+    }
+
     /// Standard deviation over seeds at pixel i, channel c (n - 1 in the denominator).
     pub fn std(&self, i: usize, c: usize) -> f64 {
         if self.n < 2 {
@@ -450,20 +497,12 @@ pub fn evaluate(
         let vm: Vec<Vec3> = measured.iter().map(|&i| v[i]).collect();
         acc.add(&vm, &reference_m, &mut chroma_sq);
     }
+    let (r, g, b) = (
+        acc.channel_rmse(0),
+        acc.channel_rmse(1),
+        acc.channel_rmse(2),
+    );
     let samples = (measured.len() as f64) * acc.n as f64;
-    let channel_rmse = |c: usize| (acc.sq_err.iter().map(|e| e[c]).sum::<f64>() / samples).sqrt();
-    let (r, g, b) = (channel_rmse(0), channel_rmse(1), channel_rmse(2));
-    let bias = acc
-        .mean
-        .iter()
-        .zip(&reference_m)
-        .map(|(m, e)| (0..3).map(|c| m[c] - e[c] as f64).sum::<f64>() / 3.0)
-        .sum::<f64>()
-        / measured.len() as f64;
-    let noise = (0..measured.len())
-        .map(|i| (0..3).map(|c| acc.std(i, c)).sum::<f64>() / 3.0)
-        .sum::<f64>()
-        / measured.len() as f64;
     times.sort_by(f64::total_cmp);
     Ok(AccuracyRecord {
         scene: scene.source.display().to_string(),
@@ -472,8 +511,8 @@ pub fn evaluate(
         rmse_r: r,
         rmse_g: g,
         rmse_b: b,
-        bias,
-        noise,
+        bias: acc.bias(&reference_m),
+        noise: acc.noise(),
         chroma_rmse: (chroma_sq / samples).sqrt(),
         flip,
         ms: times[times.len() / 2],

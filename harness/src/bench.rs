@@ -188,3 +188,55 @@ pub fn table(records: &[BenchRecord]) -> String {
     }
     out
 }
+
+/// The run-time-against-error chart: every record as a point (time, RMSE), one colour per scene,
+/// and each scene's Pareto front (no other point of the scene is both faster and more accurate).
+pub fn plot(records: &[BenchRecord], note: &str) -> crate::plot::Chart {
+    use crate::plot::{Axis, Chart, Series, Style, PALETTE};
+    let mut scenes: Vec<&str> = records.iter().map(|r| r.scene.as_str()).collect();
+    scenes.dedup();
+    let mut series = Vec::new();
+    for (k, scene) in scenes.iter().enumerate() {
+        let color = PALETTE[k % PALETTE.len()];
+        let points: Vec<(f64, f64, &str)> = records
+            .iter()
+            .filter(|r| r.scene == *scene)
+            .filter_map(|r| r.rmse.map(|e| (r.total_ms, e, r.algo.as_str())))
+            .collect();
+        let name = std::path::Path::new(scene)
+            .file_stem()
+            .map(|f| f.to_string_lossy().to_string())
+            .unwrap_or_default();
+        let mut dots = Series::new(
+            &name,
+            color,
+            Style::Points,
+            points.iter().map(|p| (p.0, p.1)).collect(),
+        );
+        dots.point_labels = points.iter().map(|p| p.2.to_string()).collect();
+        series.push(dots);
+        let mut front: Vec<(f64, f64)> = points
+            .iter()
+            .filter(|p| {
+                !points
+                    .iter()
+                    .any(|q| q.0 <= p.0 && q.1 <= p.1 && (q.0 < p.0 || q.1 < p.1))
+            })
+            .map(|p| (p.0, p.1))
+            .collect();
+        front.sort_by(|a, b| a.0.total_cmp(&b.0));
+        series.push(Series::new(
+            &format!("{name}: Pareto front"),
+            color,
+            Style::Dashed,
+            front,
+        ));
+    }
+    Chart {
+        title: "Run time against error".into(),
+        note: note.into(),
+        x: Axis::log("frame GPU time, ms (generate + apply)"),
+        y: Axis::log("RMSE of the visibility against the reference"),
+        series,
+    }
+}

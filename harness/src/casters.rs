@@ -165,6 +165,8 @@ pub struct CasterPass<'a> {
     /// (depth write, compare) against a SHADOW_DEPTH_FORMAT attachment; None for no depth.
     pub depth: Option<(bool, wgpu::CompareFunction)>,
     pub sample_count: u32,
+    /// Values of the pass module's `override` constants (fragment stage).
+    pub constants: Vec<(&'a str, f64)>,
 }
 
 /// One pipeline per caster source of the scene.
@@ -257,7 +259,10 @@ impl CasterPass<'_> {
                     fragment: Some(wgpu::FragmentState {
                         module: &shader,
                         entry_point: Some(self.fragment_entry),
-                        compilation_options: Default::default(),
+                        compilation_options: wgpu::PipelineCompilationOptions {
+                            constants: &self.constants,
+                            ..Default::default()
+                        },
                         targets: &self.targets,
                     }),
                     multiview_mask: None,

@@ -71,7 +71,7 @@ impl GpuContext {
         let uncaptured = Arc::new(Mutex::new(Vec::new()));
         let sink = uncaptured.clone();
         device.on_uncaptured_error(Arc::new(move |e: wgpu::Error| {
-            sink.lock().unwrap().push(e.to_string());
+            sink.lock().unwrap().push(describe(&e));
         }));
         Ok(Self {
             adapter,
@@ -108,7 +108,7 @@ impl GpuContext {
         let v = pollster::block_on(validation.pop());
         let o = pollster::block_on(oom.pop());
         if let Some(e) = v.or(o) {
-            bail!("{what}: wgpu reported: {e}");
+            bail!("{what}: wgpu reported: {}", describe(&e));
         }
         self.take_uncaptured(what)?;
         Ok(value)
@@ -370,4 +370,19 @@ impl PassTimer {
             })
             .collect())
     }
+}
+
+/// A wgpu error with its whole source chain (its Display alone says only "Validation Error").
+pub fn describe(e: &(dyn std::error::Error + 'static)) -> String {
+    let mut text = e.to_string();
+    let mut source = e.source();
+    while let Some(s) = source {
+        let part = s.to_string();
+        if !text.contains(&part) {
+            text.push_str(": ");
+            text.push_str(&part);
+        }
+        source = s.source();
+    }
+    text
 }

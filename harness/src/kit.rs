@@ -275,15 +275,16 @@ pub fn compose_parts(parts: &[&str]) -> Result<Composed, KitError> {
     Ok(concatenate(&parts.join("+"), texts))
 }
 
-/// Composes a shader that lives outside the kit (an engine's, an example's): the kit files its
-/// `// requires:` line names, in dependency order, then `text` itself.
-pub fn compose_external(name: &str, text: &str) -> Result<Composed, KitError> {
+/// Composes a shader that lives outside the kit (an engine's, an example's): the kit file it
+/// composes with (`with`, e.g. a method's visibility module, and what that requires), the kit
+/// files its `// requires:` line names, in dependency order, then `text` itself.
+pub fn compose_external(name: &str, text: &str, with: Option<&str>) -> Result<Composed, KitError> {
     let requires = text
         .lines()
         .find_map(|l| l.strip_prefix("// requires:"))
         .unwrap_or("");
     let mut files: Vec<String> = Vec::new();
-    for dep in list(requires) {
+    for dep in with.map(str::to_string).into_iter().chain(list(requires)) {
         for f in composition_order(&dep)? {
             if !files.contains(&f) {
                 files.push(f);
@@ -295,7 +296,11 @@ pub fn compose_external(name: &str, text: &str) -> Result<Composed, KitError> {
         .map(|f| Ok((f.clone(), source(f)?)))
         .collect::<Result<_, KitError>>()?;
     texts.push((name.to_string(), text));
-    Ok(concatenate(name, texts))
+    let label = match with {
+        Some(w) => format!("{w}+{name}"),
+        None => name.to_string(),
+    };
+    Ok(concatenate(&label, texts))
 }
 
 fn concatenate(name: &str, texts: Vec<(String, &str)>) -> Composed {

@@ -125,24 +125,50 @@ enum Command {
         /// Print one JSON record per row instead of the table.
         #[arg(long)]
         json: bool,
+        /// Also draw the run-time-against-error chart (PNG) here.
+        #[arg(long)]
+        plot: Option<PathBuf>,
     },
-    /// The studies behind the particle and fog design choices (docs/particles_fog.md):
-    /// `particles` (per-fragment against per-vertex lookup, planar against depth-spread
-    /// billboards) or `fog` (planes against the ray march, clipping to the light's volume).
+    /// The studies behind the design choices: `particles` (per-fragment against per-vertex
+    /// lookup, planar against depth-spread billboards) and `fog` (planes against the ray march,
+    /// clipping to the light's volume), docs/particles_fog.md; `jitter` (eq. 4's readings on
+    /// magnified and minified views), `variants` (bilinear taps, a shared xi, equal-time
+    /// averaging) and `temporal` (exponential averaging over frames), docs/accuracy.md.
     Measure {
-        /// `particles` or `fog`.
-        #[arg(value_parser = ["particles", "fog"])]
+        /// `particles`, `fog`, `jitter`, `variants` or `temporal`.
+        #[arg(value_parser = ["particles", "fog", "jitter", "variants", "temporal"])]
         study: String,
         /// A scene with particles (or fog).
         scene: PathBuf,
         #[command(flatten)]
         variant: VariantArgs,
-        /// Frames (seeds) per case.
+        /// Frames (seeds) per case (`temporal`: frames in all).
         #[arg(long, default_value_t = 8)]
         reps: u32,
         /// Print one JSON record per row instead of the table.
         #[arg(long)]
         json: bool,
+        /// `temporal`: also draw the convergence chart (PNG) here.
+        #[arg(long)]
+        plot: Option<PathBuf>,
+    },
+    /// Draw the diagnostic plots of docs/accuracy.md (tiny-skia PNGs): noise against filter
+    /// size, the 13-tap pattern with its jitter, the noise spectrum, per-method error heat maps
+    /// and histograms, and noise and error against the shadow-map resolution.
+    Plot {
+        /// A scene with translucent casters (e.g. scenes/bottles/bottles.toml).
+        scene: PathBuf,
+        /// Methods for the error heat maps and the resolution sweep.
+        #[arg(long, value_delimiter = ',', default_value = "cssm2,cssm1,wil78,end10")]
+        algos: Vec<String>,
+        #[command(flatten)]
+        variant: VariantArgs,
+        /// Seeds per noise estimate (at least 2).
+        #[arg(long, default_value_t = 8)]
+        seeds: u32,
+        /// Output folder.
+        #[arg(long, default_value = "out/plots")]
+        out: PathBuf,
     },
     /// Validate every WGSL module with naga (and Tint, when node and `npm ci` are there).
     Validate,
@@ -210,6 +236,17 @@ struct VariantArgs {
     /// Fog: turn the scene's fog off.
     #[arg(long)]
     no_fog: bool,
+    /// CSSM2's lookup: the paper's 13 `single`-texel taps, or 13 `bilinear` taps (4 texels each).
+    #[arg(long, default_value = "single", value_parser = ["single", "bilinear"])]
+    filter: String,
+    /// CSSM2's random decisions: one xi `shared` by the three channels (the default: the same
+    /// error as the paper's, less hue noise) or an `independent` xi per channel (the paper).
+    #[arg(long, default_value = "shared", value_parser = ["independent", "shared"])]
+    xi: String,
+    /// Eq. 4's numerator s in `texels` (the kit's reading), in texture coordinates (`uv`), or
+    /// `none` (no jitter).
+    #[arg(long, default_value = "texels", value_parser = ["texels", "uv", "none"])]
+    jitter: String,
     /// Run the full pipeline: no skipped passes, no culling, no Williams path for scenes without
     /// translucent casters (the planner's shortcuts give the same images; this is to compare).
     #[arg(long)]
@@ -286,6 +323,21 @@ impl VariantArgs {
             } else {
                 methods::Cssm2Copy::Pass
             },
+            filter: if self.filter == "bilinear" {
+                methods::Cssm2Filter::Bilinear
+            } else {
+                methods::Cssm2Filter::Single
+            },
+            xi: if self.xi == "shared" {
+                methods::XiMode::Shared
+            } else {
+                methods::XiMode::Independent
+            },
+            jitter: match self.jitter.as_str() {
+                "uv" => methods::JitterReading::TextureCoordinates,
+                "none" => methods::JitterReading::Off,
+                _ => methods::JitterReading::Texels,
+            },
             plan: !self.no_plan,
         })
     }
@@ -322,26 +374,14 @@ fn main() -> ExitCode {
                 "cssm: no subcommand; rendering the default scene {}",
                 default.display()
             );
-            let method = MethodArgs {
-                algo: "cssm2".into(),
-                variant: VariantArgs {
-                    format: "rgba16float".into(),
-                    shadow_map_size: None,
-                    seed: None,
-                    wavelengths: 3,
-                    wil78_ignore_translucent: false,
-                    cssm2_copy: "direct".into(),
-                    image_size: None,
-                    particle_lighting: None,
-                    depth_spread: None,
-                    fog_method: None,
-                    fog_planes: None,
-                    fog_clip: None,
-                    no_fog: false,
-                    no_plan: false,
-                },
+            // Exactly `cssm render DEFAULT`, with every default from the flags' definitions.
+            let Ok(Cli {
+                command: Some(Command::Render { method, out, .. }),
+            }) = Cli::try_parse_from(["cssm", "render", "scene.toml"])
+            else {
+                unreachable!("`cssm render` parses with its defaults")
             };
-            run_render(&default, &method, Path::new("out"))
+            run_render(&default, &method, &out)
         }
         Some(Command::Render { scene, method, out }) => run_render(&scene, &method, &out),
         Some(Command::Probe {
@@ -374,6 +414,7 @@ fn main() -> ExitCode {
             warmup,
             rmse_seeds,
             json,
+            plot,
         }) => run_bench(
             &scenes,
             &algos,
@@ -385,6 +426,7 @@ fn main() -> ExitCode {
                 rmse_seeds,
             },
             json,
+            plot.as_deref(),
         ),
         Some(Command::Measure {
             study,
@@ -392,7 +434,15 @@ fn main() -> ExitCode {
             variant,
             reps,
             json,
-        }) => run_measure(&study, &scene, &variant, reps, json),
+            plot,
+        }) => run_measure(&study, &scene, &variant, reps, json, plot.as_deref()),
+        Some(Command::Plot {
+            scene,
+            algos,
+            variant,
+            seeds,
+            out,
+        }) => run_plot(&scene, &algos, &variant, seeds, &out),
         Some(Command::Validate) => run_validate(),
         Some(Command::Generate { name, out }) => run_generate(&name, out),
     };
@@ -707,6 +757,7 @@ fn run_bench(
     variant: &VariantArgs,
     options: &cssm::bench::BenchOptions,
     json: bool,
+    plot: Option<&Path>,
 ) -> Result<()> {
     for a in algos {
         methods::spec(a).map_err(|e| anyhow::anyhow!("--algos: {e}"))?;
@@ -774,6 +825,33 @@ fn run_bench(
         );
         print!("{}", cssm::bench::table(&records));
     }
+    if let Some(path) = plot {
+        let (w, h) = scenes[0].0.image_size;
+        let note = format!("cssm bench, {w}x{h}, {}", ctx.info.name);
+        cssm::bench::plot(&records, &note).write(path)?;
+        eprintln!("cssm: wrote {}", path.display());
+    }
+    Ok(())
+}
+
+fn run_plot(
+    scene_path: &Path,
+    algos: &[String],
+    variant: &VariantArgs,
+    seeds: u32,
+    out: &Path,
+) -> Result<()> {
+    if seeds < 2 {
+        bail!("--seeds must be at least 2 (noise is a spread over seeds)");
+    }
+    for a in algos {
+        methods::spec(a)?;
+    }
+    let (scene, _, ctx) = open(scene_path, variant)?;
+    std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
+    for path in cssm::diagnostics::plot_all(&ctx, &scene, out, algos, seeds)? {
+        println!("wrote {}", path.display());
+    }
     Ok(())
 }
 
@@ -783,9 +861,13 @@ fn run_measure(
     variant: &VariantArgs,
     reps: u32,
     json: bool,
+    plot: Option<&Path>,
 ) -> Result<()> {
     if reps < 2 {
         bail!("--reps must be at least 2 (noise is a spread over frames)");
+    }
+    if plot.is_some() && study != "temporal" {
+        bail!("--plot is for `measure temporal`");
     }
     let (scene, _, ctx) = open(scene_path, variant)?;
     let (w, h) = scene.image_size;
@@ -799,9 +881,7 @@ fn run_measure(
         "particles" => {
             let rows = cssm::measure::particles(&ctx, &scene, reps)?;
             if json {
-                for r in &rows {
-                    println!("{}", serde_json::to_string(r)?);
-                }
+                print_json(&rows)?;
             } else {
                 println!("{head}\n| lookup | depth spread | apply ms | noise in particle pixels | banding through the smoke |\n|---|---|---|---|---|");
                 for r in &rows {
@@ -812,12 +892,65 @@ fn run_measure(
                 }
             }
         }
+        "jitter" | "variants" => {
+            let rows = if study == "jitter" {
+                cssm::variants::jitter(&ctx, &scene, reps)?
+            } else {
+                cssm::variants::variants(&ctx, &scene, reps)?
+            };
+            if json {
+                print_json(&rows)?;
+            } else {
+                // Blockiness is the jitter study's measure.
+                let jitter = study == "jitter";
+                println!(
+                    "{head}\n| view | variant | RMSE | bias | noise | chroma RMSE |{} ms |\n|---|---|---|---|---|---|{}---|",
+                    if jitter { " blockiness |" } else { "" },
+                    if jitter { "---|" } else { "" }
+                );
+                for r in &rows {
+                    let blockiness = if jitter {
+                        format!(" {:.3} |", r.blockiness)
+                    } else {
+                        String::new()
+                    };
+                    println!(
+                        "| {} | {} | {:.4} | {:+.4} | {:.4} | {:.4} |{blockiness} {:.1} |",
+                        r.view, r.variant, r.rmse, r.bias, r.noise, r.chroma_rmse, r.ms
+                    );
+                }
+            }
+        }
+        "temporal" => {
+            let rows = cssm::variants::temporal(&ctx, &scene, reps)?;
+            if json {
+                print_json(&rows)?;
+            } else {
+                println!("{head}\n| xi | frame | RMSE of the frame | running mean | exponential 0.25 | exponential 0.1 |\n|---|---|---|---|---|---|");
+                for r in rows
+                    .iter()
+                    .filter(|r| r.frame.is_power_of_two() || r.frame == reps)
+                {
+                    println!(
+                        "| {} | {} | {:.4} | {:.4} | {:.4} | {:.4} |",
+                        r.xi, r.frame, r.rmse_single, r.rmse_mean, r.rmse_ema_0_25, r.rmse_ema_0_1
+                    );
+                }
+            }
+            if let Some(path) = plot {
+                let note = format!(
+                    "cssm measure temporal {}, {}",
+                    scene.source.display(),
+                    ctx.info.name
+                );
+                cssm::variants::temporal_chart(&rows, &note).write(path)?;
+                eprintln!("cssm: wrote {}", path.display());
+            }
+        }
         _ => {
             let rows = cssm::measure::fog(&ctx, &scene, reps)?;
             if json {
-                for r in &rows {
-                    println!("{}", serde_json::to_string(r)?);
-                }
+                print_json(&rows)?;
             } else {
                 println!("{head}\n| fog | planes / steps | clipped to the light | apply ms | RMSE per frame | error of the mean (banding) | noise |\n|---|---|---|---|---|---|---|");
                 for r in &rows {
@@ -834,6 +967,14 @@ fn run_measure(
                 }
             }
         }
+    }
+    Ok(())
+}
+
+/// One JSON record per line (`--json`).
+fn print_json<T: serde::Serialize>(rows: &[T]) -> Result<()> {
+    for r in rows {
+        println!("{}", serde_json::to_string(r)?);
     }
     Ok(())
 }

@@ -208,7 +208,7 @@ pub fn probe(
                     layout: Some(&pipeline_layout),
                     module: &shader,
                     entry_point: Some("cs_probe"),
-                    compilation_options: Default::default(),
+                    compilation_options: visibility.compilation_options(),
                     cache: None,
                 });
             let params_buffer = ctx

@@ -65,6 +65,8 @@ fn add() -> Option<wgpu::BlendState> {
 /// One camera pipeline.
 struct CameraPipeline<'a> {
     label: &'a str,
+    /// The visibility module's constants, for both stages.
+    constants: &'a [(&'a str, f64)],
     shader: &'a wgpu::ShaderModule,
     vertex: &'a str,
     fragment: &'a str,
@@ -86,7 +88,10 @@ impl CameraPipeline<'_> {
                 vertex: wgpu::VertexState {
                     module: self.shader,
                     entry_point: Some(self.vertex),
-                    compilation_options: Default::default(),
+                    compilation_options: wgpu::PipelineCompilationOptions {
+                        constants: self.constants,
+                        ..Default::default()
+                    },
                     buffers: &buffers,
                 },
                 primitive: Default::default(),
@@ -101,7 +106,10 @@ impl CameraPipeline<'_> {
                 fragment: Some(wgpu::FragmentState {
                     module: self.shader,
                     entry_point: Some(self.fragment),
-                    compilation_options: Default::default(),
+                    compilation_options: wgpu::PipelineCompilationOptions {
+                        constants: self.constants,
+                        ..Default::default()
+                    },
                     targets: &[Some(wgpu::ColorTargetState {
                         format: HDR_FORMAT,
                         blend: self.blend,
@@ -199,6 +207,7 @@ impl LitPipelines {
             );
             let mesh = |label, entry, blend, depth_write| {
                 CameraPipeline {
+                    constants: &visibility.constants,
                     label,
                     shader: &lit,
                     vertex: "vs_lit",
@@ -229,6 +238,7 @@ impl LitPipelines {
                 };
                 let pipeline = |label, fragment, blend| {
                     CameraPipeline {
+                        constants: &visibility.constants,
                         label,
                         shader,
                         vertex,
@@ -253,6 +263,7 @@ impl LitPipelines {
                 );
                 let pipeline = match method {
                     FogMethod::Planes => CameraPipeline {
+                        constants: &visibility.constants,
                         label: "fog planes",
                         shader,
                         vertex: "vs_fog_plane",
@@ -263,6 +274,7 @@ impl LitPipelines {
                         depth_write: Some(false),
                     },
                     FogMethod::Raymarch => CameraPipeline {
+                        constants: &visibility.constants,
                         label: "fog ray march",
                         shader,
                         vertex: "vs_fog_raymarch",

@@ -52,3 +52,20 @@ pub fn draw_text(
         });
     }
 }
+
+/// Width in pixels of `text` at `size`.
+pub fn text_width(size: f32, text: &str) -> f32 {
+    let font = FontRef::try_from_slice(FONT_BYTES).expect("the embedded font parses");
+    let scaled = font.as_scaled(PxScale::from(size));
+    let mut width = 0.0;
+    let mut previous = None;
+    for ch in text.chars() {
+        let id = scaled.glyph_id(ch);
+        if let Some(p) = previous {
+            width += scaled.kern(p, id);
+        }
+        width += scaled.h_advance(id);
+        previous = Some(id);
+    }
+    width
+}

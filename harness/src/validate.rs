@@ -140,12 +140,51 @@ pub fn naga_check_composed(composed: &Composed) -> Result<NagaReport> {
     })
 }
 
-/// WGSL files of the repository outside `wgsl/` (examples), composed with the kit files they
-/// require; validated like the kit. Paths relative to the repository root.
-pub const EXTERNAL_SHADERS: &[(&str, &str)] = &[(
-    "examples/drop_in/receiver.wgsl",
-    include_str!("../../examples/drop_in/receiver.wgsl"),
-)];
+/// A WGSL file of the repository outside `wgsl/` (an example's), validated like the kit: composed
+/// with the kit files it requires, after each kit file it composes with (none: alone).
+pub struct ExternalShader {
+    /// Path from the repository root.
+    pub name: &'static str,
+    pub text: &'static str,
+    pub composes_with: &'static [&'static str],
+}
+
+pub const EXTERNAL_SHADERS: &[ExternalShader] = &[
+    ExternalShader {
+        name: "examples/drop_in/receiver.wgsl",
+        text: include_str!("../../examples/drop_in/receiver.wgsl"),
+        composes_with: &[],
+    },
+    ExternalShader {
+        name: "examples/web/receiver.wgsl",
+        text: include_str!("../../examples/web/receiver.wgsl"),
+        composes_with: &["visibility_cssm2.wgsl", "visibility_pcf9.wgsl"],
+    },
+    ExternalShader {
+        name: "examples/web/display.wgsl",
+        text: include_str!("../../examples/web/display.wgsl"),
+        composes_with: &[],
+    },
+    ExternalShader {
+        name: "examples/web/accumulate.wgsl",
+        text: include_str!("../../examples/web/accumulate.wgsl"),
+        composes_with: &[],
+    },
+];
+
+/// Every external shader's compositions, composed.
+pub fn external_composed() -> Result<Vec<Composed>> {
+    let mut out = Vec::new();
+    for e in EXTERNAL_SHADERS {
+        if e.composes_with.is_empty() {
+            out.push(kit::compose_external(e.name, e.text, None)?);
+        }
+        for with in e.composes_with {
+            out.push(kit::compose_external(e.name, e.text, Some(with))?);
+        }
+    }
+    Ok(out)
+}
 
 /// Every composed module: each kit file alone and in every composition its header names
 /// (`kit::compositions`), then EXTERNAL_SHADERS. Named by their parts joined with `+`.
@@ -156,8 +195,8 @@ pub fn all_composed() -> Result<Vec<(String, Composed)>> {
         let composed = kit::compose_parts(&parts)?;
         out.push((composed.name.clone(), composed));
     }
-    for (name, text) in EXTERNAL_SHADERS {
-        out.push((name.to_string(), kit::compose_external(name, text)?));
+    for composed in external_composed()? {
+        out.push((composed.name.clone(), composed));
     }
     Ok(out)
 }

@@ -13,7 +13,9 @@
 //   @fragment fn fs_surface_visibility(in: SurfaceVaryings) -> @location(0) vec4f
 // bindings: those of harness/surface.wgsl; @group(3): the visibility module's resources.
 // pipeline: opaque meshes only, depth test Less with depth write, no blending. Targets:
-//   Rgba32Float (position, w = 1 where covered), Rgba16Float (direct), Rgba16Float (ambient);
+//   Rgba32Float (position, w = 1 where covered), Rgba16Float (direct), Rgba16Float (ambient):
+//   32 bytes per pixel, WebGPU's maxColorAttachmentBytesPerSample, so the normal travels
+//   octahedron-encoded (Cigolle et al., JCGT 3(2) 2014) in the alphas of direct and ambient.
 //   the visibility pass one Rgba16Float target.
 // conventions: see harness/surface.wgsl. direct = albedo * max(n.l, 0) * L (in the cone),
 //   ambient = albedo * ambient light; no highlights (accuracy is about the diffuse shadow).
@@ -24,13 +26,21 @@ struct SurfaceBuffers {
     @location(2) ambient: vec4f,
 }
 
+// Unit vector to the octahedron's [-1, 1]^2 square (Cigolle et al. 2014, listing 1).
+fn octahedron_encode(n: vec3f) -> vec2f {
+    let p = n.xy / (abs(n.x) + abs(n.y) + abs(n.z));
+    let sign_p = select(vec2f(-1.0), vec2f(1.0), p >= vec2f(0.0));
+    return select(p, (1.0 - abs(p.yx)) * sign_p, n.z < 0.0);
+}
+
 @fragment
 fn fs_surface_buffers(in: SurfaceVaryings) -> SurfaceBuffers {
     let p = surface_point(in);
     var out: SurfaceBuffers;
     out.position = vec4f(in.world_position, 1.0);
-    out.direct = vec4f(p.albedo * max(p.n_dot_l, 0.0) * p.light, 1.0);
-    out.ambient = vec4f(p.albedo * view.ambient.rgb, 1.0);
+    let oct = octahedron_encode(p.normal);
+    out.direct = vec4f(p.albedo * max(p.n_dot_l, 0.0) * p.light, oct.x);
+    out.ambient = vec4f(p.albedo * view.ambient.rgb, oct.y);
     return out;
 }
 

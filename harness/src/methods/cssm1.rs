@@ -149,6 +149,7 @@ impl Cssm1 {
             pass_layout: Some(&layout),
             depth: Some((true, wgpu::CompareFunction::Less)),
             sample_count: 1,
+            constants: vec![],
         }
         .build(ctx, &shadow_pass, scene)?;
         let params = params_buffer(

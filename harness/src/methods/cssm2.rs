@@ -233,6 +233,11 @@ impl Cssm2 {
                 pass_layout: channel.map(|_| &channel_layout),
                 depth: depth_test,
                 sample_count: samples,
+                constants: if msaa {
+                    vec![]
+                } else {
+                    vec![("CSSM2_XI", options.xi as u32 as f64)]
+                },
             }
             .build(ctx, &shadow_pass, scene)?;
             let channel = channel.map(|c| {
@@ -256,7 +261,7 @@ impl Cssm2 {
         }
 
         let color_view = color.create_view(&Default::default());
-        let visibility = Visibility::new(
+        let mut visibility = Visibility::new(
             ctx,
             if msaa {
                 "visibility_cssm2_msaa.wgsl"
@@ -272,6 +277,10 @@ impl Cssm2 {
                 wgpu::BindingResource::TextureView(&color_view),
             )],
         )?;
+        visibility.constants = vec![
+            ("CSSM_JITTER", options.jitter as u32 as f64),
+            ("CSSM2_FILTER", options.filter as u32 as f64),
+        ];
         let direct = (options.cssm2_copy == Cssm2Copy::Direct).then_some((
             "cssm2_opaque_color.wgsl",
             "fs_cssm2_opaque_color",
@@ -308,6 +317,16 @@ impl Cssm2 {
 
     fn msaa(&self) -> bool {
         self.samples > 1
+    }
+
+    /// The colour target's texels (per channel the stochastic depth, alpha the nearest caster),
+    /// row by row; CSSM2 only (a multisampled target cannot be copied out).
+    pub fn read_texels(&self, ctx: &GpuContext) -> Result<(u32, Vec<[f32; 4]>)> {
+        if self.msaa() {
+            bail!("cssm2-msaa: the multisampled map cannot be read texel by texel");
+        }
+        let bytes = ctx.read_texture(&self.color, color_format_bytes(self.format).unwrap())?;
+        Ok((self.pixels, image_io::decode_rgba(self.format, &bytes)?))
     }
 }
 

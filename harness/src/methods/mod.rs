@@ -23,12 +23,15 @@ pub const SHADOW_GROUP: u32 = 3;
 /// fragment-lit surfaces, compute probes).
 pub const RECEIVER_STAGES: wgpu::ShaderStages = wgpu::ShaderStages::all();
 
-/// What a method hands to the receivers: its visibility module and the group it reads.
+/// What a method hands to the receivers: its visibility module, the group it reads, and the
+/// values of its pipeline-overridable constants (every receiver's pipelines set them).
 pub struct Visibility {
     /// Kit name of the visibility module, concatenated before the receiver.
     pub module: &'static str,
     pub layout: wgpu::BindGroupLayout,
     pub group: wgpu::BindGroup,
+    /// (override name, value) of the visibility module's `override` constants.
+    pub constants: Vec<(&'static str, f64)>,
 }
 
 impl Visibility {
@@ -62,8 +65,17 @@ impl Visibility {
                 module,
                 layout,
                 group,
+                constants: Vec::new(),
             }
         })
+    }
+
+    /// The compilation options of a receiver's stages.
+    pub fn compilation_options(&self) -> wgpu::PipelineCompilationOptions<'_> {
+        wgpu::PipelineCompilationOptions {
+            constants: &self.constants,
+            ..Default::default()
+        }
     }
 }
 
@@ -176,10 +188,40 @@ pub struct MethodOptions {
     pub wil78_ignore_translucent: bool,
     /// CSSM2: how the opaque depth reaches the colour target.
     pub cssm2_copy: Cssm2Copy,
+    /// CSSM2's lookup filter (`CSSM2_FILTER` of cssm2_lookup.wgsl): the paper's single taps or
+    /// bilinear taps.
+    pub filter: Cssm2Filter,
+    /// CSSM2's xi (`CSSM2_XI` of cssm2_translucent.wgsl): independent per channel or shared.
+    pub xi: XiMode,
+    /// How eq. 4 reads s (`CSSM_JITTER` of shadow_jitter.wgsl).
+    pub jitter: JitterReading,
     /// Run the planner's shortcuts (`plan`): passes the scene does not need are skipped, casters
     /// outside the light's frustum are not drawn, a scene without translucent casters takes the
     /// Williams path. False (`--no-plan`): the full pipeline, for comparison.
     pub plan: bool,
+}
+
+/// CSSM2's lookup taps: the paper's 13 single texels, or 13 bilinear taps of 4 texels each.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Cssm2Filter {
+    Single = 0,
+    Bilinear = 1,
+}
+
+/// CSSM2's random decisions: one xi per channel (the paper), or one shared by the three (the
+/// default: the same error, less hue noise on every sample scene, docs/accuracy.md).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum XiMode {
+    Independent = 0,
+    Shared = 1,
+}
+
+/// Eq. 4's numerator: s in texels (the kit's reading), in texture coordinates, or no jitter.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum JitterReading {
+    Texels = 0,
+    TextureCoordinates = 1,
+    Off = 2,
 }
 
 /// CSSM2 steps 5-6: copy the opaque depth into the colour target with a full-screen pass, or
@@ -198,6 +240,9 @@ impl Default for MethodOptions {
             wavelengths: 3,
             wil78_ignore_translucent: false,
             cssm2_copy: Cssm2Copy::Direct,
+            filter: Cssm2Filter::Single,
+            xi: XiMode::Shared,
+            jitter: JitterReading::Texels,
             plan: true,
         }
     }

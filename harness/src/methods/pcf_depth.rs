@@ -59,6 +59,7 @@ impl PcfDepth {
                     pass_layout: None,
                     depth,
                     sample_count: 1,
+                    constants: vec![],
                 }
                 .build(ctx, &shadow_pass, scene)?,
                 None,
@@ -78,6 +79,7 @@ impl PcfDepth {
                         pass_layout: Some(&layout),
                         depth,
                         sample_count: 1,
+                        constants: vec![],
                     }
                     .build(ctx, &shadow_pass, scene)?,
                     Some(group),

@@ -85,6 +85,7 @@ impl Tinted {
                 Variant::Fil09 => Some((false, wgpu::CompareFunction::Less)),
             },
             sample_count: 1,
+            constants: vec![],
         }
         .build(ctx, &shadow_pass, scene)?;
         let color_view = color.create_view(&Default::default());

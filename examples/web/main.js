@@ -1,0 +1,160 @@
+// SPDX-License-Identifier: MIT OR Apache-2.0
+// The web example's page: loads the analytic board, builds the kit's passes, and animates. It
+// also exposes `window.cssmSelfTest` for tests/web (headless Chromium): every kit composition
+// compiles cleanly, every pipeline builds, and probed visibility at the board's regions.
+
+import { checked, fetchText, shaderModule } from './kit.js';
+import { Cssm } from './cssm.js';
+import { loadObj } from './scene.js';
+import { View } from './view.js';
+
+const status = document.getElementById('status');
+const say = (text) => {
+  status.textContent = text;
+};
+
+async function device(featureLevel) {
+  if (!navigator.gpu) throw new Error('this browser has no WebGPU (navigator.gpu is missing)');
+  const adapter = await navigator.gpu.requestAdapter({ featureLevel });
+  if (!adapter) throw new Error(`no WebGPU adapter (feature level ${featureLevel})`);
+  const d = await adapter.requestDevice();
+  d.lost.then((info) => say(`device lost: ${info.message}`));
+  const info = adapter.info ?? {};
+  return { device: d, adapter: `${info.vendor ?? ''} ${info.architecture ?? ''} ${info.description ?? ''}`.trim(), featureLevel };
+}
+
+/** Compiles every composition of compositions.json; returns [{ label, messages }]. */
+async function compileAll(d) {
+  const compositions = JSON.parse(await fetchText('examples/web/compositions.json'));
+  const out = [];
+  for (const files of compositions) {
+    const m = await shaderModule(d, files);
+    out.push({ label: m.label, messages: m.messages });
+  }
+  return out;
+}
+
+/**
+ * Tries CSSM2-MSAA's pipelines (the translucent pass at 4 samples with @builtin(sample_mask),
+ * and its lookup over a multisampled Rgba16Float map): [{ name, error }], error null if built.
+ * Compatibility mode refuses both (README.md, the modules' headers).
+ */
+async function msaaPipelines(d, cssm) {
+  const out = [];
+  const attempt = async (name, build) => {
+    try {
+      await checked(d, name, build);
+      out.push({ name, error: null });
+    } catch (e) {
+      out.push({ name, error: String(e.message ?? e) });
+    }
+  };
+  const F = GPUShaderStage.FRAGMENT;
+  const channel = d.createBindGroupLayout({ entries: [{ binding: 0, visibility: F, buffer: {} }] });
+  const translucent = await shaderModule(d, ['wgsl/caster_mesh.wgsl', 'wgsl/cssm2_translucent_msaa.wgsl']);
+  await attempt('cssm2-msaa translucent (sample_mask, 4 samples)', () =>
+    d.createRenderPipeline({
+      layout: d.createPipelineLayout({ bindGroupLayouts: [cssm.passLayout, cssm.drawLayout, cssm.materialLayout, channel] }),
+      vertex: {
+        module: translucent.module,
+        entryPoint: 'vs_caster_mesh',
+        buffers: [{ arrayStride: 32, attributes: [0, 1, 2].map((k) => ({ shaderLocation: k, offset: [0, 12, 24][k], format: k < 2 ? 'float32x3' : 'float32x2' })) }],
+      },
+      fragment: {
+        module: translucent.module,
+        entryPoint: 'fs_cssm2_translucent_msaa',
+        targets: [{ format: 'rgba16float', writeMask: GPUColorWrite.RED, blend: { color: { operation: 'min', srcFactor: 'one', dstFactor: 'one' }, alpha: { operation: 'min', srcFactor: 'one', dstFactor: 'one' } } }],
+      },
+      multisample: { count: 4 },
+      depthStencil: { format: 'depth32float', depthWriteEnabled: false, depthCompare: 'less' },
+    }),
+  );
+  const lookup = await shaderModule(d, ['wgsl/visibility_cssm2_msaa.wgsl', 'harness/wgsl/probe_points.wgsl']);
+  const empty = d.createBindGroupLayout({ entries: [] });
+  const map = d.createBindGroupLayout({ entries: [{ binding: 0, visibility: GPUShaderStage.COMPUTE, texture: { sampleType: 'unfilterable-float', multisampled: true } }] });
+  await attempt('cssm2-msaa lookup (multisampled map)', () =>
+    d.createComputePipeline({
+      layout: d.createPipelineLayout({ bindGroupLayouts: [cssm.probeLayout, empty, empty, map] }),
+      compute: { module: lookup.module, entryPoint: 'cs_probe' },
+    }),
+  );
+  await attempt('cssm2-msaa target (4x Rgba16Float)', () =>
+    d.createTexture({ size: [64, 64], format: 'rgba16float', sampleCount: 4, usage: GPUTextureUsage.RENDER_ATTACHMENT | GPUTextureUsage.TEXTURE_BINDING }),
+  );
+  return out;
+}
+
+async function board(d) {
+  const draws = await loadObj('scenes/analytic/board.obj', fetchText);
+  return Cssm.create(d, draws);
+}
+
+const CAMERA = { position: [0, 15, 17], target: [0, 0, 2], fovY: (45 * Math.PI) / 180 };
+
+/**
+ * The page's own frames, offscreen: `frames` frames of each method; per method, the sRGB
+ * pixel of the image where each world point lands.
+ */
+async function renderOffscreen(cssm, frames, worldPoints) {
+  const out = {};
+  const view = await View.create(cssm, { width: 1280, height: 480 }, CAMERA);
+  out.size = [1280, 480];
+  for (const method of ['cssm2', 'wil78']) {
+    view.reset();
+    for (let k = 1; k <= frames; k++) view.render(method, k);
+    const { width, rgba } = await view.read();
+    out[`${method}_image`] = Array.from(rgba);
+    out[method] = worldPoints.map((p) => view.pixelOf(p)).map(([x, y]) => Array.from(rgba.subarray((y * width + x) * 4, (y * width + x) * 4 + 3)));
+  }
+  return out;
+}
+
+window.cssmSelfTest = async ({ featureLevel = 'core', seeds = 32, points = [], pixels = [] } = {}) => {
+  const { device: d, adapter } = await device(featureLevel);
+  const modules = await compileAll(d);
+  const result = { adapter, featureLevel, modules, probes: {}, msaa: [], error: null };
+  try {
+    const cssm = await board(d);
+    result.msaa = await msaaPipelines(d, cssm);
+    for (const method of ['cssm2', 'wil78']) result.probes[method] = await cssm.probe(method, points, seeds);
+    result.pixels = await renderOffscreen(cssm, 16, pixels);
+  } catch (e) {
+    result.error = String(e.message ?? e);
+  }
+  return result;
+};
+
+async function main() {
+  const { device: d, adapter } = await device('core');
+  const cssm = await board(d);
+  const view = await View.create(cssm, document.getElementById('view'), CAMERA);
+  // For the console: window.cssmView.cssm is the renderer.
+  window.cssmView = view;
+  let method = 'cssm2';
+  let seed = 1;
+  for (const r of document.querySelectorAll('input[name=method]')) {
+    r.addEventListener('change', () => {
+      method = r.value;
+      view.reset();
+    });
+  }
+  const animate = document.getElementById('animate');
+  const frame = () => {
+    if (animate.checked || view.frames === 0) {
+      view.render(method, seed);
+      seed += 1;
+    }
+    say(`adapter: ${adapter}\nmethod: ${method}, frame ${view.frames}, seed ${seed - 1}`);
+    requestAnimationFrame(frame);
+  };
+  requestAnimationFrame(frame);
+}
+
+if (!new URLSearchParams(location.search).has('test')) {
+  main().catch((e) => {
+    say(`error: ${e.message ?? e}`);
+    console.error(e);
+  });
+} else {
+  say('test mode: waiting for cssmSelfTest');
+}

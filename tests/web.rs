@@ -1,0 +1,42 @@
+//! The web example (examples/web) in a real browser: runs tests/web/run.mjs, which drives
+//! headless Chromium (WebGPU on SwiftShader) through playwright-core, in core and compatibility
+//! mode, and asserts module compilation, pipeline creation and probed visibility (see its
+//! header). Needs Chromium and `npm ci` (scripts/setup.sh --browser installs both); skipped with
+//! a note where they are absent, required in CI.
+
+use std::path::Path;
+use std::process::Command;
+
+#[test]
+fn the_web_example_runs_in_headless_chromium() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let chromium = ["/usr/bin/chromium", "/usr/bin/chromium-browser"]
+        .into_iter()
+        .find(|p| Path::new(p).exists());
+    let playwright = root
+        .join("node_modules/playwright-core/package.json")
+        .exists();
+    let (Some(chromium), true) = (chromium, playwright) else {
+        assert!(
+            std::env::var_os("CI").is_none(),
+            "CI must run the browser test: Chromium {chromium:?}, playwright-core installed: {playwright}"
+        );
+        eprintln!("SKIPPED: the browser test needs Chromium and playwright-core (scripts/setup.sh --browser)");
+        return;
+    };
+    let output = Command::new("node")
+        .arg(root.join("tests/web/run.mjs"))
+        .args(["--chromium", chromium])
+        .current_dir(root)
+        .output()
+        .expect("node runs");
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    eprintln!("{stdout}{stderr}");
+    assert!(
+        output.status.success(),
+        "the web example failed in Chromium ({}):\n{stderr}",
+        output.status
+    );
+    assert!(stdout.contains("every check passed"), "{stdout}");
+}
