@@ -245,3 +245,65 @@ fn malformed_particle_lines_and_fog_tables_name_the_file_and_line() {
     let e = load_err(&s);
     assert!(e.contains("t.toml") && e.contains("nowhere.png"), "{e}");
 }
+
+#[test]
+fn a_readback_that_times_out_is_an_error_naming_the_wait() {
+    let ctx = common::context();
+    let scene = common::load("scenes/bottles/bottles.toml");
+    let gpu_scene = cssm::gpu_scene::GpuScene::upload(&ctx, &scene).unwrap();
+    ctx.wait("upload").unwrap();
+    let method = cssm::methods::create(
+        "cssm2",
+        &ctx,
+        &gpu_scene,
+        &cssm::methods::MethodOptions {
+            shadow_map_size: 4096,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    // Two frames of work queued, then a wait of one nanosecond.
+    for seed in 0..2 {
+        method
+            .generate(
+                &ctx,
+                &gpu_scene,
+                &scene.shadow_light(),
+                seed,
+                &mut cssm::gpu::PassTimer::disabled(),
+            )
+            .unwrap();
+    }
+    ctx.set_timeout(std::time::Duration::from_nanos(1));
+    let e = format!("{:#}", ctx.wait("shadow readback").expect_err("timed out"));
+    assert!(
+        e.starts_with("shadow readback:") && e.contains("CSSM_GPU_TIMEOUT_S"),
+        "{e}"
+    );
+    ctx.set_timeout(std::time::Duration::from_secs(60));
+    ctx.wait("drain").unwrap();
+}
+
+#[test]
+fn a_lost_device_is_an_error_naming_the_pass_not_a_panic() {
+    let ctx = common::context();
+    let scene = common::load("scenes/analytic/analytic.toml");
+    let gpu_scene = cssm::gpu_scene::GpuScene::upload(&ctx, &scene).unwrap();
+    let method = cssm::methods::create("cssm2", &ctx, &gpu_scene, &Default::default()).unwrap();
+    ctx.device.destroy();
+    let r = method.generate(
+        &ctx,
+        &gpu_scene,
+        &scene.shadow_light(),
+        1,
+        &mut cssm::gpu::PassTimer::disabled(),
+    );
+    let r = r.and_then(|()| ctx.wait("after the device was destroyed"));
+    let e = format!("{:#}", r.expect_err("a destroyed device cannot render"));
+    // wgpu reports the loss at the next poll, so the error names the wait (or the pass, had the
+    // loss come before it was recorded).
+    assert!(
+        e.contains("device was lost") && (e.contains("cssm2") || e.starts_with("after the device")),
+        "{e}"
+    );
+}

@@ -18,8 +18,16 @@ pub struct GpuContext {
     pub info: wgpu::AdapterInfo,
     /// Errors that escaped every error scope (wgpu would otherwise panic on them).
     uncaptured: Arc<Mutex<Vec<String>>>,
+    /// Why the device was lost, once it has been (wgpu's device-lost callback).
+    lost: Arc<Mutex<Option<String>>>,
     shaders: Mutex<HashMap<String, wgpu::ShaderModule>>,
+    /// How long `wait` lets the GPU take (CSSM_GPU_TIMEOUT_S, default DEFAULT_TIMEOUT_S).
+    timeout: Mutex<std::time::Duration>,
 }
+
+/// A frame of the million-triangle scene takes about 12 s on lavapipe; ten minutes means a hung
+/// device, not a slow one.
+pub const DEFAULT_TIMEOUT_S: f64 = 600.0;
 
 impl GpuContext {
     /// Opens the first Vulkan adapter, else a GL one. `CSSM_BACKEND=vulkan|gl` forces one.
@@ -73,14 +81,31 @@ impl GpuContext {
         device.on_uncaptured_error(Arc::new(move |e: wgpu::Error| {
             sink.lock().unwrap().push(describe(&e));
         }));
+        let lost = Arc::new(Mutex::new(None));
+        let lost_sink = lost.clone();
+        device.set_device_lost_callback(move |reason, message| {
+            let detail = if message.is_empty() {
+                format!("{reason:?}")
+            } else {
+                format!("{reason:?}: {message}")
+            };
+            *lost_sink.lock().unwrap() = Some(detail);
+        });
         Ok(Self {
             adapter,
             device,
             queue,
             info,
             uncaptured,
+            lost,
             shaders: Mutex::new(HashMap::new()),
+            timeout: Mutex::new(timeout_from_env()?),
         })
+    }
+
+    /// Sets how long `wait` lets the GPU take before it reports a timeout.
+    pub fn set_timeout(&self, timeout: std::time::Duration) {
+        *self.timeout.lock().unwrap() = timeout;
     }
 
     /// One line naming the adapter, backend and driver, for reports.
@@ -115,6 +140,12 @@ impl GpuContext {
     }
 
     fn take_uncaptured(&self, what: &str) -> Result<()> {
+        if let Some(reason) = self.lost.lock().unwrap().clone() {
+            bail!(
+                "{what}: the GPU device was lost ({reason}); nothing after this point ran. A driver \
+                 reset or an out-of-memory device loses it: try a smaller shadow map or image"
+            );
+        }
         let mut errors = self.uncaptured.lock().unwrap();
         if errors.is_empty() {
             return Ok(());
@@ -125,9 +156,19 @@ impl GpuContext {
 
     /// Blocks until the queue is idle; device loss or a timeout becomes an error.
     pub fn wait(&self, what: &str) -> Result<()> {
+        let timeout = *self.timeout.lock().unwrap();
         self.device
-            .poll(wgpu::PollType::wait_indefinitely())
-            .map_err(|e| anyhow!("{what}: waiting for the GPU failed: {e}"))?;
+            .poll(wgpu::PollType::Wait {
+                submission_index: None,
+                timeout: Some(timeout),
+            })
+            .map_err(|e| match e {
+                wgpu::PollError::Timeout => anyhow!(
+                    "{what}: the GPU did not finish within {:.0} s (CSSM_GPU_TIMEOUT_S raises the limit; a smaller scene, shadow map or image lowers the work)",
+                    timeout.as_secs_f64()
+                ),
+                other => anyhow!("{what}: waiting for the GPU failed: {other}"),
+            })?;
         self.take_uncaptured(what)
     }
 
@@ -370,6 +411,21 @@ impl PassTimer {
             })
             .collect())
     }
+}
+
+fn timeout_from_env() -> Result<std::time::Duration> {
+    let seconds = match std::env::var("CSSM_GPU_TIMEOUT_S") {
+        Ok(v) => v
+            .trim()
+            .parse::<f64>()
+            .ok()
+            .filter(|s| s.is_finite() && *s > 0.0)
+            .with_context(|| {
+                format!("CSSM_GPU_TIMEOUT_S={v}: expected a positive number of seconds")
+            })?,
+        Err(_) => DEFAULT_TIMEOUT_S,
+    };
+    Ok(std::time::Duration::from_secs_f64(seconds))
 }
 
 /// A wgpu error with its whole source chain (its Display alone says only "Validation Error").

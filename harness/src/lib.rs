@@ -21,6 +21,7 @@ pub mod receivers;
 pub mod reference;
 pub mod render;
 pub mod scene;
+pub mod stress;
 pub mod text;
 pub mod validate;
 pub mod variants;

@@ -44,7 +44,8 @@ enum Command {
         /// A scene file (.toml) or a bare .obj.
         scene: PathBuf,
         /// CSV file of `x,y,z` lines (world-space points on surfaces), or `x,y,z,nx,ny,nz` with
-        /// the surface normal (for the slope-scaled depth bias; without it the constant bias).
+        /// the surface normal (for the slope-scaled depth bias; without it, the normal of the
+        /// surface under the point, found by the reference ray cast).
         #[arg(long)]
         points: PathBuf,
         #[command(flatten)]
@@ -168,6 +169,22 @@ enum Command {
         seeds: u32,
         /// Output folder.
         #[arg(long, default_value = "out/plots")]
+        out: PathBuf,
+    },
+    /// The numerical-stability sweep of docs/stability.md: acne, light leaks, the error of
+    /// stacked sheets and NaN/inf over light angles, formats, sheet counts and spacings, methods,
+    /// depth ranges, distance from the origin, map sizes, a spot light and extreme t and alpha;
+    /// one factor at a time around a base cell. Unsafe cells are results (the envelope's edge),
+    /// not failures.
+    Stress {
+        /// A short sweep (about a third of the cells), for a quick look.
+        #[arg(long)]
+        quick: bool,
+        /// Print one JSON record per cell instead of the table.
+        #[arg(long)]
+        json: bool,
+        /// Scratch folder for the generated cells.
+        #[arg(long, default_value = "out/stress")]
         out: PathBuf,
     },
     /// Validate every WGSL module with naga (and Tint, when node and `npm ci` are there).
@@ -443,6 +460,7 @@ fn main() -> ExitCode {
             seeds,
             out,
         }) => run_plot(&scene, &algos, &variant, seeds, &out),
+        Some(Command::Stress { quick, json, out }) => run_stress(quick, json, &out),
         Some(Command::Validate) => run_validate(),
         Some(Command::Generate { name, out }) => run_generate(&name, out),
     };
@@ -618,7 +636,7 @@ fn run_probe(
     seeds: u32,
     footprint: f32,
 ) -> Result<()> {
-    let points = probe::read_points(points_path)?;
+    let mut points = probe::read_points(points_path)?;
     if method_args.algo == "reference" {
         let mut scene = scene::config::load(scene_path)?;
         method_args.variant.apply(&mut scene)?;
@@ -635,6 +653,18 @@ fn run_probe(
         return Ok(());
     }
     let (scene, options, ctx) = open(scene_path, &method_args.variant)?;
+    if points.iter().any(|p| p.normal.is_none()) {
+        let reference = cssm::reference::Reference::new(&scene);
+        let (filled, missing) = probe::fill_normals(&reference, &mut points);
+        eprintln!(
+            "cssm: {filled} point(s) without a normal took the surface's under them (for the slope-scaled bias){}",
+            if missing > 0 {
+                format!("; {missing} lie on no surface and get the constant bias only")
+            } else {
+                String::new()
+            }
+        );
+    }
     let gpu_scene = GpuScene::upload(&ctx, &scene)?;
     let method = methods::create(&method_args.algo, &ctx, &gpu_scene, &options)?;
     eprintln!(
@@ -967,6 +997,27 @@ fn run_measure(
                 }
             }
         }
+    }
+    Ok(())
+}
+
+fn run_stress(quick: bool, json: bool, out: &Path) -> Result<()> {
+    let ctx = GpuContext::new()?;
+    eprintln!("cssm: adapter {}", ctx.adapter_summary());
+    let rows = cssm::stress::sweep(&ctx, out, quick, |i, n, what| {
+        eprintln!("cssm: stress cell {}/{n}: {what}", i + 1);
+    });
+    if json {
+        print_json(&rows)?;
+    } else {
+        println!(
+            "adapter {}; {} seeds per cell; safe: acne and leak <= {}, stack error <= {} standard errors, no NaN/inf\n",
+            ctx.adapter_summary(),
+            16,
+            cssm::stress::ACNE_LEAK_LIMIT,
+            cssm::stress::STACK_LIMIT_SE
+        );
+        print!("{}", cssm::stress::table(&rows));
     }
     Ok(())
 }

@@ -305,3 +305,23 @@ pub fn probe(
         seeds: options.seeds,
     })
 }
+
+/// Gives every point without a normal the normal of the surface under it (the reference's
+/// `surface_normal`), so its depth bias is slope-scaled as the camera pass's would be: without
+/// one, a floor lit at 45 degrees self-shadows in 4 of 13 taps. Returns (filled, not found).
+pub fn fill_normals(
+    reference: &crate::reference::Reference,
+    points: &mut [ProbePoint],
+) -> (usize, usize) {
+    let (mut filled, mut missing) = (0, 0);
+    for p in points.iter_mut().filter(|p| p.normal.is_none()) {
+        match reference.surface_normal(p.position) {
+            Some(n) => {
+                p.normal = Some(n);
+                filled += 1;
+            }
+            None => missing += 1,
+        }
+    }
+    (filled, missing)
+}

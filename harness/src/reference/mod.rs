@@ -188,6 +188,26 @@ impl Reference {
         best.map(|(t, c)| (origin + dir * t, c))
     }
 
+    /// The unit normal (turned towards the light) of the surface through `p`, found by a short
+    /// ray through p along the light; None where no surface passes within 1/1000 of the scene's
+    /// extent of p along that ray (p off every surface, or a surface edge-on to the light).
+    pub fn surface_normal(&self, p: Vec3) -> Option<Vec3> {
+        let (dir, _) = self.towards_light(p);
+        let reach = self.epsilon * 10.0;
+        let origin = p + dir * reach;
+        let mut best: Option<(f32, Vec3)> = None;
+        self.bvh
+            .for_each_hit(origin, -dir, 0.0, 2.0 * reach, |tri, t, _, _| {
+                let miss = (t - reach).abs();
+                if best.is_none_or(|(b, _)| miss < b) {
+                    best = Some((miss, (tri.b - tri.a).cross(tri.c - tri.a)));
+                }
+                true
+            });
+        let n = best?.1.normalize_or_zero();
+        (n != Vec3::ZERO).then(|| if n.dot(dir) < 0.0 { -n } else { n })
+    }
+
     /// The casters the ray from `p` to the light crosses, nearest the receiver first.
     pub fn casters_towards_light(&self, p: Vec3) -> Vec<u32> {
         let (dir, t1) = self.towards_light(p);
