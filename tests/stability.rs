@@ -102,7 +102,7 @@ fn probe_points_without_normals_take_the_surfaces_and_do_not_self_shadow() {
     // normal) the open floor self-shadows in several of the 13 taps, as the first probe shows.
     let mut scene = load("scenes/analytic/analytic.toml");
     scene.light.kind = cssm::scene::LightKind::Directional {
-        direction: Vec3::new(0.7071, -0.7071, 0.0),
+        direction: Vec3::new(1.0, -1.0, 0.0).normalize(),
     };
     let reference = cssm::reference::Reference::new(&scene);
     let open: Vec<Vec3> = (0..6)
