@@ -365,14 +365,13 @@ fn figure_6_the_smoke_darkens_towards_the_bottom() {
         .collect();
     let ctx = context();
     let r = probe_scene(&ctx, &scene, "cssm2", &options(&scene), &points, SEEDS);
-    let bias = scene.depth_bias();
     for (c, _) in columns.iter().enumerate() {
         let mut previous = f32::INFINITY;
         for (k, &y) in heights.iter().enumerate() {
             let i = c * heights.len() + k;
             let p = points[i];
-            let b = scene.receiver_bias(bias, p, None);
-            let expected = reference.cssm2_expectation(&scene, p, scene.shadow_map_size, 1.0, b);
+            let expected =
+                reference.cssm2_expectation(&scene, p, None, scene.shadow_map_size, 1.0, 1.0);
             assert_expected_binomial(&r, i, expected, 13.0, "inside the smoke");
             // Monotone: more smoke above every lower point (in expectation, exactly).
             assert!(

@@ -114,10 +114,9 @@ fn sibenik_rose_window_throws_its_colours_onto_the_nave_floor() {
     let ctx = context();
     let r = probe_up(&ctx, &scene, "cssm2", &points, SEEDS);
     let mut coloured = 0;
-    let bias = scene.depth_bias();
     for (i, p) in points.iter().enumerate() {
-        let b = scene.receiver_bias(bias, *p, Some(Vec3::Y));
-        let expected = reference.cssm2_expectation(&scene, *p, scene.shadow_map_size, 1.0, b);
+        let expected =
+            reference.cssm2_expectation(&scene, *p, Some(Vec3::Y), scene.shadow_map_size, 1.0, 1.0);
         if expected.max_element() - expected.min_element() > 0.1 {
             coloured += 1;
         }

@@ -53,6 +53,8 @@ fn every_colour_format_is_exact_outside_and_unbiased_under_a_stack() {
 
 #[test]
 fn the_answers_do_not_depend_on_where_the_scene_sits() {
+    // 1e5: f32 positions round by 0.008 there, which the default bias's rounding term covers
+    // (Scene::position_rounding_depth).
     for offset in [0.0, 1e5] {
         let cell = Cell {
             offset,
@@ -73,6 +75,59 @@ fn a_spot_lights_perspective_depth_has_no_leaks_or_nan() {
     assert!(row.error.is_none(), "{:?}", row.error);
     assert_eq!(row.non_finite, 0);
     assert_eq!(row.leak, 0.0);
+    // Perspective depth is not linear in the plane: the receiver plane comes from the
+    // gradient at the point, so this checks that first order is enough across 13 taps.
+    assert_eq!(row.acne, 0.0);
+}
+
+/// The receiver-plane bias resolves sheets 0.01 apart (light 60 degrees up, depth range about
+/// 20 units) at a receiver on a sheet: each sheet t = 0.5, so one the bias hid would double
+/// the light, tens of standard errors here. The constant-plus-slope bias this replaced was 11.5
+/// standard errors off on 16 sheets 0.01 apart (docs/stability.md).
+#[test]
+fn receivers_inside_a_stack_see_exactly_the_sheets_above() {
+    let ctx = context();
+    for (algo, format, gap) in [
+        ("cssm2", wgpu::TextureFormat::Rgba16Float, 0.01),
+        ("cssm2", wgpu::TextureFormat::Rgba32Float, 0.001),
+        ("cssm1", wgpu::TextureFormat::Rgba16Float, 0.01),
+    ] {
+        let name = format!("{algo} {format:?} gap {gap}");
+        let cell = Cell {
+            algo,
+            format,
+            sheets: 8,
+            gap,
+            sheet_material: Some((0.5, 1.0)),
+            ..Cell::default()
+        };
+        let row = run_cell(&ctx, &cell, &scratch("inside"), "test", &name);
+        assert!(row.error.is_none(), "{name}: {:?}", row.error);
+        let inside = row.inside_stack_se.expect("receivers on the sheets");
+        assert!(
+            inside <= cssm::stress::STACK_LIMIT_SE,
+            "{name}: {inside} standard errors off on the sheets"
+        );
+        assert_eq!(
+            (row.acne, row.leak, row.non_finite),
+            (0.0, 0.0, 0),
+            "{name}"
+        );
+    }
+}
+
+/// A floor lit 5 degrees above the horizon (tan 85 = 11: the plane's depth changes by 11
+/// texels' worth per texel) neither self-shadows nor leaks under the box.
+#[test]
+fn grazing_light_neither_self_shadows_nor_leaks() {
+    let cell = Cell {
+        elevation_deg: 5.0,
+        ..Cell::default()
+    };
+    let ctx = context();
+    let row = run_cell(&ctx, &cell, &scratch("grazing"), "test", "grazing");
+    assert!(row.error.is_none(), "{:?}", row.error);
+    assert_eq!((row.acne, row.leak, row.non_finite), (0.0, 0.0, 0));
 }
 
 #[test]

@@ -23,7 +23,7 @@ use glam::Vec3;
 
 const SEEDS: u32 = 32;
 
-/// Every 7th of the camera's lit shading points, with its normal (for the slope-scaled bias),
+/// Every 7th of the camera's lit shading points, with its normal (for the receiver-plane bias),
 /// that faces the light within 60 degrees (grazing receivers are the stress sweep's subject).
 fn shading_points(ctx: &GpuContext, scene: &Scene) -> Vec<ProbePoint> {
     let mut s = scene.clone();
@@ -87,13 +87,18 @@ fn uniform_points(ctx: &GpuContext, scene: &Scene, max: usize) -> Vec<(ProbePoin
 fn check_scene(scene: &Scene, name: &str, min_expected_partial: usize, min_uniform_partial: usize) {
     let ctx = context();
     let reference = Reference::new(scene);
-    let bias = scene.depth_bias();
     // Points where a caster lies within the depth bias of the receiver (a bottle's base on the
     // ground) are ambiguous: which side of the bias its fragments fall on depends on rounding.
     // Kept: points whose expectation is the same for half and twice the bias.
     let expectation = |p: &ProbePoint, scale: f32| {
-        let b = scale * scene.receiver_bias(bias, p.position, p.normal);
-        reference.cssm2_expectation(scene, p.position, scene.shadow_map_size, 1.0, b)
+        reference.cssm2_expectation(
+            scene,
+            p.position,
+            p.normal,
+            scene.shadow_map_size,
+            1.0,
+            scale,
+        )
     };
     let expected: Vec<(ProbePoint, Vec3)> = shading_points(&ctx, scene)
         .into_iter()

@@ -8,8 +8,8 @@
 //   const CSSM1_MAX_WAVELENGTHS: u32
 //   fn cssm1_wavelength_nm(i: u32, count: u32) -> f32
 //   fn cssm1_band(i: u32, count: u32) -> u32
-//   fn cssm1_visibility(depth_maps: texture_depth_2d_array, compare_sampler: sampler_comparison, count: u32, s: vec3f, depth_bias: f32) -> vec3f
-//   fn cssm1_shadowed_light_color(depth_maps: texture_depth_2d_array, compare_sampler: sampler_comparison, count: u32, s: vec3f, light_color: vec3f, depth_bias: f32) -> vec3f
+//   fn cssm1_visibility(depth_maps: texture_depth_2d_array, compare_sampler: sampler_comparison, count: u32, s: vec3f, depth_gradient: vec2f, depth_bias: f32) -> vec3f
+//   fn cssm1_shadowed_light_color(depth_maps: texture_depth_2d_array, compare_sampler: sampler_comparison, count: u32, s: vec3f, depth_gradient: vec2f, light_color: vec3f, depth_bias: f32) -> vec3f
 // bindings: none (library module). One layer per wavelength (layer i = wavelength i).
 // conventions: see shadow_space.wgsl. Wavelength sampling (the kit's rule, not the paper's): count
 //   samples at the centres of equal bins over 400-700 nm, lambda_i = 400 + 300 (i + 0.5) / count.
@@ -36,19 +36,19 @@ fn cssm1_band(i: u32, count: u32) -> u32 {
     return 0u;
 }
 
-fn cssm1_visibility(depth_maps: texture_depth_2d_array, compare_sampler: sampler_comparison, count: u32, s: vec3f, depth_bias: f32) -> vec3f {
+fn cssm1_visibility(depth_maps: texture_depth_2d_array, compare_sampler: sampler_comparison, count: u32, s: vec3f, depth_gradient: vec2f, depth_bias: f32) -> vec3f {
     var sum = vec3f(0.0);
     var samples = vec3f(0.0);
     let n = min(count, CSSM1_MAX_WAVELENGTHS);
     for (var i = 0u; i < n; i++) {
         let band = cssm1_band(i, n);
-        let v = pcf9_visibility_layer(depth_maps, compare_sampler, i, s, depth_bias);
+        let v = pcf9_visibility_layer(depth_maps, compare_sampler, i, s, depth_gradient, depth_bias);
         sum[band] += v;
         samples[band] += 1.0;
     }
     return sum / max(samples, vec3f(1.0));
 }
 
-fn cssm1_shadowed_light_color(depth_maps: texture_depth_2d_array, compare_sampler: sampler_comparison, count: u32, s: vec3f, light_color: vec3f, depth_bias: f32) -> vec3f {
-    return light_color * cssm1_visibility(depth_maps, compare_sampler, count, s, depth_bias);
+fn cssm1_shadowed_light_color(depth_maps: texture_depth_2d_array, compare_sampler: sampler_comparison, count: u32, s: vec3f, depth_gradient: vec2f, light_color: vec3f, depth_bias: f32) -> vec3f {
+    return light_color * cssm1_visibility(depth_maps, compare_sampler, count, s, depth_gradient, depth_bias);
 }

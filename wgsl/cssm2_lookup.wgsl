@@ -9,8 +9,8 @@
 //   const CSSM2_TAP_COUNT: u32
 //   override CSSM2_FILTER: u32
 //   fn cssm2_tap_offset(i: u32) -> vec2f
-//   fn cssm2_visibility_grad(shadow_map: texture_2d<f32>, s: vec3f, ds_dx: vec2f, ds_dy: vec2f, depth_bias: f32) -> vec3f
-//   fn cssm2_shadowed_light_color_grad(shadow_map: texture_2d<f32>, s: vec3f, ds_dx: vec2f, ds_dy: vec2f, light_color: vec3f, depth_bias: f32) -> vec3f
+//   fn cssm2_visibility_grad(shadow_map: texture_2d<f32>, s: vec3f, ds_dx: vec2f, ds_dy: vec2f, depth_gradient: vec2f, depth_bias: f32) -> vec3f
+//   fn cssm2_shadowed_light_color_grad(shadow_map: texture_2d<f32>, s: vec3f, ds_dx: vec2f, ds_dy: vec2f, depth_gradient: vec2f, light_color: vec3f, depth_bias: f32) -> vec3f
 //   fn cssm2_shadowed_light_color(shadow_map: texture_2d<f32>, s: vec3f, light_color: vec3f, depth_bias: f32) -> vec3f
 // bindings: none (library module): the shadow map is a parameter, bind it as texture_2d<f32>
 //   (Rgba16Float, Rgb10a2Unorm or Rgba32Float). No sampler: every tap is a single texel
@@ -20,12 +20,12 @@
 //   measured in docs/accuracy.md). The default, 0, is the paper's filter.
 // conventions: see shadow_space.wgsl. s = (u, v, depth) is the receiver's shadow coordinate;
 //   ds_dx, ds_dy are d(s.xy)/d(screen x, y) in UV units per pixel (what dpdx(s.xy) returns).
-//   depth_bias (light-depth units, >= 0) is subtracted from the receiver's depth before the
-//   compare, so a surface does not shadow itself through depth quantisation (Rgba16Float keeps
-//   11 mantissa bits: 2^-11 steps for depths in [0.5, 1)). Taps outside the map are lit.
-//   cssm2_shadowed_light_color calls dpdx/dpdy, so WGSL requires it in uniform control flow of a
-//   fragment shader (Tint enforces this); anywhere else use the _grad entry with derivatives you
-//   computed (analytically, or with dpdx at the top of the shader before branching).
+//   depth_gradient and depth_bias: the receiver-plane bias of shadow_space.wgsl; depth_bias
+//   covers depth quantisation (Rgba16Float keeps 11 mantissa bits: 2^-11 steps for depths in
+//   [0.5, 1)). Taps outside the map are lit. cssm2_shadowed_light_color calls dpdx/dpdy (for the
+//   jitter and the receiver plane), so WGSL requires it in uniform control flow of a fragment
+//   shader (Tint enforces this); anywhere else use the _grad entry with derivatives you computed
+//   (analytically, or with dpdx at the top of the shader before branching).
 
 const CSSM2_TAP_COUNT: u32 = 13u;
 
@@ -67,7 +67,7 @@ fn cssm2_tap_bilinear(shadow_map: texture_2d<f32>, map_size: vec2i, texel: vec2f
 }
 
 // Visibility I / L in [0, 1]^3 with explicit derivatives (safe in any control flow and stage).
-fn cssm2_visibility_grad(shadow_map: texture_2d<f32>, s: vec3f, ds_dx: vec2f, ds_dy: vec2f, depth_bias: f32) -> vec3f {
+fn cssm2_visibility_grad(shadow_map: texture_2d<f32>, s: vec3f, ds_dx: vec2f, ds_dy: vec2f, depth_gradient: vec2f, depth_bias: f32) -> vec3f {
     if (!shadow_coord_in_map(s)) {
         return vec3f(1.0);
     }
@@ -76,10 +76,13 @@ fn cssm2_visibility_grad(shadow_map: texture_2d<f32>, s: vec3f, ds_dx: vec2f, ds
     let s_texels = s.xy * size;
     // Eq. 2: every tap shares the same micro-offset delta(s_xy).
     let delta = cssm_jitter_texels(cssm_jitter_numerator(s_texels, s.xy), ds_dx * size, ds_dy * size);
-    let receiver_depth = s.z - depth_bias;
+    // A single-texel tap reads the plane up to half a texel from the tap, a bilinear one a texel.
+    let reach = select(0.5, 1.0, CSSM2_FILTER == 1u);
     var lit = vec3f(0.0);
     for (var i = 0u; i < CSSM2_TAP_COUNT; i++) {
-        let p = s_texels + cssm2_tap_offset(i) + delta;
+        let offset = cssm2_tap_offset(i) + delta;
+        let p = s_texels + offset;
+        let receiver_depth = shadow_tap_depth(s, depth_gradient, offset, size, reach, depth_bias);
         if (CSSM2_FILTER == 1u) {
             lit += cssm2_tap_bilinear(shadow_map, map_size, p, receiver_depth);
         } else {
@@ -90,12 +93,15 @@ fn cssm2_visibility_grad(shadow_map: texture_2d<f32>, s: vec3f, ds_dx: vec2f, ds
 }
 
 // shadowedLightColor with explicit derivatives: L * I.
-fn cssm2_shadowed_light_color_grad(shadow_map: texture_2d<f32>, s: vec3f, ds_dx: vec2f, ds_dy: vec2f, light_color: vec3f, depth_bias: f32) -> vec3f {
-    return light_color * cssm2_visibility_grad(shadow_map, s, ds_dx, ds_dy, depth_bias);
+fn cssm2_shadowed_light_color_grad(shadow_map: texture_2d<f32>, s: vec3f, ds_dx: vec2f, ds_dy: vec2f, depth_gradient: vec2f, light_color: vec3f, depth_bias: f32) -> vec3f {
+    return light_color * cssm2_visibility_grad(shadow_map, s, ds_dx, ds_dy, depth_gradient, depth_bias);
 }
 
-// shadowedLightColor with screen-space derivatives of s.xy: call from uniform control flow in a
-// fragment shader (before any discard or branch on varying data).
+// shadowedLightColor with screen-space derivatives of s (the jitter's footprint and the receiver
+// plane): call from uniform control flow in a fragment shader (before any discard or branch on
+// varying data).
 fn cssm2_shadowed_light_color(shadow_map: texture_2d<f32>, s: vec3f, light_color: vec3f, depth_bias: f32) -> vec3f {
-    return cssm2_shadowed_light_color_grad(shadow_map, s, dpdx(s.xy), dpdy(s.xy), light_color, depth_bias);
+    let ds_dx = dpdx(s);
+    let ds_dy = dpdy(s);
+    return cssm2_shadowed_light_color_grad(shadow_map, s, ds_dx.xy, ds_dy.xy, shadow_depth_gradient(ds_dx, ds_dy), light_color, depth_bias);
 }

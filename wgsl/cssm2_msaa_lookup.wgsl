@@ -6,7 +6,7 @@
 // requires: shadow_space.wgsl shadow_jitter.wgsl cssm2_lookup.wgsl
 // provides:
 //   fn cssm2_msaa_sample_of_quadrant(quadrant: vec2u) -> i32
-//   fn cssm2_msaa_visibility_grad(shadow_map: texture_multisampled_2d<f32>, s: vec3f, ds_dx: vec2f, ds_dy: vec2f, depth_bias: f32) -> vec3f
+//   fn cssm2_msaa_visibility_grad(shadow_map: texture_multisampled_2d<f32>, s: vec3f, ds_dx: vec2f, ds_dy: vec2f, depth_gradient: vec2f, depth_bias: f32) -> vec3f
 //   fn cssm2_msaa_shadowed_light_color(shadow_map: texture_multisampled_2d<f32>, s: vec3f, light_color: vec3f, depth_bias: f32) -> vec3f
 // bindings: none (library module); bind the multisampled colour target as
 //   texture_multisampled_2d<f32> (unfilterable-float).
@@ -21,7 +21,7 @@ fn cssm2_msaa_sample_of_quadrant(quadrant: vec2u) -> i32 {
     return samples[min(quadrant.y, 1u) * 2u + min(quadrant.x, 1u)];
 }
 
-fn cssm2_msaa_visibility_grad(shadow_map: texture_multisampled_2d<f32>, s: vec3f, ds_dx: vec2f, ds_dy: vec2f, depth_bias: f32) -> vec3f {
+fn cssm2_msaa_visibility_grad(shadow_map: texture_multisampled_2d<f32>, s: vec3f, ds_dx: vec2f, ds_dy: vec2f, depth_gradient: vec2f, depth_bias: f32) -> vec3f {
     if (!shadow_coord_in_map(s)) {
         return vec3f(1.0);
     }
@@ -29,10 +29,12 @@ fn cssm2_msaa_visibility_grad(shadow_map: texture_multisampled_2d<f32>, s: vec3f
     let size = 2.0 * vec2f(pixels);
     let s_texels = s.xy * size;
     let delta = cssm_jitter_texels(cssm_jitter_numerator(s_texels, s.xy), ds_dx * size, ds_dy * size);
-    let receiver_depth = s.z - depth_bias;
     var lit = vec3f(0.0);
     for (var i = 0u; i < CSSM2_TAP_COUNT; i++) {
-        let p = s_texels + cssm2_tap_offset(i) + delta;
+        let offset = cssm2_tap_offset(i) + delta;
+        let p = s_texels + offset;
+        // The sample read lies within a full-resolution texel of the tap on each axis.
+        let receiver_depth = shadow_tap_depth(s, depth_gradient, offset, size, 1.0, depth_bias);
         let ij = vec2i(floor(p * 0.5));
         if (any(ij < vec2i(0)) || any(ij >= pixels)) {
             lit += vec3f(1.0);
@@ -47,5 +49,7 @@ fn cssm2_msaa_visibility_grad(shadow_map: texture_multisampled_2d<f32>, s: vec3f
 
 // With screen-space derivatives: call from uniform control flow in a fragment shader.
 fn cssm2_msaa_shadowed_light_color(shadow_map: texture_multisampled_2d<f32>, s: vec3f, light_color: vec3f, depth_bias: f32) -> vec3f {
-    return light_color * cssm2_msaa_visibility_grad(shadow_map, s, dpdx(s.xy), dpdy(s.xy), depth_bias);
+    let ds_dx = dpdx(s);
+    let ds_dy = dpdy(s);
+    return light_color * cssm2_msaa_visibility_grad(shadow_map, s, ds_dx.xy, ds_dy.xy, shadow_depth_gradient(ds_dx, ds_dy), depth_bias);
 }

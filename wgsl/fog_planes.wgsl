@@ -61,9 +61,9 @@ fn fs_fog_plane(in: FogVaryings) -> @location(0) vec4f {
     let p = in.world_position;
     let d = in.depth_spacing.x;
     let s = receiver_shadow_coord(view, p);
-    let dx = receiver_shadow_delta(view, p, s, fog.camera_right.xyz * (2.0 * d * view.viewport.z));
-    let dy = receiver_shadow_delta(view, p, s, fog.camera_up.xyz * (-2.0 * d * view.viewport.w));
-    let visibility = shadow_visibility(s, dx, dy, receiver_depth_bias(view, 1.0));
+    let dx = receiver_shadow_delta(view, p, s, fog.camera_right.xyz * (2.0 * d * view.viewport.z)).xy;
+    let dy = receiver_shadow_delta(view, p, s, fog.camera_up.xyz * (-2.0 * d * view.viewport.w)).xy;
+    let visibility = shadow_visibility(s, dx, dy, vec2f(0.0), receiver_depth_bias(view));
     // The slab between this plane and the next, along the view ray through this pixel.
     let along_ray = in.depth_spacing.y * length(p - view.camera_position.xyz) / d;
     return vec4f(fog_inscatter(view, fog, p, visibility, along_ray), 1.0);

@@ -48,9 +48,9 @@ fn fs_fog_raymarch(@builtin(position) frag_coord: vec4f) -> @location(0) vec4f {
         let p = eye + dir * t;
         let s = receiver_shadow_coord(view, p);
         let depth = t * cos_axis;
-        let dx = receiver_shadow_delta(view, p, s, fog.camera_right.xyz * (2.0 * depth * view.viewport.z));
-        let dy = receiver_shadow_delta(view, p, s, fog.camera_up.xyz * (-2.0 * depth * view.viewport.w));
-        let visibility = shadow_visibility(s, dx, dy, receiver_depth_bias(view, 1.0));
+        let dx = receiver_shadow_delta(view, p, s, fog.camera_right.xyz * (2.0 * depth * view.viewport.z)).xy;
+        let dy = receiver_shadow_delta(view, p, s, fog.camera_up.xyz * (-2.0 * depth * view.viewport.w)).xy;
+        let visibility = shadow_visibility(s, dx, dy, vec2f(0.0), receiver_depth_bias(view));
         radiance += fog_inscatter(view, fog, p, visibility, step);
     }
     return vec4f(radiance, 1.0);

@@ -69,7 +69,7 @@ fn particle_camera_vertex(vertex_index: u32, particle: ParticleInstance) -> Part
 fn particle_light(p: vec3f, center: vec3f, ds_dx: vec2f, ds_dy: vec2f) -> vec3f {
     let on_plane = particle_on_light_plane(p, center, receiver_to_light(view, center));
     let s = receiver_shadow_coord(view, on_plane);
-    let visibility = shadow_visibility(s, ds_dx, ds_dy, receiver_depth_bias(view, 1.0));
+    let visibility = shadow_visibility(s, ds_dx, ds_dy, vec2f(0.0), receiver_depth_bias(view));
     return receiver_in_cone(view, on_plane) * view.light_color.rgb * visibility;
 }
 
@@ -89,8 +89,8 @@ fn vs_particle_vertex_lit(@builtin(vertex_index) vertex_index: u32, particle: Pa
     let p = particle_on_light_plane(node, center, to_light);
     let s = receiver_shadow_coord(view, p);
     let step = 0.25 * particle.center_radius.w;
-    let ds_dx = receiver_shadow_delta(view, p, s, basis[0] * step);
-    let ds_dy = receiver_shadow_delta(view, p, s, basis[1] * step);
+    let ds_dx = receiver_shadow_delta(view, p, s, basis[0] * step).xy;
+    let ds_dy = receiver_shadow_delta(view, p, s, basis[1] * step).xy;
     out.vertex_light = particle_light(node, center, ds_dx, ds_dy);
     return out;
 }

@@ -8,13 +8,14 @@
 // provides:
 //   const PCF9_TAP_COUNT: u32
 //   fn pcf9_tap_offset(i: u32) -> vec2f
-//   fn pcf9_visibility(depth_map: texture_depth_2d, compare_sampler: sampler_comparison, s: vec3f, depth_bias: f32) -> f32
-//   fn pcf9_visibility_layer(depth_maps: texture_depth_2d_array, compare_sampler: sampler_comparison, layer: u32, s: vec3f, depth_bias: f32) -> f32
+//   fn pcf9_visibility(depth_map: texture_depth_2d, compare_sampler: sampler_comparison, s: vec3f, depth_gradient: vec2f, depth_bias: f32) -> f32
+//   fn pcf9_visibility_layer(depth_maps: texture_depth_2d_array, compare_sampler: sampler_comparison, layer: u32, s: vec3f, depth_gradient: vec2f, depth_bias: f32) -> f32
 // bindings: none (library module). Bind the depth map as texture_depth_2d (or _array) and a
 //   comparison sampler with compare Less, linear min/mag filtering and clamp-to-edge addressing.
 // conventions: see shadow_space.wgsl. The taps use textureSampleCompareLevel (level 0), which
 //   WGSL allows in every stage and any control flow (depth maps have one mip), so there is no
-//   uniformity requirement and no separate explicit-derivative entry.
+//   uniformity requirement and no separate explicit-derivative entry. depth_gradient, depth_bias:
+//   the receiver-plane bias of shadow_space.wgsl, reach 1 texel (bilinear PCF).
 
 const PCF9_TAP_COUNT: u32 = 9u;
 
@@ -30,27 +31,31 @@ fn pcf9_tap_offset(i: u32) -> vec2f {
 }
 
 // Fraction of the light reaching the receiver, in [0, 1].
-fn pcf9_visibility(depth_map: texture_depth_2d, compare_sampler: sampler_comparison, s: vec3f, depth_bias: f32) -> f32 {
+fn pcf9_visibility(depth_map: texture_depth_2d, compare_sampler: sampler_comparison, s: vec3f, depth_gradient: vec2f, depth_bias: f32) -> f32 {
     if (!shadow_coord_in_map(s)) {
         return 1.0;
     }
-    let texel = 1.0 / vec2f(textureDimensions(depth_map));
+    let size = vec2f(textureDimensions(depth_map));
     var lit = 0.0;
     for (var i = 0u; i < PCF9_TAP_COUNT; i++) {
-        lit += textureSampleCompareLevel(depth_map, compare_sampler, s.xy + pcf9_tap_offset(i) * texel, s.z - depth_bias);
+        let offset = pcf9_tap_offset(i);
+        let depth = shadow_tap_depth(s, depth_gradient, offset, size, 1.0, depth_bias);
+        lit += textureSampleCompareLevel(depth_map, compare_sampler, s.xy + offset / size, depth);
     }
     return lit / f32(PCF9_TAP_COUNT);
 }
 
 // The same filter on one layer of a depth-map array (CSSM1: one layer per wavelength).
-fn pcf9_visibility_layer(depth_maps: texture_depth_2d_array, compare_sampler: sampler_comparison, layer: u32, s: vec3f, depth_bias: f32) -> f32 {
+fn pcf9_visibility_layer(depth_maps: texture_depth_2d_array, compare_sampler: sampler_comparison, layer: u32, s: vec3f, depth_gradient: vec2f, depth_bias: f32) -> f32 {
     if (!shadow_coord_in_map(s)) {
         return 1.0;
     }
-    let texel = 1.0 / vec2f(textureDimensions(depth_maps));
+    let size = vec2f(textureDimensions(depth_maps));
     var lit = 0.0;
     for (var i = 0u; i < PCF9_TAP_COUNT; i++) {
-        lit += textureSampleCompareLevel(depth_maps, compare_sampler, s.xy + pcf9_tap_offset(i) * texel, layer, s.z - depth_bias);
+        let offset = pcf9_tap_offset(i);
+        let depth = shadow_tap_depth(s, depth_gradient, offset, size, 1.0, depth_bias);
+        lit += textureSampleCompareLevel(depth_maps, compare_sampler, s.xy + offset / size, layer, depth);
     }
     return lit / f32(PCF9_TAP_COUNT);
 }

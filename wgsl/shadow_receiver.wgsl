@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: MIT OR Apache-2.0
 // shadow_receiver.wgsl: what every receiver of a shadow-casting light needs besides the method's
 // visibility: the view and light uniforms, the light's direction and cone at a point, the depth
-// bias, and shadow-coordinate derivatives from world-space ones (for explicit-derivative lookups).
+// bias and the receiver plane, and shadow-coordinate steps from world-space ones (for
+// explicit-derivative lookups).
 // Paper: McGuire & Enderton 2011, sec. 3.2 (shadowedLightColor step 1: the projected shadow map
 //   coordinate), sec. 3.4 eq. 4 (the lookup's jitter needs d(s)/d(screen)).
 // requires: shadow_space.wgsl
@@ -9,16 +10,16 @@
 //   struct ReceiverView { clip_from_world: mat4x4f @0, world_from_clip: mat4x4f @64, light_from_world: mat4x4f @128, camera_position: vec4f @192, light_color: vec4f @208, light_position: vec4f @224, spot_direction: vec4f @240, ambient: vec4f @256, depth_bias: vec4f @272, viewport: vec4f @288 } (304 bytes)
 //   fn receiver_shadow_coord(view: ReceiverView, world_position: vec3f) -> vec3f
 //   fn receiver_world_from_ndc(view: ReceiverView, ndc: vec3f) -> vec3f
-//   fn receiver_shadow_delta(view: ReceiverView, world_position: vec3f, s: vec3f, world_delta: vec3f) -> vec2f
+//   fn receiver_shadow_delta(view: ReceiverView, world_position: vec3f, s: vec3f, world_delta: vec3f) -> vec3f
+//   fn receiver_depth_gradient(view: ReceiverView, world_position: vec3f, s: vec3f, normal: vec3f) -> vec2f
 //   fn receiver_to_light(view: ReceiverView, world_position: vec3f) -> vec3f
 //   fn receiver_in_cone(view: ReceiverView, world_position: vec3f) -> f32
-//   fn receiver_depth_bias(view: ReceiverView, cos_incidence: f32) -> f32
+//   fn receiver_depth_bias(view: ReceiverView) -> f32
 // bindings: none (library module); receivers bind ReceiverView at @group(0) @binding(0).
 // conventions: see shadow_space.wgsl. light_position: w = 0, xyz = unit vector towards a
 //   directional light; w = 1, xyz = the spot's position. spot_direction: xyz = unit direction the
-//   spot points along, w = cos(half cone angle) (-1 for directional lights). depth_bias: x
-//   constant, y slope-scaled (times tan of the incidence angle), z the largest bias, in
-//   light-depth units. viewport: (width, height, 1 / width, 1 / height) in pixels.
+//   spot points along, w = cos(half cone angle) (-1 for directional lights). depth_bias: x the
+//   constant bias in light-depth units (shadow_space.wgsl), yzw unused. viewport: (width, height, 1 / width, 1 / height) in pixels.
 
 struct ReceiverView {
     clip_from_world: mat4x4f,
@@ -46,10 +47,32 @@ fn receiver_world_from_ndc(view: ReceiverView, ndc: vec3f) -> vec3f {
     return p.xyz / p.w;
 }
 
-// d(s.xy) for a world-space step world_delta from world_position (whose coordinate is s): exact
-// for directional lights (the map is affine in world space), first order for spot lights.
-fn receiver_shadow_delta(view: ReceiverView, world_position: vec3f, s: vec3f, world_delta: vec3f) -> vec2f {
-    return receiver_shadow_coord(view, world_position + world_delta).xy - s.xy;
+// The change of s for a world-space step world_delta from world_position (whose coordinate is
+// s). Directional lights: the map is affine, so its linear part maps the step exactly and far
+// from the origin too (no difference of two large coordinates). Spot lights: first order.
+fn receiver_shadow_delta(view: ReceiverView, world_position: vec3f, s: vec3f, world_delta: vec3f) -> vec3f {
+    if (view.light_position.w <= 0.5) {
+        let d = (view.light_from_world * vec4f(world_delta, 0.0)).xyz;
+        return vec3f(0.5 * d.x, -0.5 * d.y, d.z);
+    }
+    return receiver_shadow_coord(view, world_position + world_delta) - s;
+}
+
+// The receiver plane's d(depth)/d(s.xy) from its normal (shadow_space.wgsl's depth bias), from
+// two tangent steps: no screen derivatives, so valid in any stage. Spot lights take steps of 1%
+// of the distance to the light (first order; exact in the limit).
+fn receiver_depth_gradient(view: ReceiverView, world_position: vec3f, s: vec3f, normal: vec3f) -> vec2f {
+    let n = normalize(normal);
+    let helper = select(vec3f(1.0, 0.0, 0.0), vec3f(0.0, 1.0, 0.0), abs(n.x) > 0.7);
+    let a = normalize(cross(n, helper));
+    let b = cross(n, a);
+    var step = 1.0;
+    if (view.light_position.w > 0.5) {
+        step = 0.01 * max(length(view.light_position.xyz - world_position), 1e-3);
+    }
+    let ds_a = receiver_shadow_delta(view, world_position, s, a * step);
+    let ds_b = receiver_shadow_delta(view, world_position, s, b * step);
+    return shadow_depth_gradient(ds_a, ds_b);
 }
 
 fn receiver_to_light(view: ReceiverView, world_position: vec3f) -> vec3f {
@@ -68,11 +91,8 @@ fn receiver_in_cone(view: ReceiverView, world_position: vec3f) -> f32 {
     return select(0.0, 1.0, dot(-to_light, view.spot_direction.xyz) >= view.spot_direction.w);
 }
 
-// Constant plus slope-scaled bias for a receiver whose normal makes angle theta with the light,
-// cos_incidence = |cos theta|: a sloped receiver's depth changes by tan(theta) texel sizes per
-// texel the filter reaches. Receivers without a normal (particles, fog) pass 1.
-fn receiver_depth_bias(view: ReceiverView, cos_incidence: f32) -> f32 {
-    let c = clamp(abs(cos_incidence), 0.0, 1.0);
-    let tan_theta = sqrt(max(1.0 - c * c, 0.0)) / max(c, 1e-3);
-    return min(view.depth_bias.x + view.depth_bias.y * tan_theta, view.depth_bias.z);
+// The constant bias; a sloped receiver's slope is the receiver plane's job
+// (receiver_depth_gradient), not a bigger constant.
+fn receiver_depth_bias(view: ReceiverView) -> f32 {
+    return view.depth_bias.x;
 }

@@ -6,6 +6,8 @@
 // provides:
 //   fn shadow_coord_from_light_clip(light_clip: vec4f) -> vec3f
 //   fn shadow_coord_in_map(s: vec3f) -> bool
+//   fn shadow_depth_gradient(ds_a: vec3f, ds_b: vec3f) -> vec2f
+//   fn shadow_tap_depth(s: vec3f, depth_gradient: vec2f, offset_texels: vec2f, map_size: vec2f, reach_texels: f32, depth_bias: f32) -> f32
 // bindings: none (library module)
 // conventions (stated once here for the whole kit):
 //   light_from_world   maps world space to the light's clip space with WebGPU's clip conventions:
@@ -16,6 +18,13 @@
 //   texel space        s.xy * map_size; texel (i, j) covers [i, i + 1) x [j, j + 1).
 //   depth maps         cleared to 1.0 (farthest). A stored depth greater than the receiver's depth
 //                      means the light reaches the receiver ("lit"), as GLSL shadow2D's LESS compare.
+//   depth bias         receiver-plane (Isidoro 2006, "Shadow mapping: GPU-based tips and
+//                      techniques", GDC): a tap at offset o texels compares against the receiver's
+//                      plane extended to it, s.z + depth_gradient . o / map_size, less the constant
+//                      depth_bias (format quantisation) and the plane's change over the distance from
+//                      the tap to the texel centres it reads (reach_texels: 0.5 for one texel, 1 for
+//                      bilinear PCF). depth_gradient = d(depth)/d(s.xy) of the receiver's tangent
+//                      plane; vec2f(0.0) where there is none (particles, fog): constant bias only.
 
 // Projects a light-clip-space position to the shadow coordinate s = (u, v, depth).
 fn shadow_coord_from_light_clip(light_clip: vec4f) -> vec3f {
@@ -27,4 +36,24 @@ fn shadow_coord_from_light_clip(light_clip: vec4f) -> vec3f {
 // by every lookup in the kit, as an unshadowed light would treat them.
 fn shadow_coord_in_map(s: vec3f) -> bool {
     return all(s >= vec3f(0.0)) && all(s <= vec3f(1.0));
+}
+
+// d(depth)/d(s.xy) of the plane through two independent steps ds_a, ds_b of the shadow coordinate
+// (screen derivatives dpdx(s), dpdy(s), or two tangent steps): solves [ds_a.xy ds_b.xy] g' = (ds_a.z,
+// ds_b.z) for g = g'. Steps that do not span a plane (an edge-on receiver) give 0.
+fn shadow_depth_gradient(ds_a: vec3f, ds_b: vec3f) -> vec2f {
+    let det = ds_a.x * ds_b.y - ds_b.x * ds_a.y;
+    let scale = max(dot(ds_a.xy, ds_a.xy), dot(ds_b.xy, ds_b.xy));
+    if (!(abs(det) > 1e-6 * scale) || !(scale > 0.0)) {
+        return vec2f(0.0);
+    }
+    let g = vec2f(ds_b.y * ds_a.z - ds_a.y * ds_b.z, ds_a.x * ds_b.z - ds_b.x * ds_a.z) / det;
+    // NaN or inf (overflow) falls back to the constant bias.
+    return select(vec2f(0.0), g, all(abs(g) < vec2f(1e30)));
+}
+
+// The depth a tap offset_texels from s compares against (the depth-bias convention above).
+fn shadow_tap_depth(s: vec3f, depth_gradient: vec2f, offset_texels: vec2f, map_size: vec2f, reach_texels: f32, depth_bias: f32) -> f32 {
+    let g = depth_gradient / map_size;
+    return s.z + dot(g, offset_texels) - reach_texels * (abs(g.x) + abs(g.y)) - depth_bias;
 }

@@ -6,22 +6,24 @@
 // Paper: McGuire & Enderton 2011, sec. 2 (Gos04, Fil09) and sec. 4 (Figure 4, Table 1).
 // requires: shadow_space.wgsl pcf9_lookup.wgsl
 // provides:
-//   fn tinted_visibility(depth_map: texture_depth_2d, compare_sampler: sampler_comparison, color_map: texture_2d<f32>, color_sampler: sampler, s: vec3f, depth_bias: f32) -> vec3f
+//   fn tinted_visibility(depth_map: texture_depth_2d, compare_sampler: sampler_comparison, color_map: texture_2d<f32>, color_sampler: sampler, s: vec3f, depth_gradient: vec2f, depth_bias: f32) -> vec3f
 // bindings: none (library module). color_map holds the product of transmitted fractions (rgb),
 //   cleared to 1; color_sampler filters linearly and clamps to the edge.
 // conventions: see shadow_space.wgsl. The colour map has no depth, so a receiver in front of a
 //   transmitter is tinted too (Gos04's known error), and Fil09 tints a translucent receiver by
 //   its own colour: these are the methods' behaviour, kept on purpose for comparisons.
 
-fn tinted_visibility(depth_map: texture_depth_2d, compare_sampler: sampler_comparison, color_map: texture_2d<f32>, color_sampler: sampler, s: vec3f, depth_bias: f32) -> vec3f {
+fn tinted_visibility(depth_map: texture_depth_2d, compare_sampler: sampler_comparison, color_map: texture_2d<f32>, color_sampler: sampler, s: vec3f, depth_gradient: vec2f, depth_bias: f32) -> vec3f {
     if (!shadow_coord_in_map(s)) {
         return vec3f(1.0);
     }
-    let texel = 1.0 / vec2f(textureDimensions(depth_map));
+    let size = vec2f(textureDimensions(depth_map));
     var lit = vec3f(0.0);
     for (var i = 0u; i < PCF9_TAP_COUNT; i++) {
-        let uv = s.xy + pcf9_tap_offset(i) * texel;
-        let depth_test = textureSampleCompareLevel(depth_map, compare_sampler, uv, s.z - depth_bias);
+        let offset = pcf9_tap_offset(i);
+        let uv = s.xy + offset / size;
+        let depth = shadow_tap_depth(s, depth_gradient, offset, size, 1.0, depth_bias);
+        let depth_test = textureSampleCompareLevel(depth_map, compare_sampler, uv, depth);
         lit += depth_test * textureSampleLevel(color_map, color_sampler, uv, 0.0).rgb;
     }
     return lit / f32(PCF9_TAP_COUNT);

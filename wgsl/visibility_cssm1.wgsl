@@ -5,7 +5,7 @@
 // requires: shadow_space.wgsl pcf9_lookup.wgsl cssm1_lookup.wgsl
 // provides:
 //   struct Cssm1Params { wavelengths: u32 @0 } (4 bytes)
-//   fn shadow_visibility(s: vec3f, ds_dx: vec2f, ds_dy: vec2f, depth_bias: f32) -> vec3f
+//   fn shadow_visibility(s: vec3f, ds_dx: vec2f, ds_dy: vec2f, depth_gradient: vec2f, depth_bias: f32) -> vec3f
 // bindings:
 //   @group(3) @binding(0) var cssm1_depth_maps: texture_depth_2d_array   (one layer per wavelength)
 //   @group(3) @binding(1) var cssm1_compare_sampler: sampler_comparison  (Less, linear, clamp)
@@ -22,6 +22,6 @@ struct Cssm1Params {
 @group(3) @binding(1) var cssm1_compare_sampler: sampler_comparison;
 @group(3) @binding(2) var<uniform> cssm1_params: Cssm1Params;
 
-fn shadow_visibility(s: vec3f, ds_dx: vec2f, ds_dy: vec2f, depth_bias: f32) -> vec3f {
-    return cssm1_visibility(cssm1_depth_maps, cssm1_compare_sampler, cssm1_params.wavelengths, s, depth_bias);
+fn shadow_visibility(s: vec3f, ds_dx: vec2f, ds_dy: vec2f, depth_gradient: vec2f, depth_bias: f32) -> vec3f {
+    return cssm1_visibility(cssm1_depth_maps, cssm1_compare_sampler, cssm1_params.wavelengths, s, depth_gradient, depth_bias);
 }

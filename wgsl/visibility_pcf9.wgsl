@@ -5,7 +5,7 @@
 // Paper: McGuire & Enderton 2011, sec. 2 and 4.2 (the baselines' filter).
 // requires: shadow_space.wgsl pcf9_lookup.wgsl
 // provides:
-//   fn shadow_visibility(s: vec3f, ds_dx: vec2f, ds_dy: vec2f, depth_bias: f32) -> vec3f
+//   fn shadow_visibility(s: vec3f, ds_dx: vec2f, ds_dy: vec2f, depth_gradient: vec2f, depth_bias: f32) -> vec3f
 // bindings:
 //   @group(3) @binding(0) var pcf9_depth_map: texture_depth_2d
 //   @group(3) @binding(1) var pcf9_compare_sampler: sampler_comparison   (Less, linear, clamp)
@@ -15,6 +15,6 @@
 @group(3) @binding(0) var pcf9_depth_map: texture_depth_2d;
 @group(3) @binding(1) var pcf9_compare_sampler: sampler_comparison;
 
-fn shadow_visibility(s: vec3f, ds_dx: vec2f, ds_dy: vec2f, depth_bias: f32) -> vec3f {
-    return vec3f(pcf9_visibility(pcf9_depth_map, pcf9_compare_sampler, s, depth_bias));
+fn shadow_visibility(s: vec3f, ds_dx: vec2f, ds_dy: vec2f, depth_gradient: vec2f, depth_bias: f32) -> vec3f {
+    return vec3f(pcf9_visibility(pcf9_depth_map, pcf9_compare_sampler, s, depth_gradient, depth_bias));
 }

@@ -228,9 +228,11 @@ export class Cssm {
     // A footprint of one texel per "pixel", as the harness's probe.
     new Float32Array(params, 64, 4).set([1 / MAP_SIZE, 0, 0, 1 / MAP_SIZE]);
     new Uint32Array(params, 80, 1)[0] = points.length;
-    const input = new Float32Array(points.flatMap((p) => [...p, this.depthBias]));
+    // probe_points.wgsl's ProbeReceiver (32 bytes): position, bias, receiver-plane gradient
+    // (zero: the constant bias, for points given without a normal).
+    const input = new Float32Array(points.flatMap((p) => [...p, this.depthBias, 0, 0, 0, 0]));
     const bytes = points.length * 16;
-    const inBuffer = d.createBuffer({ size: bytes, usage: GPUBufferUsage.STORAGE | GPUBufferUsage.COPY_DST });
+    const inBuffer = d.createBuffer({ size: input.byteLength, usage: GPUBufferUsage.STORAGE | GPUBufferUsage.COPY_DST });
     d.queue.writeBuffer(inBuffer, 0, input);
     const outBuffer = d.createBuffer({ size: bytes, usage: GPUBufferUsage.STORAGE | GPUBufferUsage.COPY_SRC });
     const read = d.createBuffer({ size: bytes, usage: GPUBufferUsage.MAP_READ | GPUBufferUsage.COPY_DST });

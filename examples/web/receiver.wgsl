@@ -40,11 +40,13 @@ fn vs_web_receiver(@location(0) position: vec3f, @location(1) normal: vec3f) -> 
 @fragment
 fn fs_web_receiver(in: WebVaryings) -> @location(0) vec4f {
     let s = shadow_coord_from_light_clip(camera.light_from_world * vec4f(in.world, 1.0));
-    // Derivatives in uniform control flow, before anything branches.
-    let ds_dx = dpdx(s.xy);
-    let ds_dy = dpdy(s.xy);
+    // Derivatives in uniform control flow, before anything branches: the jitter's footprint and
+    // the receiver plane (shadow_space.wgsl's depth bias) in one.
+    let ds_dx = dpdx(s);
+    let ds_dy = dpdy(s);
     let n_dot_l = abs(dot(normalize(in.normal), camera.light.xyz));
-    let visibility = shadow_visibility(s, ds_dx, ds_dy, camera.depth_bias);
+    let depth_gradient = shadow_depth_gradient(ds_dx, ds_dy);
+    let visibility = shadow_visibility(s, ds_dx.xy, ds_dy.xy, depth_gradient, camera.depth_bias);
     let light = camera.ambient.rgb + visibility * n_dot_l * camera.light.w;
     return vec4f(surface.rgb * light, surface.a);
 }

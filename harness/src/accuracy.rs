@@ -11,7 +11,7 @@ use glam::Vec3;
 use crate::gpu::{GpuContext, PassTimer};
 use crate::gpu_scene::{self, GpuScene};
 use crate::image_io;
-use crate::methods::ShadowMethod;
+use crate::methods::{self, ShadowMethod};
 use crate::receivers::ReceiverView;
 use crate::reference::Reference;
 use crate::scene::Scene;
@@ -171,6 +171,8 @@ struct BufferPass<'a> {
     name: &'a str,
     pipeline: &'a wgpu::RenderPipeline,
     visibility: Option<&'a wgpu::BindGroup>,
+    /// The receivers' constant depth bias (unused without a visibility group).
+    depth_bias: f32,
     targets: &'a [&'a wgpu::Texture],
 }
 
@@ -187,6 +189,7 @@ fn draw_opaque(
         name,
         pipeline,
         visibility,
+        depth_bias,
         targets,
     } = buffer_pass;
     let depth = target(ctx, scene, "accuracy depth", DEPTH_FORMAT)?;
@@ -198,7 +201,7 @@ fn draw_opaque(
     let view_buffer = gpu_scene::uniform_buffer(
         ctx,
         "ReceiverView",
-        bytemuck::bytes_of(&ReceiverView::new(scene)),
+        bytemuck::bytes_of(&ReceiverView::new(scene, depth_bias)),
     );
     let view_group = gpu_scene::bind_group(
         &ctx.device,
@@ -288,6 +291,7 @@ pub fn shading_points(
             name: "shading points",
             pipeline: &pipelines.buffers,
             visibility: None,
+            depth_bias: 0.0,
             targets: &[&position, &direct, &ambient],
         },
         &mut PassTimer::disabled(),
@@ -337,6 +341,7 @@ pub fn method_visibility(
             name: "visibility lookup",
             pipeline: &pipelines.visibility,
             visibility: Some(&method.visibility().group),
+            depth_bias: scene.depth_bias(methods::default_depth_bias(method)),
             targets: &[&image],
         },
         &mut timer,

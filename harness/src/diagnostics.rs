@@ -185,7 +185,9 @@ fn noise_against_filter(
 ) -> Result<Chart> {
     let light = scene.light_from_world();
     let filters = filters();
-    let bias = scene.depth_bias().0;
+    let bias = scene.depth_bias(methods::depth_bias_for_step(
+        methods::cssm2::color_format_depth_step(MethodOptions::default().color_format),
+    ));
     // Per filter and receiver: the estimates over seeds.
     let mut estimates = vec![vec![Vec::new(); receivers.len()]; filters.len()];
     for k in 0..seeds {

@@ -44,7 +44,7 @@ enum Command {
         /// A scene file (.toml) or a bare .obj.
         scene: PathBuf,
         /// CSV file of `x,y,z` lines (world-space points on surfaces), or `x,y,z,nx,ny,nz` with
-        /// the surface normal (for the slope-scaled depth bias; without it, the normal of the
+        /// the surface normal (for the receiver-plane depth bias; without it, the normal of the
         /// surface under the point, found by the reference ray cast).
         #[arg(long)]
         points: PathBuf,
@@ -583,9 +583,9 @@ fn run_render(scene_path: &Path, method_args: &MethodArgs, out: &Path) -> Result
         "- image: {}x{}, seed {}\n",
         output.width, output.height, scene.seed
     ));
-    let (c, s, m) = scene.depth_bias();
     report.push_str(&format!(
-        "- depth bias: constant {c:.2e}, slope {s:.2e}, max {m:.2e} (light-depth units)\n"
+        "- depth bias: constant {:.2e} (light-depth units) plus the receiver plane\n",
+        scene.depth_bias(cssm::methods::default_depth_bias(method.as_ref()))
     ));
     report.push_str(&format!(
         "- {}\n",
@@ -657,7 +657,7 @@ fn run_probe(
         let reference = cssm::reference::Reference::new(&scene);
         let (filled, missing) = probe::fill_normals(&reference, &mut points);
         eprintln!(
-            "cssm: {filled} point(s) without a normal took the surface's under them (for the slope-scaled bias){}",
+            "cssm: {filled} point(s) without a normal took the surface's under them (for the receiver-plane bias){}",
             if missing > 0 {
                 format!("; {missing} lie on no surface and get the constant bias only")
             } else {

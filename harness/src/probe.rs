@@ -7,7 +7,7 @@ use wgpu::util::DeviceExt as _;
 
 use crate::gpu::{GpuContext, PassTimer};
 use crate::gpu_scene::{uniform_layout_entry, GpuScene};
-use crate::methods::ShadowMethod;
+use crate::methods::{self, ShadowMethod};
 use crate::mirror::Mirror;
 use crate::scene::Scene;
 
@@ -48,7 +48,7 @@ impl Default for ProbeOptions {
     }
 }
 
-/// A receiver point, with its surface normal when known (for the slope-scaled depth bias; without
+/// A receiver point, with its surface normal when known (for the receiver-plane depth bias; without
 /// one, the receiver is taken to face the light and gets the constant bias only).
 #[derive(Clone, Copy, Debug)]
 pub struct ProbePoint {
@@ -138,7 +138,7 @@ pub fn probe(
     if !(options.footprint_texels.is_finite() && options.footprint_texels >= 0.0) {
         bail!("probe: the footprint must be finite and >= 0");
     }
-    let max_points = (ctx.device.limits().max_storage_buffer_binding_size / 16) as usize;
+    let max_points = (ctx.device.limits().max_storage_buffer_binding_size / 32) as usize;
     if points.len() > max_points {
         bail!(
             "probe: {} points exceed this device's limit of {max_points} per call",
@@ -175,13 +175,14 @@ pub fn probe(
         count: points.len() as u32,
         _pad: [0; 3],
     };
-    let bias = scene.depth_bias();
-    let point_data: Vec<[f32; 4]> = points
+    // probe_points.wgsl's ProbeReceiver: position and bias, then the receiver plane's gradient.
+    let bias = scene.depth_bias(methods::default_depth_bias(method));
+    let point_data: Vec<[f32; 8]> = points
         .iter()
         .map(|p| {
-            p.position
-                .extend(scene.receiver_bias(bias, p.position, p.normal))
-                .to_array()
+            let g = scene.receiver_depth_gradient(p.position, p.normal);
+            let q = p.position;
+            [q.x, q.y, q.z, bias, g.x, g.y, 0.0, 0.0]
         })
         .collect();
     let out_size = (points.len() * 16) as u64;
@@ -307,8 +308,8 @@ pub fn probe(
 }
 
 /// Gives every point without a normal the normal of the surface under it (the reference's
-/// `surface_normal`), so its depth bias is slope-scaled as the camera pass's would be: without
-/// one, a floor lit at 45 degrees self-shadows in 4 of 13 taps. Returns (filled, not found).
+/// `surface_normal`), so it gets the receiver-plane bias the camera pass's would: without one,
+/// a floor lit at 45 degrees self-shadows in 4 of 13 taps. Returns (filled, not found).
 pub fn fill_normals(
     reference: &crate::reference::Reference,
     points: &mut [ProbePoint],

@@ -21,8 +21,8 @@ pub struct ReceiverView {
 }
 
 impl ReceiverView {
-    pub fn new(scene: &Scene) -> Self {
-        let (constant, slope, max) = scene.depth_bias();
+    /// The view of `scene` for receivers whose constant depth bias is `depth_bias`.
+    pub fn new(scene: &Scene, depth_bias: f32) -> Self {
         let spot = match scene.light.kind {
             LightKind::Spot {
                 direction,
@@ -46,7 +46,7 @@ impl ReceiverView {
             light_position: light.light_position,
             spot_direction: spot,
             ambient: scene.ambient.extend(0.0).to_array(),
-            depth_bias: [constant, slope, max, 0.0],
+            depth_bias: [depth_bias, 0.0, 0.0, 0.0],
             viewport: [w as f32, h as f32, 1.0 / w as f32, 1.0 / h as f32],
         }
     }

@@ -15,7 +15,7 @@ use crate::fog;
 use crate::gpu::{GpuContext, PassTimer};
 use crate::gpu_scene::{self, GpuScene};
 use crate::image_io;
-use crate::methods::ShadowMethod;
+use crate::methods::{self, ShadowMethod};
 use crate::receivers::ReceiverView;
 use crate::scene::{FogMethod, ParticleLighting, Scene};
 
@@ -409,7 +409,10 @@ pub fn render_with(
     let view_buffer = gpu_scene::uniform_buffer(
         ctx,
         "ReceiverView",
-        bytemuck::bytes_of(&ReceiverView::new(scene)),
+        bytemuck::bytes_of(&ReceiverView::new(
+            scene,
+            scene.depth_bias(methods::default_depth_bias(method)),
+        )),
     );
     let view_group = gpu_scene::bind_group(
         &ctx.device,

@@ -87,6 +87,9 @@ pub struct Row {
     pub inside_stack_se: Option<f64>,
     pub under_stack_se: Option<f64>,
     pub non_finite: usize,
+    /// The constant depth bias as a distance along the light at the scene's centre (world
+    /// units): the least spacing of sheets a receiver inside a stack can resolve.
+    pub bias_world: f64,
     pub safe: bool,
     /// Why the cell could not run (an error is a result here: the envelope's edge).
     pub error: Option<String>,
@@ -137,7 +140,7 @@ fn write_scene(cell: &Cell, dir: &Path) -> Result<Vec<Receiver>> {
     b.material("floor", "Kd 0.8 0.8 0.8");
     b.material("box", "Kd 0.5 0.4 0.3");
     let sheet_mtl = format!(
-        "Kd 0.1 0.1 0.1\nTf {:e} {:e} {:e}\nd {:e}",
+        "Kd 0.1 0.1 0.1\nillum 4\nTf {:e} {:e} {:e}\nd {:e}",
         per_sheet.x, per_sheet.y, per_sheet.z, alpha
     );
     b.material("sheet", &sheet_mtl);
@@ -266,6 +269,7 @@ pub fn run_cell(ctx: &GpuContext, cell: &Cell, dir: &Path, sweep: &str, value: &
         inside_stack_se: None,
         under_stack_se: None,
         non_finite: 0,
+        bias_world: 0.0,
         safe: false,
         error: None,
     };
@@ -293,6 +297,7 @@ fn measure(ctx: &GpuContext, cell: &Cell, dir: &Path, row: &mut Row) -> Result<(
         ..Default::default()
     };
     let method = methods::create(cell.algo, ctx, &gpu_scene, &options)?;
+    row.bias_world = bias_along_light(&scene, method.as_ref());
     let points: Vec<ProbePoint> = receivers.iter().map(|r| r.point).collect();
     let result = probe::probe(
         ctx,
@@ -346,6 +351,16 @@ fn measure(ctx: &GpuContext, cell: &Cell, dir: &Path, row: &mut Row) -> Result<(
     Ok(())
 }
 
+/// The method's constant bias in world units along the light at the scene's centre.
+fn bias_along_light(scene: &scene::Scene, method: &dyn methods::ShadowMethod) -> f64 {
+    let (lo, hi) = scene.bounds();
+    let c = (lo + hi) * 0.5;
+    let m = scene.light_from_world();
+    let per_world =
+        (m.project_point3(c + scene.light_direction_at(c)).z - m.project_point3(c).z).abs() as f64;
+    scene.depth_bias(methods::default_depth_bias(method)) as f64 / per_world.max(1e-30)
+}
+
 /// The whole sweep, with `progress` called before each cell (index, count, label).
 pub fn sweep(
     ctx: &GpuContext,
@@ -394,6 +409,37 @@ pub fn sweep(
                     format: f,
                     sheets,
                     gap,
+                    ..base.clone()
+                },
+            );
+        }
+    }
+    // Half-transparent sheets: a sheet the bias hides doubles a receiver's light, so this finds
+    // the least spacing each format and method resolves inside a stack.
+    let gaps: &[f32] = if quick {
+        &[0.01, 0.001]
+    } else {
+        &[0.03, 0.01, 0.003, 0.001, 1e-4]
+    };
+    for (algo, f) in [
+        ("cssm2", wgpu::TextureFormat::Rgba16Float),
+        ("cssm2", wgpu::TextureFormat::Rgb10a2Unorm),
+        ("cssm2", wgpu::TextureFormat::Rgba32Float),
+        ("cssm1", wgpu::TextureFormat::Rgba16Float),
+    ] {
+        for &gap in gaps {
+            if quick && algo == "cssm1" {
+                continue;
+            }
+            add(
+                "8 sheets, t = 0.5, gap",
+                format!("{gap}"),
+                Cell {
+                    algo,
+                    format: f,
+                    sheets: 8,
+                    gap,
+                    sheet_material: Some((0.5, 1.0)),
                     ..base.clone()
                 },
             );
@@ -534,7 +580,7 @@ fn se(z: Option<f64>) -> String {
 /// The rows as the markdown table of docs/stability.md.
 pub fn table(rows: &[Row]) -> String {
     let mut out = String::from(
-        "| sweep | value | method | format | acne | leak | inside the stack (SE) | under the stack (SE) | NaN/inf | safe |\n|---|---|---|---|---|---|---|---|---|---|\n",
+        "| sweep | value | method | format | acne | leak | inside the stack (SE) | under the stack (SE) | NaN/inf | bias (world) | safe |\n|---|---|---|---|---|---|---|---|---|---|---|\n",
     );
     for r in rows {
         let format = match r.algo.as_str() {
@@ -543,7 +589,7 @@ pub fn table(rows: &[Row]) -> String {
         };
         if let Some(e) = &r.error {
             out.push_str(&format!(
-                "| {} | {} | {} | {format} | - | - | - | - | - | no: {} |\n",
+                "| {} | {} | {} | {format} | - | - | - | - | - | - | no: {} |\n",
                 r.sweep,
                 r.value,
                 r.algo,
@@ -552,7 +598,7 @@ pub fn table(rows: &[Row]) -> String {
             continue;
         }
         out.push_str(&format!(
-            "| {} | {} | {} | {format} | {:.4} | {:.4} | {} | {} | {} | {} |\n",
+            "| {} | {} | {} | {format} | {:.4} | {:.4} | {} | {} | {} | {:.1e} | {} |\n",
             r.sweep,
             r.value,
             r.algo,
@@ -561,6 +607,7 @@ pub fn table(rows: &[Row]) -> String {
             se(r.inside_stack_se),
             se(r.under_stack_se),
             r.non_finite,
+            r.bias_world,
             if r.safe { "yes" } else { "**no**" }
         ));
     }

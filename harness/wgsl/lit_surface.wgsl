@@ -18,7 +18,7 @@
 @fragment
 fn fs_lit_reflect(in: SurfaceVaryings) -> @location(0) vec4f {
     let p = surface_point(in);
-    let visibility = shadow_visibility(p.s, p.ds_dx, p.ds_dy, receiver_depth_bias(view, p.n_dot_l));
+    let visibility = shadow_visibility(p.s, p.ds_dx, p.ds_dy, p.depth_gradient, receiver_depth_bias(view));
     let light = p.light * visibility;
     let direct = max(p.n_dot_l, 0.0) * light;
     // Normalised Blinn-Phong, only where the light reaches the front.

@@ -7,17 +7,18 @@
 // composes-with: visibility_*.wgsl (concatenated before this file: the method's shadow group)
 // provides:
 //   struct ProbeParams { light_from_world: mat4x4f @0, ds_dx: vec2f @64, ds_dy: vec2f @72, count: u32 @80 } (96 bytes)
+//   struct ProbeReceiver { position: vec3f @0, depth_bias: f32 @12, depth_gradient: vec2f @16 } (32 bytes)
 //   @compute @workgroup_size(64) fn cs_probe(@builtin(global_invocation_id) id: vec3u)
 // bindings:
 //   @group(0) @binding(0) var<uniform> probe: ProbeParams                 (96 bytes)
-//   @group(0) @binding(1) var<storage, read> points: array<vec4f>          (xyz = world position,
-//                                                                          w = its depth bias)
+//   @group(0) @binding(1) var<storage, read> points: array<ProbeReceiver>  (32 bytes each)
 //   @group(0) @binding(2) var<storage, read_write> visibility: array<vec4f> (rgb = I / L)
 //   @group(3): the visibility module's resources.
 // conventions: see shadow_space.wgsl. A compute shader has no screen derivatives, so the probe
 //   passes explicit ones (ds_dx, ds_dy, UV units per "pixel"): the harness uses a footprint of one
-//   shadow-map texel per pixel unless told otherwise. Each point carries its own depth bias in
-//   points[i].w (constant + slope-scaled from the point's normal, as the camera pass computes it).
+//   shadow-map texel per pixel unless told otherwise. Each point carries its constant bias and its
+//   receiver plane's depth gradient (from its normal, as the camera pass computes it; zero
+//   without one).
 
 struct ProbeParams {
     light_from_world: mat4x4f,
@@ -26,8 +27,14 @@ struct ProbeParams {
     count: u32,
 }
 
+struct ProbeReceiver {
+    position: vec3f,
+    depth_bias: f32,
+    depth_gradient: vec2f,
+}
+
 @group(0) @binding(0) var<uniform> probe: ProbeParams;
-@group(0) @binding(1) var<storage, read> points: array<vec4f>;
+@group(0) @binding(1) var<storage, read> points: array<ProbeReceiver>;
 @group(0) @binding(2) var<storage, read_write> visibility: array<vec4f>;
 
 @compute @workgroup_size(64)
@@ -36,6 +43,7 @@ fn cs_probe(@builtin(global_invocation_id) id: vec3u) {
     if (i >= probe.count) {
         return;
     }
-    let s = shadow_coord_from_light_clip(probe.light_from_world * vec4f(points[i].xyz, 1.0));
-    visibility[i] = vec4f(shadow_visibility(s, probe.ds_dx, probe.ds_dy, points[i].w), 1.0);
+    let r = points[i];
+    let s = shadow_coord_from_light_clip(probe.light_from_world * vec4f(r.position, 1.0));
+    visibility[i] = vec4f(shadow_visibility(s, probe.ds_dx, probe.ds_dy, r.depth_gradient, r.depth_bias), 1.0);
 }

@@ -72,10 +72,12 @@ fn surface_coverage(uv: vec2f) -> f32 {
 
 // What a receiver point needs for shading, in uniform control flow (derivatives and samples).
 struct SurfacePoint {
-    // Shadow coordinate and its screen derivatives (d(s.xy)/d(pixel)).
+    // Shadow coordinate, its screen derivatives (d(s.xy)/d(pixel)) and the receiver plane's
+    // d(depth)/d(s.xy), from the normal.
     s: vec3f,
     ds_dx: vec2f,
     ds_dy: vec2f,
+    depth_gradient: vec2f,
     coverage: f32,
     albedo: vec3f,
     // The side facing the camera (surface_normal).
@@ -107,6 +109,7 @@ fn surface_point(in: SurfaceVaryings) -> SurfacePoint {
     p.to_light = receiver_to_light(view, in.world_position);
     p.to_eye = normalize(view.camera_position.xyz - in.world_position);
     p.n_dot_l = dot(p.normal, p.to_light);
+    p.depth_gradient = receiver_depth_gradient(view, in.world_position, p.s, p.normal);
     p.light = receiver_in_cone(view, in.world_position) * view.light_color.rgb;
     return p;
 }

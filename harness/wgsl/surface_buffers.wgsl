@@ -47,5 +47,5 @@ fn fs_surface_buffers(in: SurfaceVaryings) -> SurfaceBuffers {
 @fragment
 fn fs_surface_visibility(in: SurfaceVaryings) -> @location(0) vec4f {
     let p = surface_point(in);
-    return vec4f(shadow_visibility(p.s, p.ds_dx, p.ds_dy, receiver_depth_bias(view, p.n_dot_l)), 1.0);
+    return vec4f(shadow_visibility(p.s, p.ds_dx, p.ds_dy, p.depth_gradient, receiver_depth_bias(view)), 1.0);
 }

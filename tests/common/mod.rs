@@ -241,7 +241,7 @@ pub fn grid(x0: f32, x1: f32, y: f32, z0: f32, z1: f32, n: usize) -> Vec<Vec3> {
     out
 }
 
-/// Probes points on upward-facing surfaces (normal +y, for the slope-scaled bias).
+/// Probes points on upward-facing surfaces (normal +y, for the receiver-plane bias).
 pub fn probe_up(
     ctx: &GpuContext,
     scene: &Scene,

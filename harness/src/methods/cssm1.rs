@@ -252,6 +252,9 @@ impl ShadowMethod for Cssm1 {
     fn plan(&self) -> &super::Plan {
         &self.plan
     }
+    fn depth_step(&self) -> f32 {
+        super::FLOAT32_DEPTH_STEP
+    }
 
     fn describe(&self) -> String {
         format!(

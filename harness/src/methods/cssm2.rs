@@ -59,6 +59,17 @@ pub fn color_format_bytes(format: wgpu::TextureFormat) -> Option<u32> {
     }
 }
 
+/// The largest rounding of a depth in [0.5, 1] stored in `format`: half-float keeps 11
+/// significant bits (2^-11 steps there, rounded to nearest: half a step), Rgb10a2Unorm 10 bits
+/// and truncates (a whole step, 1/1023), Rgba32Float 24 bits.
+pub fn color_format_depth_step(format: wgpu::TextureFormat) -> f32 {
+    match format {
+        wgpu::TextureFormat::Rgba16Float => 0.5 / 2048.0,
+        wgpu::TextureFormat::Rgb10a2Unorm => 1.0 / 1023.0,
+        _ => super::FLOAT32_DEPTH_STEP,
+    }
+}
+
 /// Refuses colour targets CSSM2 cannot min-blend on this device.
 pub fn check_color_format(ctx: &GpuContext, format: wgpu::TextureFormat) -> Result<()> {
     if color_format_bytes(format).is_none() {
@@ -579,6 +590,9 @@ impl ShadowMethod for Cssm2 {
 
     fn plan(&self) -> &super::Plan {
         &self.plan
+    }
+    fn depth_step(&self) -> f32 {
+        color_format_depth_step(self.format)
     }
 
     fn describe(&self) -> String {

@@ -100,6 +100,26 @@ pub trait ShadowMethod {
     fn describe(&self) -> String;
     /// What the planner decided for this scene.
     fn plan(&self) -> &Plan;
+    /// The largest rounding of a stored depth in [0.5, 1] (light-depth units): what the constant
+    /// depth bias must cover (`default_depth_bias`).
+    fn depth_step(&self) -> f32;
+}
+
+/// One step of a 32-bit float depth near 1 (Depth32Float, Rgba32Float).
+pub const FLOAT32_DEPTH_STEP: f32 = 1.0 / 16_777_216.0;
+
+/// The constant depth bias a method gets unless the scene sets `[shadow] depth_bias`: two steps
+/// of its stored depth (rounding on both sides of the compare), and at least 2^-16 for the f32
+/// formats, whose receivers' depths differ from the rasteriser's by more than a step (a
+/// different order of operations). Measured by `cssm stress` (docs/stability.md): one Rgba16Float
+/// step is the least that shows no acne, a quarter of it self-shadows half the taps.
+pub fn default_depth_bias(method: &dyn ShadowMethod) -> f32 {
+    depth_bias_for_step(method.depth_step())
+}
+
+/// `default_depth_bias` for a method whose stored depths round by `step`.
+pub fn depth_bias_for_step(step: f32) -> f32 {
+    (2.0 * step).max(1.0 / 65_536.0)
 }
 
 /// The planner's decision for one method and scene (`MethodOptions::plan`).
@@ -173,6 +193,9 @@ impl ShadowMethod for Planned {
     }
     fn plan(&self) -> &Plan {
         &self.plan
+    }
+    fn depth_step(&self) -> f32 {
+        self.inner.depth_step()
     }
 }
 

@@ -159,6 +159,9 @@ impl ShadowMethod for PcfDepth {
     fn plan(&self) -> &super::Plan {
         &self.plan
     }
+    fn depth_step(&self) -> f32 {
+        super::FLOAT32_DEPTH_STEP
+    }
 
     fn describe(&self) -> String {
         let what = match (self.variant, self.translucent.is_some()) {

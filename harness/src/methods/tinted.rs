@@ -209,6 +209,9 @@ impl ShadowMethod for Tinted {
     fn plan(&self) -> &super::Plan {
         &self.plan
     }
+    fn depth_step(&self) -> f32 {
+        super::FLOAT32_DEPTH_STEP
+    }
 
     fn describe(&self) -> String {
         format!(

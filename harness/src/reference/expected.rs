@@ -8,6 +8,7 @@
 use glam::{Vec2, Vec3};
 
 use super::Reference;
+use crate::methods::{self, MethodOptions};
 use crate::scene::Scene;
 
 /// Eq. 3's tap offsets in texels.
@@ -36,16 +37,19 @@ pub fn jitter(s_texels: Vec2, footprint: f32) -> Vec2 {
 }
 
 impl Reference {
-    /// The expectation of CSSM2's lookup at `p` on a map of `size` texels, for the probe's
-    /// footprint (texels per pixel) and the receiver's depth bias (light-depth units): casters
-    /// within the bias of the receiver do not shadow it, in the lookup as here.
+    /// The expectation of CSSM2's lookup at `p` (surface normal `normal`) on a map of `size`
+    /// texels, for the probe's footprint (texels per pixel), with the lookup's receiver-plane
+    /// bias (wgsl/shadow_space.wgsl) times `bias_scale`: each tap compares the casters along
+    /// the light through its texel's centre against the receiver's plane extended there, less
+    /// the constant bias and half a texel of the plane's slope.
     pub fn cssm2_expectation(
         &self,
         scene: &Scene,
         p: Vec3,
+        normal: Option<Vec3>,
         size: u32,
         footprint: f32,
-        depth_bias: f32,
+        bias_scale: f32,
     ) -> Vec3 {
         let light_from_world = scene.light_from_world();
         let world_from_light = light_from_world.inverse();
@@ -58,6 +62,11 @@ impl Reference {
         {
             return Vec3::ONE;
         }
+        let g = scene.receiver_depth_gradient(p, normal) / size as f32;
+        // CSSM2's default colour target.
+        let step = methods::cssm2::color_format_depth_step(MethodOptions::default().color_format);
+        let constant = scene.depth_bias(methods::depth_bias_for_step(step));
+        let depth_bias = bias_scale * (constant + 0.5 * (g.x.abs() + g.y.abs()));
         // The bias as a distance along the light: light depth per world unit towards it.
         let towards = -scene.light_direction_at(p);
         let step = light_from_world.project_point3(p + towards).z - ndc.z;
@@ -70,15 +79,17 @@ impl Reference {
         let delta = jitter(s_texels, footprint);
         let mut sum = Vec3::ZERO;
         for (dx, dy) in CSSM2_TAPS {
-            let texel = (s_texels + Vec2::new(dx, dy) + delta).floor();
+            let offset = Vec2::new(dx, dy) + delta;
+            let texel = (s_texels + offset).floor();
             if texel.x < 0.0 || texel.y < 0.0 || texel.x >= size as f32 || texel.y >= size as f32 {
                 sum += Vec3::ONE;
                 continue;
             }
-            // The texel's centre at the receiver's light depth, back in world space.
+            // The texel's centre at the depth of the receiver's plane at the tap, in world space.
             let centre = (texel + Vec2::splat(0.5)) / size as f32;
+            let depth = ndc.z + g.dot(offset);
             let q = world_from_light
-                * glam::Vec4::new(2.0 * centre.x - 1.0, 1.0 - 2.0 * centre.y, ndc.z, 1.0);
+                * glam::Vec4::new(2.0 * centre.x - 1.0, 1.0 - 2.0 * centre.y, depth, 1.0);
             sum += self.visibility_beyond(q.truncate() / q.w, skip);
         }
         sum / CSSM2_TAPS.len() as f32

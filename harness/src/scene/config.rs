@@ -22,11 +22,11 @@
 //! [[marks]]                      # optional, repeatable: points `cssm compare` tabulates
 //! name = "under the green pane"
 //! point = [-7.0, 0.0, 0.0]
-//! normal = [0.0, 1.0, 0.0]      # optional: the surface's normal, for the slope-scaled bias
+//! normal = [0.0, 1.0, 0.0]      # optional: the surface's normal, for the receiver-plane bias
 //!
 //! [shadow]                       # optional
-//! depth_bias = 0.002             # light-depth units
-//! slope_bias = 0.001             # times tan(incidence angle)
+//! depth_bias = 0.002             # constant, light-depth units; slopes take the receiver
+//!                                # plane (wgsl/shadow_space.wgsl), so there is no slope bias
 //!
 //! [ground]                       # optional: an opaque floor under a model that has none
 //! height = 0.0                   # default: the bottom of the model's bounds
@@ -142,7 +142,6 @@ struct CameraFile {
 #[serde(deny_unknown_fields)]
 struct ShadowFile {
     depth_bias: Option<f32>,
-    slope_bias: Option<f32>,
 }
 
 fn finite(path: &Path, what: &str, v: &[f32]) -> Result<()> {
@@ -392,19 +391,16 @@ fn load_toml(path: &Path) -> Result<Scene> {
         }
     }
     if let Some(s) = file.shadow {
-        for (what, v) in [
-            ("shadow.depth_bias", s.depth_bias),
-            ("shadow.slope_bias", s.slope_bias),
-        ] {
-            if let Some(v) = v {
-                if !v.is_finite() || v < 0.0 {
-                    bail!("{}: `{what}` = {v} must be finite and >= 0", path.display());
-                }
+        if let Some(v) = s.depth_bias {
+            if !v.is_finite() || v < 0.0 {
+                bail!(
+                    "{}: `shadow.depth_bias` = {v} must be finite and >= 0",
+                    path.display()
+                );
             }
         }
         scene.bias = BiasSettings {
             constant: s.depth_bias,
-            slope: s.slope_bias,
         };
     }
     Ok(scene)

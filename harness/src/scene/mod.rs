@@ -12,7 +12,7 @@ pub mod particles;
 pub mod spectrum;
 pub mod texture;
 
-use glam::{Mat4, Vec3};
+use glam::{DVec3, Mat4, Vec2, Vec3};
 
 /// One vertex of the kit's interleaved stream (shadow_caster.wgsl): 32 bytes.
 #[repr(C)]
@@ -204,12 +204,10 @@ pub struct Camera {
     pub fov_y_deg: f32,
 }
 
-/// Depth bias in light-depth units (see cssm2_lookup.wgsl). `None` fields are derived from the
-/// shadow map's texel size and the depth range.
+/// The constant depth bias in light-depth units (wgsl/shadow_space.wgsl); `None`: the default.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct BiasSettings {
     pub constant: Option<f32>,
-    pub slope: Option<f32>,
 }
 
 #[derive(Clone, Debug)]
@@ -246,7 +244,7 @@ pub struct Scene {
 pub struct Mark {
     pub name: String,
     pub point: Vec3,
-    /// The receiving surface's normal, for the slope-scaled depth bias.
+    /// The receiving surface's normal, for the receiver-plane depth bias.
     pub normal: Option<Vec3>,
 }
 
@@ -416,45 +414,80 @@ impl Scene {
         }
     }
 
-    /// (constant, slope-scaled, max) depth bias in light-depth units. Defaults: 4 Rgba16Float
-    /// steps near depth 1 (2^-11 each) so quantisation never self-shadows, and 9 texels (the
-    /// 13-tap filter's reach) of world-space footprint per unit of tan(incidence) for sloped
-    /// receivers, capped at tan = 10.
-    pub fn depth_bias(&self) -> (f32, f32, f32) {
-        let constant = self.bias.constant.unwrap_or(4.0 / 2048.0);
-        let slope = self.bias.slope.unwrap_or_else(|| {
-            let light_from_world = self.light_from_world();
-            let (lo, hi) = self.bounds();
-            let extent = (hi - lo).max_element().max(1e-3);
-            // Depth units per world unit along the light, times one texel's world size.
-            let c = (lo + hi) * 0.5;
-            let dz = (light_from_world
-                .project_point3(c + self.light_direction_at(c) * extent)
-                .z
-                - light_from_world.project_point3(c).z)
-                .abs()
-                / extent;
-            // The 13-tap filter reaches 7 texels plus up to 2 of jitter (eq. 3-4), and a sloped
-            // receiver's depth changes by tan(theta) texel sizes per texel along the slope.
-            9.0 * dz * extent / self.shadow_map_size as f32
-        });
-        (constant, slope, constant + 10.0 * slope)
+    /// The constant depth bias in light-depth units: the scene's `[shadow] depth_bias`, else
+    /// `default` (the method's: `methods::default_depth_bias`, which covers its depth format's
+    /// rounding). Slopes are the receiver plane's (`receiver_depth_gradient`), not a bigger
+    /// constant.
+    pub fn depth_bias(&self, default: f32) -> f32 {
+        self.bias
+            .constant
+            .unwrap_or_else(|| default + self.position_rounding_depth())
     }
 
-    /// Depth bias for a receiver at `p` with unit normal `n` (facing the light when None), the
-    /// formula of harness/lit_common.wgsl: min(constant + slope tan(theta), max), with
-    /// (constant, slope, max) = `self.depth_bias()` computed once by the caller (it fits the
-    /// light to the whole scene).
-    pub fn receiver_bias(
-        &self,
-        (constant, slope, max): (f32, f32, f32),
-        p: Vec3,
-        n: Option<Vec3>,
-    ) -> f32 {
-        let Some(n) = n else { return constant };
-        let cos = n.dot(-self.light_direction_at(p)).abs();
-        let tan = (1.0 - cos * cos).max(0.0).sqrt() / cos.max(1e-3);
-        (constant + slope * tan).min(max)
+    /// How far f32 rounding of world positions can move a light depth in this scene: the
+    /// shadow pass and the receiver transform the same points by different paths (vertex
+    /// shader, interpolation, the light matrix's large translation), each rounding by half an
+    /// ulp of the coordinate, so a scene 1e5 from the origin moves depths by about 0.01 world
+    /// units, more than the format's step. Two ulps of the farthest coordinate, in light depth:
+    /// negligible near the origin (1e-7 for the sample scenes).
+    pub fn position_rounding_depth(&self) -> f32 {
+        let (lo, hi) = self.bounds();
+        if !lo.is_finite() || !hi.is_finite() {
+            return 0.0;
+        }
+        let far = lo.abs().max(hi.abs()).max_element();
+        let extent = (hi - lo).max_element().max(1e-3);
+        let c = (lo + hi) * 0.5;
+        let light_from_world = self.light_from_world();
+        let depth_per_world = (light_from_world
+            .project_point3(c + self.light_direction_at(c) * extent)
+            .z
+            - light_from_world.project_point3(c).z)
+            .abs()
+            / extent;
+        2.0 * far * f32::EPSILON * depth_per_world
+    }
+
+    /// d(depth)/d(s.xy) of the receiver plane at `p` with normal `n` (zero without one), as
+    /// wgsl/shadow_receiver.wgsl's receiver_depth_gradient computes it, in f64.
+    pub fn receiver_depth_gradient(&self, p: Vec3, n: Option<Vec3>) -> Vec2 {
+        let Some(n) = n.filter(|n| n.length_squared() > 0.0) else {
+            return Vec2::ZERO;
+        };
+        let m = self.light_from_world().as_dmat4();
+        let (p, n) = (p.as_dvec3(), n.as_dvec3().normalize());
+        let helper = if n.x.abs() > 0.7 { DVec3::Y } else { DVec3::X };
+        let a = n.cross(helper).normalize();
+        let b = n.cross(a);
+        let coord = |q: DVec3| {
+            let c = m * q.extend(1.0);
+            DVec3::new(0.5 * c.x / c.w + 0.5, 0.5 - 0.5 * c.y / c.w, c.z / c.w)
+        };
+        let step = |d: DVec3| match self.light.kind {
+            LightKind::Directional { .. } => {
+                let l = m * d.extend(0.0);
+                DVec3::new(0.5 * l.x, -0.5 * l.y, l.z)
+            }
+            LightKind::Spot { position, .. } => {
+                let h = 0.01 * (position.as_dvec3() - p).length().max(1e-3);
+                (coord(p + d * h) - coord(p)) / h
+            }
+        };
+        let (da, db) = (step(a), step(b));
+        let det = da.x * db.y - db.x * da.y;
+        let scale = da
+            .truncate()
+            .length_squared()
+            .max(db.truncate().length_squared());
+        if !(det.abs() > 1e-6 * scale) || !(scale > 0.0) {
+            return Vec2::ZERO;
+        }
+        let g = glam::DVec2::new(db.y * da.z - da.y * db.z, da.x * db.z - db.x * da.z) / det;
+        if g.abs().max_element() < 1e30 {
+            g.as_vec2()
+        } else {
+            Vec2::ZERO
+        }
     }
 
     /// Unit direction the light travels at point `p`.
