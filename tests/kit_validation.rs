@@ -287,13 +287,7 @@ fn struct_layouts_stated_in_headers_match_nagas_layout() {
 #[test]
 fn every_module_compiles_with_tint() {
     let root = validate::repo_root();
-    if let Err(why) = validate::tint_available(&root) {
-        // In CI a missing node or package is a failure, not a skip (.ci/run installs both).
-        assert!(
-            std::env::var_os("CI").is_none(),
-            "Tint unavailable in CI: {why}"
-        );
-        eprintln!("SKIPPED: Tint check: {why}");
+    if !validate::tint_or_skip(&root) {
         return;
     }
     let reports = validate::tint_check_all(&root, &out_dir("tint")).expect("Tint runs");
@@ -323,9 +317,7 @@ fn every_module_compiles_with_tint() {
 fn tint_catches_derivatives_in_non_uniform_control_flow() {
     // The reason Tint is in the suite at all: naga accepts this, Tint must not.
     let root = validate::repo_root();
-    if validate::tint_available(&root).is_err() {
-        assert!(std::env::var_os("CI").is_none(), "Tint unavailable in CI");
-        eprintln!("SKIPPED: Tint unavailable");
+    if !validate::tint_or_skip(&root) {
         return;
     }
     let dir = out_dir("tint_negative");

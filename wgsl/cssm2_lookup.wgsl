@@ -77,12 +77,12 @@ fn cssm2_visibility_grad(shadow_map: texture_2d<f32>, s: vec3f, ds_dx: vec2f, ds
     // Eq. 2: every tap shares the same micro-offset delta(s_xy).
     let delta = cssm_jitter_texels(cssm_jitter_numerator(s_texels, s.xy), ds_dx * size, ds_dy * size);
     // A single-texel tap reads the plane up to half a texel from the tap, a bilinear one a texel.
-    let reach = select(0.5, 1.0, CSSM2_FILTER == 1u);
+    let plane = shadow_receiver_plane(s, depth_gradient, size, select(0.5, 1.0, CSSM2_FILTER == 1u), depth_bias);
     var lit = vec3f(0.0);
     for (var i = 0u; i < CSSM2_TAP_COUNT; i++) {
         let offset = cssm2_tap_offset(i) + delta;
         let p = s_texels + offset;
-        let receiver_depth = shadow_tap_depth(s, depth_gradient, offset, size, reach, depth_bias);
+        let receiver_depth = shadow_tap_depth(plane, offset);
         if (CSSM2_FILTER == 1u) {
             lit += cssm2_tap_bilinear(shadow_map, map_size, p, receiver_depth);
         } else {

@@ -29,12 +29,13 @@ fn cssm2_msaa_visibility_grad(shadow_map: texture_multisampled_2d<f32>, s: vec3f
     let size = 2.0 * vec2f(pixels);
     let s_texels = s.xy * size;
     let delta = cssm_jitter_texels(cssm_jitter_numerator(s_texels, s.xy), ds_dx * size, ds_dy * size);
+    // The sample read lies within a full-resolution texel of the tap on each axis.
+    let plane = shadow_receiver_plane(s, depth_gradient, size, 1.0, depth_bias);
     var lit = vec3f(0.0);
     for (var i = 0u; i < CSSM2_TAP_COUNT; i++) {
         let offset = cssm2_tap_offset(i) + delta;
         let p = s_texels + offset;
-        // The sample read lies within a full-resolution texel of the tap on each axis.
-        let receiver_depth = shadow_tap_depth(s, depth_gradient, offset, size, 1.0, depth_bias);
+        let receiver_depth = shadow_tap_depth(plane, offset);
         let ij = vec2i(floor(p * 0.5));
         if (any(ij < vec2i(0)) || any(ij >= pixels)) {
             lit += vec3f(1.0);

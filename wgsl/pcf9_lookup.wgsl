@@ -36,10 +36,11 @@ fn pcf9_visibility(depth_map: texture_depth_2d, compare_sampler: sampler_compari
         return 1.0;
     }
     let size = vec2f(textureDimensions(depth_map));
+    let plane = shadow_receiver_plane(s, depth_gradient, size, 1.0, depth_bias);
     var lit = 0.0;
     for (var i = 0u; i < PCF9_TAP_COUNT; i++) {
         let offset = pcf9_tap_offset(i);
-        let depth = shadow_tap_depth(s, depth_gradient, offset, size, 1.0, depth_bias);
+        let depth = shadow_tap_depth(plane, offset);
         lit += textureSampleCompareLevel(depth_map, compare_sampler, s.xy + offset / size, depth);
     }
     return lit / f32(PCF9_TAP_COUNT);
@@ -51,10 +52,11 @@ fn pcf9_visibility_layer(depth_maps: texture_depth_2d_array, compare_sampler: sa
         return 1.0;
     }
     let size = vec2f(textureDimensions(depth_maps));
+    let plane = shadow_receiver_plane(s, depth_gradient, size, 1.0, depth_bias);
     var lit = 0.0;
     for (var i = 0u; i < PCF9_TAP_COUNT; i++) {
         let offset = pcf9_tap_offset(i);
-        let depth = shadow_tap_depth(s, depth_gradient, offset, size, 1.0, depth_bias);
+        let depth = shadow_tap_depth(plane, offset);
         lit += textureSampleCompareLevel(depth_maps, compare_sampler, s.xy + offset / size, layer, depth);
     }
     return lit / f32(PCF9_TAP_COUNT);

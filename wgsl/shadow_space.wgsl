@@ -7,7 +7,8 @@
 //   fn shadow_coord_from_light_clip(light_clip: vec4f) -> vec3f
 //   fn shadow_coord_in_map(s: vec3f) -> bool
 //   fn shadow_depth_gradient(ds_a: vec3f, ds_b: vec3f) -> vec2f
-//   fn shadow_tap_depth(s: vec3f, depth_gradient: vec2f, offset_texels: vec2f, map_size: vec2f, reach_texels: f32, depth_bias: f32) -> f32
+//   fn shadow_receiver_plane(s: vec3f, depth_gradient: vec2f, map_size: vec2f, reach_texels: f32, depth_bias: f32) -> vec3f
+//   fn shadow_tap_depth(plane: vec3f, offset_texels: vec2f) -> f32
 // bindings: none (library module)
 // conventions (stated once here for the whole kit):
 //   light_from_world   maps world space to the light's clip space with WebGPU's clip conventions:
@@ -52,8 +53,15 @@ fn shadow_depth_gradient(ds_a: vec3f, ds_b: vec3f) -> vec2f {
     return select(vec2f(0.0), g, all(abs(g) < vec2f(1e30)));
 }
 
-// The depth a tap offset_texels from s compares against (the depth-bias convention above).
-fn shadow_tap_depth(s: vec3f, depth_gradient: vec2f, offset_texels: vec2f, map_size: vec2f, reach_texels: f32, depth_bias: f32) -> f32 {
+// The receiver plane in texels, once per lookup: xy = d(depth)/d(texel), z = the depth a tap at
+// the receiver compares against (the depth-bias convention above, both allowances subtracted).
+fn shadow_receiver_plane(s: vec3f, depth_gradient: vec2f, map_size: vec2f, reach_texels: f32, depth_bias: f32) -> vec3f {
     let g = depth_gradient / map_size;
-    return s.z + dot(g, offset_texels) - reach_texels * (abs(g.x) + abs(g.y)) - depth_bias;
+    return vec3f(g, s.z - reach_texels * (abs(g.x) + abs(g.y)) - depth_bias);
+}
+
+// The depth a tap offset_texels from the receiver compares against: one multiply-add per axis,
+// so the 13-tap loop stays as cheap as with a constant bias.
+fn shadow_tap_depth(plane: vec3f, offset_texels: vec2f) -> f32 {
+    return plane.z + dot(plane.xy, offset_texels);
 }

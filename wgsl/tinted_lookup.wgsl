@@ -18,11 +18,12 @@ fn tinted_visibility(depth_map: texture_depth_2d, compare_sampler: sampler_compa
         return vec3f(1.0);
     }
     let size = vec2f(textureDimensions(depth_map));
+    let plane = shadow_receiver_plane(s, depth_gradient, size, 1.0, depth_bias);
     var lit = vec3f(0.0);
     for (var i = 0u; i < PCF9_TAP_COUNT; i++) {
         let offset = pcf9_tap_offset(i);
         let uv = s.xy + offset / size;
-        let depth = shadow_tap_depth(s, depth_gradient, offset, size, 1.0, depth_bias);
+        let depth = shadow_tap_depth(plane, offset);
         let depth_test = textureSampleCompareLevel(depth_map, compare_sampler, uv, depth);
         lit += depth_test * textureSampleLevel(color_map, color_sampler, uv, 0.0).rgb;
     }

@@ -25,3 +25,4 @@ pub mod stress;
 pub mod text;
 pub mod validate;
 pub mod variants;
+pub mod wesl;

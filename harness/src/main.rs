@@ -189,6 +189,15 @@ enum Command {
     },
     /// Validate every WGSL module with naga (and Tint, when node and `npm ci` are there).
     Validate,
+    /// Write the kit as a WESL package (wesl.toml and shaders/*.wesl), generated from wgsl/:
+    /// each module imports what its `requires:` names; receivers import the method's
+    /// visibility module under `@if(visibility_cssm2)` (and so on), a feature flag the linker
+    /// sets. Use it as the package `cssm`: `import cssm::cssm2_lookup::cssm2_shadowed_light_color;`.
+    Wesl {
+        /// Folder to write the package into.
+        #[arg(long, default_value = "out/wesl")]
+        out: PathBuf,
+    },
     /// Write one of the paper's scenes (OBJ, MTL, textures, scene file): bottles (Figure 1),
     /// scarf_gel (Figure 5), building (Figure 8), game (Figure 7 stand-in, a million triangles).
     Generate {
@@ -462,6 +471,13 @@ fn main() -> ExitCode {
         }) => run_plot(&scene, &algos, &variant, seeds, &out),
         Some(Command::Stress { quick, json, out }) => run_stress(quick, json, &out),
         Some(Command::Validate) => run_validate(),
+        Some(Command::Wesl { out }) => cssm::wesl::write(&out).map(|n| {
+            println!(
+                "wrote {n} modules of the WESL package `{}` to {}",
+                cssm::wesl::PACKAGE,
+                out.display()
+            );
+        }),
         Some(Command::Generate { name, out }) => run_generate(&name, out),
     };
     match result {

@@ -497,7 +497,12 @@ pub fn sweep(
             },
         );
     }
-    let max = ctx.device.limits().max_texture_dimension_2d;
+    // The device's limit, or the harness's (which refuses larger maps) where that is lower.
+    let max = ctx
+        .device
+        .limits()
+        .max_texture_dimension_2d
+        .min(scene::MAX_TEXTURE_SIDE);
     let maps: Vec<u32> = if quick {
         vec![64, 2048]
     } else {

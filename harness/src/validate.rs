@@ -252,6 +252,22 @@ pub fn repo_root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
 
+/// For tests: whether Tint can run. Under `CI` a missing node or package is a failure, not a
+/// skip (.ci/run installs both); elsewhere the test prints why it skipped.
+pub fn tint_or_skip(root: &Path) -> bool {
+    match tint_available(root) {
+        Ok(()) => true,
+        Err(why) => {
+            assert!(
+                std::env::var_os("CI").is_none(),
+                "Tint unavailable in CI: {why}"
+            );
+            eprintln!("SKIPPED: Tint check: {why}");
+            false
+        }
+    }
+}
+
 pub fn tint_available(root: &Path) -> Result<(), TintUnavailable> {
     if Command::new("node").arg("--version").output().is_err() {
         return Err(TintUnavailable::NoNode);

@@ -479,7 +479,9 @@ impl Scene {
             .truncate()
             .length_squared()
             .max(db.truncate().length_squared());
-        if !(det.abs() > 1e-6 * scale) || !(scale > 0.0) {
+        // NaN-safe: a NaN det or scale fails the comparison and falls back to zero.
+        let spans_a_plane = det.abs() > 1e-6 * scale && scale > 0.0;
+        if !spans_a_plane {
             return Vec2::ZERO;
         }
         let g = glam::DVec2::new(db.y * da.z - da.y * db.z, da.x * db.z - db.x * da.z) / det;
