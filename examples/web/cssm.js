@@ -35,8 +35,12 @@ function uniform(device, bytes) {
 }
 
 export class Cssm {
-  /** Builds every pipeline; rejects naming the module or pipeline that failed. */
-  static async create(device, draws, { lightDirection = [0, -1, 0], depthBias = 4 / 2048 } = {}) {
+  /**
+   * Builds every pipeline; rejects naming the module or pipeline that failed. depthBias: the
+   * constant in light-depth units, two Rgba16Float steps (docs/stability.md); the receiver shader
+   * adds the receiver plane from its derivatives.
+   */
+  static async create(device, draws, { lightDirection = [0, -1, 0], depthBias = 1 / 2048 } = {}) {
     const self = new Cssm();
     self.device = device;
     self.draws = draws;

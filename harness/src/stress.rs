@@ -47,7 +47,7 @@ pub struct Cell {
     /// Where the scene sits: every coordinate offset by this along x and z.
     pub offset: f32,
     /// The scene's constant depth bias (`[shadow] depth_bias`, light-depth units); None: the
-    /// harness's default (4/2048).
+    /// method's default (`methods::default_depth_bias`).
     pub depth_bias: Option<f32>,
 }
 
