@@ -5,6 +5,7 @@
 //! npm linker (tests/wesl/link.mjs).
 
 use std::borrow::Cow;
+use std::sync::OnceLock;
 
 use cssm::{kit, validate};
 use wesl::syntax::PathOrigin;
@@ -14,18 +15,24 @@ fn absolute(name: &str) -> ModulePath {
     ModulePath::new(PathOrigin::Absolute, vec![name.to_string()])
 }
 
+/// The generated package, once per test binary.
+fn package() -> &'static [cssm::wesl::WeslModule] {
+    static PACKAGE: OnceLock<Vec<cssm::wesl::WeslModule>> = OnceLock::new();
+    PACKAGE.get_or_init(|| cssm::wesl::package().unwrap())
+}
+
 /// The package mounted as `cssm`, and the user's `main` module beside it.
 fn resolver(main: &str) -> Router {
-    let mut package = VirtualResolver::new();
-    for m in cssm::wesl::package().unwrap() {
-        package.add_module(absolute(&m.name), Cow::Owned(m.text));
+    let mut kit_modules = VirtualResolver::new();
+    for m in package() {
+        kit_modules.add_module(absolute(&m.name), Cow::Borrowed(m.text.as_str()));
     }
     let mut user = VirtualResolver::new();
     user.add_module(absolute("main"), Cow::Owned(main.to_string()));
     let mut router = Router::new();
     router.mount_resolver(
         ModulePath::new(PathOrigin::Package(cssm::wesl::PACKAGE.into()), vec![]),
-        package,
+        kit_modules,
     );
     router.mount_fallback_resolver(user);
     router
@@ -73,11 +80,7 @@ fn linked_compositions() -> Vec<(String, String)> {
         if name.starts_with("harness/") {
             continue;
         }
-        let module = cssm::wesl::package()
-            .unwrap()
-            .into_iter()
-            .find(|m| m.name == stem(name))
-            .unwrap();
+        let module = package().iter().find(|m| m.name == stem(name)).unwrap();
         // Import one of its declarations so the linker loads it; with stripping off, all of it
         // (entry points included) reaches the output.
         let declared = cssm::wesl::declarations(&module.text);
@@ -181,7 +184,7 @@ fn fs_main(@location(0) world: vec3f) -> @location(0) vec4f {
 fn the_cli_writes_the_package() {
     let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("wesl_pkg");
     let n = cssm::wesl::write(&dir).unwrap();
-    assert_eq!(n, cssm::wesl::package().unwrap().len());
+    assert_eq!(n, package().len());
     let toml = std::fs::read_to_string(dir.join("wesl.toml")).unwrap();
     assert!(toml.contains("root = \"shaders\""), "{toml}");
     let lookup = std::fs::read_to_string(dir.join("shaders/cssm2_lookup.wesl")).unwrap();

@@ -185,8 +185,8 @@ fn noise_against_filter(
 ) -> Result<Chart> {
     let light = scene.light_from_world();
     let filters = filters();
-    let bias = scene.depth_bias(methods::depth_bias_for_step(
-        methods::cssm2::color_format_depth_step(MethodOptions::default().color_format),
+    let bias = scene.depth_bias(methods::cssm2::default_depth_bias_for(
+        MethodOptions::default().color_format,
     ));
     // Per filter and receiver: the estimates over seeds.
     let mut estimates = vec![vec![Vec::new(); receivers.len()]; filters.len()];

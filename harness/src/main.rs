@@ -63,11 +63,7 @@ enum Command {
         /// A scene file (.toml, with `[[marks]]` for the table) or a bare .obj.
         scene: PathBuf,
         /// Comma-separated methods.
-        #[arg(
-            long,
-            value_delimiter = ',',
-            default_value = "cssm2,cssm1,wil78,end10,gos04,fil09,cssm2-msaa"
-        )]
+        #[arg(long, value_delimiter = ',', default_values_t = every_method())]
         algos: Vec<String>,
         #[command(flatten)]
         variant: VariantArgs,
@@ -84,11 +80,7 @@ enum Command {
         /// A scene file (.toml) or a bare .obj.
         scene: PathBuf,
         /// Comma-separated methods.
-        #[arg(
-            long,
-            value_delimiter = ',',
-            default_value = "cssm2,cssm1,wil78,end10,gos04,fil09,cssm2-msaa"
-        )]
+        #[arg(long, value_delimiter = ',', default_values_t = every_method())]
         algos: Vec<String>,
         #[command(flatten)]
         variant: VariantArgs,
@@ -388,6 +380,14 @@ fn parse_size(text: &str) -> Result<(u32, u32), String> {
         )),
     };
     Ok((side(w)?, side(h)?))
+}
+
+/// Every method of the table (`methods::METHODS`), the default of `compare` and `accuracy`.
+fn every_method() -> Vec<String> {
+    cssm::methods::names()
+        .into_iter()
+        .map(String::from)
+        .collect()
 }
 
 fn main() -> ExitCode {

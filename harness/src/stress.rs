@@ -87,8 +87,9 @@ pub struct Row {
     pub inside_stack_se: Option<f64>,
     pub under_stack_se: Option<f64>,
     pub non_finite: usize,
-    /// The constant depth bias as a distance along the light at the scene's centre (world
-    /// units): the least spacing of sheets a receiver inside a stack can resolve.
+    /// The constant depth bias as a distance along the light (world units, through
+    /// `Scene::light_depth_per_world`): the least spacing of sheets a receiver inside a stack
+    /// can resolve.
     pub bias_world: f64,
     pub safe: bool,
     /// Why the cell could not run (an error is a result here: the envelope's edge).
@@ -351,13 +352,9 @@ fn measure(ctx: &GpuContext, cell: &Cell, dir: &Path, row: &mut Row) -> Result<(
     Ok(())
 }
 
-/// The method's constant bias in world units along the light at the scene's centre.
+/// The method's constant bias in world units along the light.
 fn bias_along_light(scene: &scene::Scene, method: &dyn methods::ShadowMethod) -> f64 {
-    let (lo, hi) = scene.bounds();
-    let c = (lo + hi) * 0.5;
-    let m = scene.light_from_world();
-    let per_world =
-        (m.project_point3(c + scene.light_direction_at(c)).z - m.project_point3(c).z).abs() as f64;
+    let per_world = scene.light_depth_per_world() as f64;
     scene.depth_bias(methods::default_depth_bias(method)) as f64 / per_world.max(1e-30)
 }
 

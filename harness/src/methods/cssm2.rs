@@ -70,6 +70,13 @@ pub fn color_format_depth_step(format: wgpu::TextureFormat) -> f32 {
     }
 }
 
+/// CSSM2's default constant depth bias on a `format` colour target (what
+/// `methods::default_depth_bias` gives a CSSM2 method with that target), for CPU models of
+/// its lookup.
+pub fn default_depth_bias_for(format: wgpu::TextureFormat) -> f32 {
+    super::depth_bias_for_step(color_format_depth_step(format))
+}
+
 /// Refuses colour targets CSSM2 cannot min-blend on this device.
 pub fn check_color_format(ctx: &GpuContext, format: wgpu::TextureFormat) -> Result<()> {
     if color_format_bytes(format).is_none() {

@@ -64,8 +64,9 @@ impl Reference {
         }
         let g = scene.receiver_depth_gradient(p, normal) / size as f32;
         // CSSM2's default colour target.
-        let step = methods::cssm2::color_format_depth_step(MethodOptions::default().color_format);
-        let constant = scene.depth_bias(methods::depth_bias_for_step(step));
+        let constant = scene.depth_bias(methods::cssm2::default_depth_bias_for(
+            MethodOptions::default().color_format,
+        ));
         let depth_bias = bias_scale * (constant + 0.5 * (g.x.abs() + g.y.abs()));
         // The bias as a distance along the light: light depth per world unit towards it.
         let towards = -scene.light_direction_at(p);

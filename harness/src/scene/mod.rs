@@ -436,16 +436,23 @@ impl Scene {
             return 0.0;
         }
         let far = lo.abs().max(hi.abs()).max_element();
+        2.0 * far * f32::EPSILON * self.light_depth_per_world()
+    }
+
+    /// Light depth per world unit along the light, from the centre of the bounds over their
+    /// extent (exact for a directional light, a mean for a spot's perspective depth): the scale
+    /// between a depth bias and a distance.
+    pub fn light_depth_per_world(&self) -> f32 {
+        let (lo, hi) = self.bounds();
         let extent = (hi - lo).max_element().max(1e-3);
         let c = (lo + hi) * 0.5;
         let light_from_world = self.light_from_world();
-        let depth_per_world = (light_from_world
+        (light_from_world
             .project_point3(c + self.light_direction_at(c) * extent)
             .z
             - light_from_world.project_point3(c).z)
             .abs()
-            / extent;
-        2.0 * far * f32::EPSILON * depth_per_world
+            / extent
     }
 
     /// d(depth)/d(s.xy) of the receiver plane at `p` with normal `n` (zero without one), as
