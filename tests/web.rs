@@ -1,7 +1,8 @@
 //! The web example (examples/web) in a real browser: runs tests/web/run.mjs, which drives
 //! headless Chromium (WebGPU on SwiftShader) through playwright-core, in core and compatibility
 //! mode, and asserts module compilation, pipeline creation and probed visibility (see its
-//! header). Needs Chromium and `npm ci` (scripts/setup.sh --browser installs both); skipped with
+//! header); then the same in core mode with every shader linked in the page by the `wesl` npm
+//! linker from the kit's WESL package, written here by `cssm::wesl::write`. Needs Chromium and `npm ci` (scripts/setup.sh --browser installs both); skipped with
 //! a note where they are absent, required in CI.
 
 use std::path::Path;
@@ -24,9 +25,21 @@ fn the_web_example_runs_in_headless_chromium() {
         eprintln!("SKIPPED: the browser test needs Chromium and playwright-core (scripts/setup.sh --browser)");
         return;
     };
+    // The package and the page's own shaders as user modules, as `cssm wesl --out DIR --user
+    // examples/web/*.wgsl harness/wgsl/probe_points.wgsl` writes them.
+    let wesl = Path::new(env!("CARGO_TARGET_TMPDIR")).join("web_wesl");
+    let mut user: Vec<_> = std::fs::read_dir(root.join("examples/web"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "wgsl"))
+        .collect();
+    user.push(root.join("harness/wgsl/probe_points.wgsl"));
+    cssm::wesl::write(&wesl, &user).expect("the WESL package is written");
     let output = Command::new("node")
         .arg(root.join("tests/web/run.mjs"))
         .args(["--chromium", chromium])
+        .arg("--wesl")
+        .arg(&wesl)
         .current_dir(root)
         .output()
         .expect("node runs");

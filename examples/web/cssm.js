@@ -38,11 +38,13 @@ export class Cssm {
   /**
    * Builds every pipeline; rejects naming the module or pipeline that failed. depthBias: the
    * constant in light-depth units, two Rgba16Float steps (docs/stability.md); the receiver shader
-   * adds the receiver plane from its derivatives.
+   * adds the receiver plane from its derivatives. linker: 'headers' (plain WGSL composed by
+   * the headers) or 'wesl' (the WESL package through wesl-js), kit.js.
    */
-  static async create(device, draws, { lightDirection = [0, -1, 0], depthBias = 1 / 2048 } = {}) {
+  static async create(device, draws, { lightDirection = [0, -1, 0], depthBias = 1 / 2048, linker = 'headers' } = {}) {
     const self = new Cssm();
     self.device = device;
+    self.linker = linker;
     self.draws = draws;
     self.depthBias = depthBias;
     self.lightDirection = lightDirection;
@@ -51,10 +53,10 @@ export class Cssm {
   }
 
   async module(files) {
-    const m = await shaderModule(this.device, files);
+    const m = await shaderModule(this.device, files, this.linker);
     const errors = m.messages.filter((x) => x.startsWith('error'));
     if (errors.length) throw new Error(errors.join('\n'));
-    return m.module;
+    return m;
   }
 
   async init() {
@@ -113,22 +115,22 @@ export class Cssm {
     const build = (what, desc) => checked(d, what, () => d.createRenderPipeline({ label: what, layout: casterLayout, primitive: { cullMode: 'none' }, ...desc }));
     this.pipelines = {
       cssm2Opaque: await build('cssm2 opaque depth + colour', {
-        vertex: { module: opaqueColour, entryPoint: 'vs_caster_mesh_position', buffers: [POSITION_STREAM] },
-        fragment: { module: opaqueColour, entryPoint: 'fs_cssm2_opaque_color', targets: [{ format: 'rgba16float' }] },
+        vertex: { ...opaqueColour.stage('vs_caster_mesh_position'), buffers: [POSITION_STREAM] },
+        fragment: { ...opaqueColour.stage('fs_cssm2_opaque_color'), targets: [{ format: 'rgba16float' }] },
         depthStencil: depthState(true),
       }),
       cssm2Translucent: await build('cssm2 translucent (MIN blend)', {
-        vertex: { module: translucent, entryPoint: 'vs_caster_mesh', buffers: [FULL_STREAM] },
-        fragment: { module: translucent, entryPoint: 'fs_cssm2_translucent', targets: [{ format: 'rgba16float', blend: MIN_BLEND }] },
+        vertex: { ...translucent.stage('vs_caster_mesh'), buffers: [FULL_STREAM] },
+        fragment: { ...translucent.stage('fs_cssm2_translucent'), targets: [{ format: 'rgba16float', blend: MIN_BLEND }] },
         depthStencil: depthState(false),
       }),
       wil78Opaque: await build('wil78 opaque depth', {
-        vertex: { module: cutout, entryPoint: 'vs_caster_mesh_position', buffers: [POSITION_STREAM] },
+        vertex: { ...cutout.stage('vs_caster_mesh_position'), buffers: [POSITION_STREAM] },
         depthStencil: depthState(true),
       }),
       wil78Translucent: await build('wil78 translucent as opaque', {
-        vertex: { module: cutout, entryPoint: 'vs_caster_mesh', buffers: [FULL_STREAM] },
-        fragment: { module: cutout, entryPoint: 'fs_shadow_depth_cutout', targets: [] },
+        vertex: { ...cutout.stage('vs_caster_mesh'), buffers: [FULL_STREAM] },
+        fragment: { ...cutout.stage('fs_shadow_depth_cutout'), targets: [] },
         depthStencil: depthState(true),
       }),
     };
@@ -172,7 +174,7 @@ export class Cssm {
       ],
     });
     for (const [name, m] of Object.entries(this.methods)) {
-      const module = await this.module([m.visibility, 'harness/wgsl/probe_points.wgsl']);
+      const { module } = await this.module([m.visibility, 'harness/wgsl/probe_points.wgsl']);
       m.probe = await checked(d, `${name} probe`, () =>
         d.createComputePipeline({
           label: `${name} probe`,

@@ -6,7 +6,7 @@
 //   struct DisplayParams { scene_width: u32 @0, map_is_depth: u32 @4 } (16 bytes)
 //   @vertex fn vs_display(@builtin(vertex_index) i: u32) -> @builtin(position) vec4f
 //   @fragment fn fs_display(@builtin(position) p: vec4f) -> @location(0) vec4f
-// bindings (every texture unfilterable-float: the pass loads texels):
+// bindings: (every texture unfilterable-float: the pass loads texels)
 //   @group(0) @binding(0) var<uniform> display: DisplayParams     (fragment; 16 bytes)
 //   @group(0) @binding(1) var image: texture_2d<f32>              (the accumulated linear image)
 //   @group(0) @binding(2) var shadow_colour: texture_2d<f32>      (the CSSM2 colour target)

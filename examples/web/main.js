@@ -24,11 +24,11 @@ async function device(featureLevel) {
 }
 
 /** Compiles every composition of compositions.json; returns [{ label, messages }]. */
-async function compileAll(d) {
+async function compileAll(d, linker) {
   const compositions = JSON.parse(await fetchText('examples/web/compositions.json'));
   const out = [];
   for (const files of compositions) {
-    const m = await shaderModule(d, files);
+    const m = await shaderModule(d, files, linker);
     out.push({ label: m.label, messages: m.messages });
   }
   return out;
@@ -39,7 +39,7 @@ async function compileAll(d) {
  * and its lookup over a multisampled Rgba16Float map): [{ name, error }], error null if built.
  * Compatibility mode refuses both (README.md, the modules' headers).
  */
-async function msaaPipelines(d, cssm) {
+async function msaaPipelines(d, cssm, linker) {
   const out = [];
   const attempt = async (name, build) => {
     try {
@@ -51,25 +51,23 @@ async function msaaPipelines(d, cssm) {
   };
   const F = GPUShaderStage.FRAGMENT;
   const channel = d.createBindGroupLayout({ entries: [{ binding: 0, visibility: F, buffer: {} }] });
-  const translucent = await shaderModule(d, ['wgsl/caster_mesh.wgsl', 'wgsl/cssm2_translucent_msaa.wgsl']);
+  const translucent = await shaderModule(d, ['wgsl/caster_mesh.wgsl', 'wgsl/cssm2_translucent_msaa.wgsl'], linker);
   await attempt('cssm2-msaa translucent (sample_mask, 4 samples)', () =>
     d.createRenderPipeline({
       layout: d.createPipelineLayout({ bindGroupLayouts: [cssm.passLayout, cssm.drawLayout, cssm.materialLayout, channel] }),
       vertex: {
-        module: translucent.module,
-        entryPoint: 'vs_caster_mesh',
+        ...translucent.stage('vs_caster_mesh'),
         buffers: [{ arrayStride: 32, attributes: [0, 1, 2].map((k) => ({ shaderLocation: k, offset: [0, 12, 24][k], format: k < 2 ? 'float32x3' : 'float32x2' })) }],
       },
       fragment: {
-        module: translucent.module,
-        entryPoint: 'fs_cssm2_translucent_msaa',
+        ...translucent.stage('fs_cssm2_translucent_msaa'),
         targets: [{ format: 'rgba16float', writeMask: GPUColorWrite.RED, blend: { color: { operation: 'min', srcFactor: 'one', dstFactor: 'one' }, alpha: { operation: 'min', srcFactor: 'one', dstFactor: 'one' } } }],
       },
       multisample: { count: 4 },
       depthStencil: { format: 'depth32float', depthWriteEnabled: false, depthCompare: 'less' },
     }),
   );
-  const lookup = await shaderModule(d, ['wgsl/visibility_cssm2_msaa.wgsl', 'harness/wgsl/probe_points.wgsl']);
+  const lookup = await shaderModule(d, ['wgsl/visibility_cssm2_msaa.wgsl', 'harness/wgsl/probe_points.wgsl'], linker);
   const empty = d.createBindGroupLayout({ entries: [] });
   const map = d.createBindGroupLayout({ entries: [{ binding: 0, visibility: GPUShaderStage.COMPUTE, texture: { sampleType: 'unfilterable-float', multisampled: true } }] });
   await attempt('cssm2-msaa lookup (multisampled map)', () =>
@@ -84,9 +82,9 @@ async function msaaPipelines(d, cssm) {
   return out;
 }
 
-async function board(d) {
+async function board(d, linker) {
   const draws = await loadObj('scenes/analytic/board.obj', fetchText);
-  return Cssm.create(d, draws);
+  return Cssm.create(d, draws, { linker });
 }
 
 const CAMERA = { position: [0, 15, 17], target: [0, 0, 2], fovY: (45 * Math.PI) / 180 };
@@ -109,13 +107,13 @@ async function renderOffscreen(cssm, frames, worldPoints) {
   return out;
 }
 
-window.cssmSelfTest = async ({ featureLevel = 'core', seeds = 32, points = [], pixels = [] } = {}) => {
+window.cssmSelfTest = async ({ featureLevel = 'core', linker = 'headers', seeds = 32, points = [], pixels = [] } = {}) => {
   const { device: d, adapter } = await device(featureLevel);
-  const modules = await compileAll(d);
-  const result = { adapter, featureLevel, modules, probes: {}, msaa: [], error: null };
+  const result = { adapter, featureLevel, linker, modules: [], probes: {}, msaa: [], error: null };
   try {
-    const cssm = await board(d);
-    result.msaa = await msaaPipelines(d, cssm);
+    result.modules = await compileAll(d, linker);
+    const cssm = await board(d, linker);
+    result.msaa = await msaaPipelines(d, cssm, linker);
     for (const method of ['cssm2', 'wil78']) result.probes[method] = await cssm.probe(method, points, seeds);
     result.pixels = await renderOffscreen(cssm, 16, pixels);
   } catch (e) {
@@ -124,9 +122,12 @@ window.cssmSelfTest = async ({ featureLevel = 'core', seeds = 32, points = [], p
   return result;
 };
 
+// ?linker=wesl links the kit through wesl-js (kit.js); the default composes plain WGSL.
+const LINKER = new URLSearchParams(location.search).get('linker') ?? 'headers';
+
 async function main() {
   const { device: d, adapter } = await device('core');
-  const cssm = await board(d);
+  const cssm = await board(d, LINKER);
   const view = await View.create(cssm, document.getElementById('view'), CAMERA);
   // For the console: window.cssmView.cssm is the renderer.
   window.cssmView = view;
@@ -144,7 +145,7 @@ async function main() {
       view.render(method, seed);
       seed += 1;
     }
-    say(`adapter: ${adapter}\nmethod: ${method}, frame ${view.frames}, seed ${seed - 1}`);
+    say(`adapter: ${adapter}\nshaders: ${LINKER === 'wesl' ? 'WESL package linked by wesl-js' : 'plain WGSL composed by headers'}\nmethod: ${method}, frame ${view.frames}, seed ${seed - 1}`);
     requestAnimationFrame(frame);
   };
   requestAnimationFrame(frame);

@@ -65,7 +65,7 @@ export class View {
 
     this.receivers = {};
     for (const [name, method] of Object.entries(cssm.methods)) {
-      const module = await cssm.module([method.visibility, 'examples/web/receiver.wgsl']);
+      const { module } = await cssm.module([method.visibility, 'examples/web/receiver.wgsl']);
       const layout = d.createPipelineLayout({ bindGroupLayouts: [cameraLayout, surfaceLayout, cssm.emptyLayout, method.layout] });
       const pipeline = (translucent) =>
         checked(d, `${name} receiver`, () =>
@@ -96,8 +96,8 @@ export class View {
       this.receivers[name] = { opaque: await pipeline(false), glass: await pipeline(true) };
     }
 
-    const display = await cssm.module(['examples/web/display.wgsl']);
-    const accumulate = await cssm.module(['examples/web/accumulate.wgsl']);
+    const { module: display } = await cssm.module(['examples/web/display.wgsl']);
+    const { module: accumulate } = await cssm.module(['examples/web/accumulate.wgsl']);
     // Explicit layouts: the textures are loaded, never sampled (unfilterable-float), which also
     // lets the Depth32Float map bind as texture_2d<f32>.
     const texture = (binding) => ({ binding, visibility: GPUShaderStage.FRAGMENT, texture: { sampleType: 'unfilterable-float' } });

@@ -181,7 +181,8 @@ enum Command {
     },
     /// Validate every WGSL module with naga (and Tint, when node and `npm ci` are there).
     Validate,
-    /// Write the kit as a WESL package (wesl.toml and shaders/*.wesl), generated from wgsl/:
+    /// Write the kit as a WESL package (wesl.toml, shaders/*.wesl, and weslBundle.js with a
+    /// package.json for wesl-js), generated from wgsl/:
     /// each module imports what its `requires:` names; receivers import the method's
     /// visibility module under `@if(visibility_cssm2)` (and so on), a feature flag the linker
     /// sets. Use it as the package `cssm`: `import cssm::cssm2_lookup::cssm2_shadowed_light_color;`.
@@ -189,6 +190,10 @@ enum Command {
         /// Folder to write the package into.
         #[arg(long, default_value = "out/wesl")]
         out: PathBuf,
+        /// Also write these shaders (outside the kit, composed by their `requires:` and
+        /// `composes-with:` headers) as WESL modules importing the package, into OUT/user/.
+        #[arg(long = "user", value_name = "FILE", num_args = 1..)]
+        user: Vec<PathBuf>,
     },
     /// Write one of the paper's scenes (OBJ, MTL, textures, scene file): bottles (Figure 1),
     /// scarf_gel (Figure 5), building (Figure 8), game (Figure 7 stand-in, a million triangles).
@@ -471,11 +476,12 @@ fn main() -> ExitCode {
         }) => run_plot(&scene, &algos, &variant, seeds, &out),
         Some(Command::Stress { quick, json, out }) => run_stress(quick, json, &out),
         Some(Command::Validate) => run_validate(),
-        Some(Command::Wesl { out }) => cssm::wesl::write(&out).map(|n| {
+        Some(Command::Wesl { out, user }) => cssm::wesl::write(&out, &user).map(|n| {
             println!(
-                "wrote {n} modules of the WESL package `{}` to {}",
+                "wrote {n} modules of the WESL package `{}` to {} (wesl.toml, shaders/, weslBundle.js, package.json){}",
                 cssm::wesl::PACKAGE,
-                out.display()
+                out.display(),
+                if user.is_empty() { String::new() } else { format!(" and {} user module(s) to user/", user.len()) }
             );
         }),
         Some(Command::Generate { name, out }) => run_generate(&name, out),

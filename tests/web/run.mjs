@@ -12,8 +12,13 @@
 //   scenes/analytic/README.md over 32 seeds; Williams 78 is black under glass and 1 in the open;
 // - the page's own image, rendered offscreen: green under the green pane with CSSM2, dark with
 //   Williams 78, bright on the open floor.
-// Usage: node tests/web/run.mjs [--chromium PATH] [--image PATH.png] (the page's CSSM2 and
-// Williams 78 images, stacked, from the core run). Exit 0: pass, 1: a check failed, 2: setup.
+// - with --wesl DIR (the package of `cssm wesl --out DIR --user examples/web/*.wgsl
+//   harness/wgsl/probe_points.wgsl`), all of the above once more in core WebGPU with every shader
+//   linked in the page by wesl-js from that package (kit.js's 'wesl' linker), and its probed
+//   values equal to the plain-WGSL run's within 1e-6.
+// Usage: node tests/web/run.mjs [--chromium PATH] [--wesl DIR] [--image PATH.png] (the page's
+// CSSM2 and Williams 78 images, stacked, from the core run). Exit 0: pass, 1: a check failed,
+// 2: setup.
 import { chromium } from 'playwright-core';
 import { existsSync, writeFileSync } from 'node:fs';
 import { deflateSync } from 'node:zlib';
@@ -83,9 +88,15 @@ function chromiumPath() {
   return null;
 }
 
+function argument(name) {
+  const i = process.argv.indexOf(name);
+  return i > 0 ? process.argv[i + 1] : null;
+}
+
 function checkRun(run, failures) {
-  const where = `[${run.featureLevel}]`;
+  const where = `[${run.featureLevel}, ${run.linker}]`;
   if (run.error) failures.push(`${where} the example failed: ${run.error}`);
+  if (run.modules.length === 0) failures.push(`${where} no composition was compiled`);
   for (const m of run.modules) {
     if (m.messages.length) failures.push(`${where} ${m.label}: ${m.messages.join('; ')}`);
   }
@@ -140,7 +151,8 @@ async function main() {
     console.error('setup: no Chromium (apt-get install chromium, or --chromium PATH)');
     return 2;
   }
-  const server = await serve(0);
+  const wesl = argument('--wesl');
+  const server = await serve(0, wesl ? { wesl } : {});
   const url = `http://127.0.0.1:${server.address().port}/examples/web/index.html?test`;
   const browser = await chromium.launch({ executablePath: exe, args: ['--enable-unsafe-webgpu', '--no-sandbox'] });
   const failures = [];
@@ -152,13 +164,31 @@ async function main() {
     await page.goto(url);
     await page.waitForFunction(() => typeof window.cssmSelfTest === 'function', null, { timeout: 30000 });
     const points = REGIONS.map((r) => r[0]);
-    for (const featureLevel of ['core', 'compatibility']) {
+    const runs = [
+      ['core', 'headers'],
+      ['compatibility', 'headers'],
+      ...(wesl ? [['core', 'wesl']] : []),
+    ];
+    const results = {};
+    for (const [featureLevel, linker] of runs) {
       const pixels = [[-7, 0, 0], [-8, 0, 8]];
-      const run = await page.evaluate((args) => window.cssmSelfTest(args), { featureLevel, seeds: SEEDS, points, pixels });
-      console.log(JSON.stringify({ featureLevel, adapter: run.adapter, modules: run.modules.length, msaa: run.msaa.map((p) => `${p.name}: ${p.error ? 'refused' : 'built'}`), error: run.error, cssm2: run.probes.cssm2?.map((r) => r.mean.map((v) => +v.toFixed(4))), pixels: { cssm2: run.pixels?.cssm2, wil78: run.pixels?.wil78 } }));
+      const run = await page.evaluate((args) => window.cssmSelfTest(args), { featureLevel, linker, seeds: SEEDS, points, pixels });
+      console.log(JSON.stringify({ featureLevel, linker, adapter: run.adapter, modules: run.modules.length, msaa: run.msaa.map((p) => `${p.name}: ${p.error ? 'refused' : 'built'}`), error: run.error, cssm2: run.probes.cssm2?.map((r) => r.mean.map((v) => +v.toFixed(4))), pixels: { cssm2: run.pixels?.cssm2, wil78: run.pixels?.wil78 } }));
       checkRun(run, failures);
-      const image = process.argv.indexOf('--image');
-      if (image > 0 && featureLevel === 'core' && run.pixels) writeImage(process.argv[image + 1], run.pixels);
+      results[`${featureLevel}/${linker}`] = run;
+      const image = argument('--image');
+      if (image && featureLevel === 'core' && linker === 'headers' && run.pixels) writeImage(image, run.pixels);
+    }
+    // The same shaders through wesl-js: the same probed values, to rounding (the linker only
+    // renames and drops declarations).
+    const [plain, linked] = [results['core/headers'], results['core/wesl']];
+    if (linked) {
+      for (const method of ['cssm2', 'wil78']) {
+        (plain.probes[method] ?? []).forEach((r, i) => {
+          const other = linked.probes[method]?.[i]?.mean ?? [];
+          if (r.mean.some((v, c) => !(Math.abs(v - other[c]) <= 1e-6))) failures.push(`[core, wesl] ${method} ${REGIONS[i][2]}: ${other}, plain WGSL gave ${r.mean}`);
+        });
+      }
     }
     const warnings = console_.filter((l) => l.startsWith('warning') || l.startsWith('error'));
     if (warnings.length) failures.push(`console: ${warnings.join(' | ')}`);
