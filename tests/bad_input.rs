@@ -307,3 +307,47 @@ fn a_lost_device_is_an_error_naming_the_pass_not_a_panic() {
         "{e}"
     );
 }
+
+/// The deep shadow map's fragment budget: running out fails the frame with the count (never an
+/// incomplete map used silently), and an absurd budget is refused with the device limit.
+#[test]
+fn deep_shadow_map_over_budget_is_an_error_with_the_count() {
+    let ctx = common::context();
+    let scene = common::load("scenes/analytic/analytic.toml");
+    let gpu_scene = cssm::gpu_scene::GpuScene::upload(&ctx, &scene).unwrap();
+    let options = |budget| cssm::methods::MethodOptions {
+        shadow_map_size: 256,
+        deep_budget: Some(budget),
+        ..Default::default()
+    };
+    let light = scene.shadow_light();
+    let mut timer = cssm::gpu::PassTimer::disabled();
+    let method = cssm::methods::create("deep", &ctx, &gpu_scene, &options(100)).unwrap();
+    let e = format!(
+        "{:#}",
+        method
+            .generate(&ctx, &gpu_scene, &light, 1, &mut timer)
+            .expect_err("100 nodes cannot hold the board's glass")
+    );
+    assert!(
+        e.contains("budget is 100 nodes") && e.contains("--deep-budget"),
+        "{e}"
+    );
+    // Enough for every fragment: generated, and the count is in the description.
+    let method = cssm::methods::create("deep", &ctx, &gpu_scene, &options(1 << 20)).unwrap();
+    method
+        .generate(&ctx, &gpu_scene, &light, 1, &mut timer)
+        .unwrap();
+    assert!(
+        method.describe().contains("of 1048576 nodes used"),
+        "{}",
+        method.describe()
+    );
+    let e = format!(
+        "{:#}",
+        cssm::methods::create("deep", &ctx, &gpu_scene, &options(1 << 40))
+            .err()
+            .expect("refused")
+    );
+    assert!(e.contains("max_storage_buffer_binding_size"), "{e}");
+}

@@ -336,3 +336,22 @@ fn the_bilinear_filter_reaches_the_lookup() {
         "bilinear and single-tap lookups are identical at every point"
     );
 }
+
+/// The deep shadow map is exact: every region's analytic value, noise-free, translucent
+/// receivers included (where Gos04 and Fil09 fail), with one seed.
+#[test]
+fn deep_gives_every_analytic_value_exactly() {
+    let ctx = context();
+    let scene = load("scenes/analytic/analytic.toml");
+    let (points, regions) = all_points();
+    let result = probe_scene(&ctx, &scene, "deep", &options(), &points, 1);
+    for (i, r) in regions.iter().enumerate() {
+        assert_within(
+            &result,
+            i,
+            r.exact(),
+            DETERMINISTIC_EPS,
+            &format!("deep: {}", r.describe()),
+        );
+    }
+}

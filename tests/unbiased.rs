@@ -6,6 +6,8 @@
 //!   (on monochrome versions, where its one decision for all channels is exact) where the
 //!   reference is uniform over the lookup's footprint, so every expectation is its value (and
 //!   there too CSSM2's variants: the paper's xi per channel, the bilinear filter);
+//! - the deep shadow map (`deep`, deterministic) equals the reference where the reference is
+//!   uniform over its footprint, and over the whole image it is unbiased and below CSSM2's error;
 //! - the variance law: one CSSM2 lookup's spread over seeds is the binomial sqrt(p (1 - p) / 13)
 //!   of 13 independent taps, and means over 8 seeds spread sqrt(8) times less.
 
@@ -178,6 +180,64 @@ fn check_scene(scene: &Scene, name: &str, min_expected_partial: usize, min_unifo
     }
 }
 
+/// The deep shadow map against the reference: exact at points where the reference is uniform
+/// over the 9-tap bilinear footprint (the only approximation is that filter), and over the
+/// camera's lit shading points unbiased with a small error (the filter's blur at shadow edges).
+fn check_deep(scene: &Scene, name: &str) {
+    let ctx = context();
+    let uniform = uniform_points(&ctx, scene, 16);
+    let options = MethodOptions {
+        shadow_map_size: scene.shadow_map_size,
+        ..Default::default()
+    };
+    let positions: Vec<ProbePoint> = uniform.iter().map(|(p, _)| *p).collect();
+    let r = probe_points(&ctx, scene, "deep", &options, &positions, 1);
+    for (i, (p, exact)) in uniform.iter().enumerate() {
+        // 2e-3: a product of f32 fractions against the reference's f32 ray cast (rounding only;
+        // a missed or extra layer is off by 0.1 or more on every sample scene's materials).
+        let error = (r.mean[i] - *exact).abs().max_element();
+        assert!(
+            error < 2e-3,
+            "{name}, deep at {:?}: {}, the reference {exact}",
+            p.position,
+            r.mean[i]
+        );
+    }
+    let mut small = scene.clone();
+    small.image_size = (320, 180);
+    let gpu_scene = GpuScene::upload(&ctx, &small).unwrap();
+    let record = |algo: &str| {
+        let method = methods::create(algo, &ctx, &gpu_scene, &options).unwrap();
+        let buffers = BufferPipelines::new(&ctx, &gpu_scene, method.as_ref()).unwrap();
+        let points = accuracy::shading_points(&ctx, &small, &gpu_scene, &buffers).unwrap();
+        let reference = accuracy::reference_visibility(&Reference::new(&small), &points);
+        accuracy::evaluate(
+            &ctx,
+            &small,
+            &gpu_scene,
+            method.as_ref(),
+            &points,
+            &reference,
+            1,
+        )
+        .unwrap()
+    };
+    let (deep, cssm2) = (record("deep"), record("cssm2"));
+    eprintln!(
+        "{name}: deep RMSE {:.4} bias {:+.5} chroma {:.4}; cssm2 RMSE {:.4} chroma {:.4}",
+        deep.rmse, deep.bias, deep.chroma_rmse, cssm2.rmse, cssm2.chroma_rmse
+    );
+    // The filter blurs edges symmetrically: a mean error far below its RMSE.
+    assert!(deep.bias.abs() < 0.003, "{name}: deep is biased: {deep:?}");
+    // The exact end of the family: below CSSM2 (one seed, the same pixels) in total and in hue
+    // error. Not much below it everywhere: where the reference resolves detail finer than a
+    // map texel (scarf_gel's threads) both carry the map's resolution error (0.11-0.12).
+    assert!(
+        deep.rmse < cssm2.rmse && deep.chroma_rmse < cssm2.chroma_rmse,
+        "{name}: deep {deep:?} against cssm2 {cssm2:?}"
+    );
+}
+
 /// The scene with every transmission replaced by its channel mean: End10's case.
 fn monochrome(scene: &Scene) -> Scene {
     let mut s = scene.clone();
@@ -209,6 +269,7 @@ fn bottles_methods_are_unbiased() {
     let scene = load("scenes/bottles/bottles.toml");
     check_scene(&scene, "bottles", 8, 4);
     check_end10(&scene, "bottles");
+    check_deep(&scene, "bottles");
 }
 
 #[test]
@@ -216,6 +277,7 @@ fn scarf_gel_methods_are_unbiased() {
     let scene = load("scenes/scarf_gel/scarf_gel.toml");
     check_scene(&scene, "scarf_gel", 8, 4);
     check_end10(&scene, "scarf_gel");
+    check_deep(&scene, "scarf_gel");
 }
 
 #[test]
@@ -223,21 +285,21 @@ fn building_methods_are_unbiased() {
     let scene = load("scenes/building/building.toml");
     check_scene(&scene, "building", 8, 4);
     check_end10(&scene, "building");
+    check_deep(&scene, "building");
 }
 
 #[test]
 fn hall_methods_are_unbiased() {
-    check_scene(&load("scenes/hall/hall.toml"), "hall", 4, 2);
+    let scene = load("scenes/hall/hall.toml");
+    check_scene(&scene, "hall", 4, 2);
+    check_deep(&scene, "hall");
 }
 
 #[test]
 fn smoke_pipes_methods_are_unbiased() {
-    check_scene(
-        &load("scenes/smoke_pipes/smoke_pipes.toml"),
-        "smoke_pipes",
-        8,
-        0,
-    );
+    let scene = load("scenes/smoke_pipes/smoke_pipes.toml");
+    check_scene(&scene, "smoke_pipes", 8, 0);
+    check_deep(&scene, "smoke_pipes");
 }
 
 // The shared models: Sibenik's rose window is checked against the same expectation in

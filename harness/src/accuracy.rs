@@ -479,6 +479,66 @@ pub fn evaluate(
     seeds: u32,
 ) -> Result<AccuracyRecord> {
     let pipelines = BufferPipelines::new(ctx, gpu_scene, method)?;
+    let run = accumulate_frames(
+        ctx,
+        scene,
+        gpu_scene,
+        method,
+        &pipelines,
+        points,
+        reference,
+        seeds.max(1),
+        1,
+    )?;
+    let acc = &run.accumulator;
+    let (r, g, b) = (
+        acc.channel_rmse(0),
+        acc.channel_rmse(1),
+        acc.channel_rmse(2),
+    );
+    Ok(AccuracyRecord {
+        scene: scene.source.display().to_string(),
+        algo: method.name().to_string(),
+        rmse: ((r * r + g * g + b * b) / 3.0).sqrt(),
+        rmse_r: r,
+        rmse_g: g,
+        rmse_b: b,
+        bias: acc.bias(&run.reference),
+        noise: acc.noise(),
+        chroma_rmse: run.chroma_rmse,
+        flip: flip_error(points, &run.first, reference) as f64,
+        ms: run.ms,
+    })
+}
+
+/// `samples` estimates of a method's visibility, each the mean of `frames` consecutive seeds (a
+/// new seed per frame, accumulated as a renderer's history would), against the reference.
+pub struct Accumulated {
+    /// Over the estimates, at the measured points.
+    pub accumulator: Accumulator,
+    /// The reference at the measured points.
+    pub reference: Vec<Vec3>,
+    /// RMSE once each pixel's luminance is removed.
+    pub chroma_rmse: f64,
+    /// Median GPU milliseconds of one frame (shadow passes and lookup).
+    pub ms: f64,
+    /// The first estimate, at every pixel.
+    pub first: Vec<Vec3>,
+}
+
+/// Runs `samples` x `frames` frames of `method` from the scene's seed on and accumulates them.
+#[allow(clippy::too_many_arguments)]
+pub fn accumulate_frames(
+    ctx: &GpuContext,
+    scene: &Scene,
+    gpu_scene: &GpuScene,
+    method: &dyn ShadowMethod,
+    pipelines: &BufferPipelines,
+    points: &ShadingPoints,
+    reference: &[Vec3],
+    samples: u32,
+    frames: u32,
+) -> Result<Accumulated> {
     let measured = points.measured();
     if measured.is_empty() {
         anyhow::bail!(
@@ -487,40 +547,32 @@ pub fn evaluate(
         );
     }
     let reference_m: Vec<Vec3> = measured.iter().map(|&i| reference[i]).collect();
-    let mut acc = Accumulator::new(measured.len());
-    let mut chroma_sq = 0.0;
-    let mut times = Vec::new();
-    let mut flip = 0.0;
+    let mut accumulator = Accumulator::new(measured.len());
+    let (mut chroma_sq, mut times, mut first) = (0.0, Vec::new(), Vec::new());
     let mut s = scene.clone();
-    for k in 0..seeds.max(1) {
-        s.seed = scene.seed.wrapping_add(k);
-        let (v, ms) = method_visibility(ctx, &s, gpu_scene, method, &pipelines)?;
-        times.push(ms);
-        if k == 0 {
-            flip = flip_error(points, &v, reference) as f64;
+    for k in 0..samples {
+        let mut sum = vec![Vec3::ZERO; reference.len()];
+        for f in 0..frames {
+            s.seed = scene.seed.wrapping_add(k * frames + f);
+            let (v, ms) = method_visibility(ctx, &s, gpu_scene, method, pipelines)?;
+            times.push(ms);
+            for (a, b) in sum.iter_mut().zip(&v) {
+                *a += *b / frames as f32;
+            }
         }
-        let vm: Vec<Vec3> = measured.iter().map(|&i| v[i]).collect();
-        acc.add(&vm, &reference_m, &mut chroma_sq);
+        let vm: Vec<Vec3> = measured.iter().map(|&i| sum[i]).collect();
+        accumulator.add(&vm, &reference_m, &mut chroma_sq);
+        if k == 0 {
+            first = sum;
+        }
     }
-    let (r, g, b) = (
-        acc.channel_rmse(0),
-        acc.channel_rmse(1),
-        acc.channel_rmse(2),
-    );
-    let samples = (measured.len() as f64) * acc.n as f64;
     times.sort_by(f64::total_cmp);
-    Ok(AccuracyRecord {
-        scene: scene.source.display().to_string(),
-        algo: method.name().to_string(),
-        rmse: ((r * r + g * g + b * b) / 3.0).sqrt(),
-        rmse_r: r,
-        rmse_g: g,
-        rmse_b: b,
-        bias: acc.bias(&reference_m),
-        noise: acc.noise(),
-        chroma_rmse: (chroma_sq / samples).sqrt(),
-        flip,
+    Ok(Accumulated {
+        chroma_rmse: (chroma_sq / (measured.len() as f64 * samples as f64)).sqrt(),
+        accumulator,
+        reference: reference_m,
         ms: times[times.len() / 2],
+        first,
     })
 }
 

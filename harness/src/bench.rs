@@ -2,7 +2,8 @@
 //! scene, shadow-map resolution and method: a warm-up frame, then the median over repetitions of
 //! the generation time (the method's shadow passes) and the apply time (the camera passes that
 //! light the image through its lookup), separately, from GPU timestamp queries, plus the wall
-//! clock of the whole frame; and the method's RMSE against the exact reference (accuracy.rs).
+//! clock of the whole frame; and the method's RMSE against the exact reference (accuracy.rs),
+//! beside CSSM2's RMSE at the same run time (CSSM2 accumulated over the frames that time buys).
 //! Benchmarks are not tests: nothing here asserts a time.
 
 use anyhow::Result;
@@ -28,7 +29,15 @@ pub struct BenchRecord {
     pub rmse: Option<f64>,
     /// Every pass of the frame (generation, then camera) with its median milliseconds.
     pub passes: Vec<(String, f64)>,
+    /// Equal run time: the frames of CSSM2 this method's total time buys (its total over
+    /// CSSM2's, rounded, at least 1), and CSSM2's RMSE averaged over that many seeds (a history
+    /// buffer's accumulation). None without CSSM2 or the RMSE in the run.
+    pub cssm2_equal_time_frames: Option<u32>,
+    pub cssm2_equal_time_rmse: Option<f64>,
 }
+
+/// At most this many accumulated CSSM2 frames stand in for a slower method.
+pub const MAX_EQUAL_TIME_FRAMES: u32 = 32;
 
 pub struct BenchOptions {
     pub reps: u32,
@@ -137,10 +146,65 @@ pub fn bench_scene(
                 wall_ms: median(wall),
                 rmse,
                 passes: per_pass.into_iter().map(|(n, v)| (n, median(v))).collect(),
+                cssm2_equal_time_frames: None,
+                cssm2_equal_time_rmse: None,
             });
+        }
+        if let (Some((points, exact)), Some(_)) = (&points, &reference) {
+            let rows = out.len() - algos.len()..out.len();
+            equal_time(
+                ctx,
+                &s,
+                &gpu_scene,
+                &method_options,
+                (points, exact),
+                options.rmse_seeds,
+                &mut out[rows],
+            )?;
         }
     }
     Ok(out)
+}
+
+/// Fills each row's equal-time comparison with CSSM2 (issue 9's target: at equal run time,
+/// CSSM2's error no worse than any other method correct for the scene): CSSM2 accumulated over
+/// the frames the row's time buys.
+fn equal_time(
+    ctx: &GpuContext,
+    scene: &Scene,
+    gpu_scene: &GpuScene,
+    options: &MethodOptions,
+    (points, exact): (&accuracy::ShadingPoints, &[glam::Vec3]),
+    samples: u32,
+    rows: &mut [BenchRecord],
+) -> Result<()> {
+    let Some(cssm2) = rows.iter().find(|r| r.algo == "cssm2").cloned() else {
+        return Ok(());
+    };
+    let method = methods::create("cssm2", ctx, gpu_scene, options)?;
+    let pipelines = accuracy::BufferPipelines::new(ctx, gpu_scene, method.as_ref())?;
+    for r in rows.iter_mut().filter(|r| r.rmse.is_some()) {
+        let frames = ((r.total_ms / cssm2.total_ms).round() as u32).clamp(1, MAX_EQUAL_TIME_FRAMES);
+        let rmse = if frames == 1 {
+            cssm2.rmse
+        } else {
+            let run = accuracy::accumulate_frames(
+                ctx,
+                scene,
+                gpu_scene,
+                method.as_ref(),
+                &pipelines,
+                points,
+                exact,
+                samples,
+                frames,
+            )?;
+            Some(run.accumulator.rmse())
+        };
+        r.cssm2_equal_time_frames = Some(frames);
+        r.cssm2_equal_time_rmse = rmse;
+    }
+    Ok(())
 }
 
 fn short(scene: &Scene) -> String {
@@ -155,8 +219,8 @@ fn short(scene: &Scene) -> String {
 /// for CSSM1, to CSSM2, measured in this run.
 pub fn table(records: &[BenchRecord]) -> String {
     let mut out = String::from(
-        "| scene | map | method | generate ms | apply ms | total ms | vs wil78 | cssm1 / cssm2 | wall ms | RMSE |\n\
-         |---|---|---|---|---|---|---|---|---|---|\n",
+        "| scene | map | method | generate ms | apply ms | total ms | vs wil78 | cssm1 / cssm2 | wall ms | RMSE | cssm2 at equal time |\n\
+         |---|---|---|---|---|---|---|---|---|---|---|\n",
     );
     for r in records {
         let same = |algo: &str| {
@@ -175,8 +239,14 @@ pub fn table(records: &[BenchRecord]) -> String {
             .file_name()
             .map(|f| f.to_string_lossy().to_string())
             .unwrap_or_default();
+        let equal_time = match (r.cssm2_equal_time_frames, r.cssm2_equal_time_rmse) {
+            (Some(n), Some(e)) if r.algo != "cssm2" => {
+                format!("{e:.4} ({n} frame{})", if n == 1 { "" } else { "s" })
+            }
+            _ => "-".into(),
+        };
         out.push_str(&format!(
-            "| {scene} | {}^2 | {} | {:.2} | {:.2} | {:.2} | {vs_wil} | {vs_cssm2} | {:.1} | {} |\n",
+            "| {scene} | {}^2 | {} | {:.2} | {:.2} | {:.2} | {vs_wil} | {vs_cssm2} | {:.1} | {} | {equal_time} |\n",
             r.resolution,
             r.algo,
             r.generate_ms,

@@ -69,7 +69,15 @@ impl GpuContext {
         let desc = wgpu::DeviceDescriptor {
             label: Some("cssm"),
             required_features: features,
-            required_limits: wgpu::Limits::downlevel_defaults().using_resolution(adapter.limits()),
+            required_limits: wgpu::Limits {
+                // The deep shadow map's 3 lists beside a receiver's own buffers (the probe's 2):
+                // core WebGPU's 8 where the adapter has them.
+                max_storage_buffers_per_shader_stage: adapter
+                    .limits()
+                    .max_storage_buffers_per_shader_stage
+                    .min(8),
+                ..wgpu::Limits::downlevel_defaults().using_resolution(adapter.limits())
+            },
             ..Default::default()
         };
         let (device, queue) =

@@ -93,7 +93,9 @@ enum Command {
     },
     /// Benchmark run time against error: per scene, shadow-map resolution and method, the
     /// median over repetitions of the generation and apply (lighting) times from GPU timestamp
-    /// queries, the wall clock, and the RMSE against the exact reference. Never a test.
+    /// queries, the wall clock, and the RMSE against the exact reference, beside CSSM2's RMSE
+    /// at equal run time (CSSM2 averaged over the frames the method's time buys; with cssm2 in
+    /// --algos). Never a test.
     Bench {
         /// Scene files (.toml) or bare .obj files.
         #[arg(required = true)]
@@ -237,6 +239,11 @@ struct VariantArgs {
     /// Williams 78: leave translucent casters out instead of rendering them opaque.
     #[arg(long)]
     wil78_ignore_translucent: bool,
+    /// Deep shadow map: the fragment budget in list nodes (20 bytes each). Default: 4 per map
+    /// texel within the device's storage-binding limit. A frame whose translucent fragments
+    /// exceed it fails, saying how many there were.
+    #[arg(long, value_name = "NODES")]
+    deep_budget: Option<u64>,
     /// CSSM2: let the opaque pass write its depth into the colour target `direct`ly (the
     /// default, measured faster), or copy it there with the paper's full-screen `pass`.
     #[arg(long, default_value = "direct", value_parser = ["pass", "direct"])]
@@ -341,6 +348,7 @@ impl VariantArgs {
             color_format,
             wavelengths: self.wavelengths,
             wil78_ignore_translucent: self.wil78_ignore_translucent,
+            deep_budget: self.deep_budget,
             cssm2_copy: if self.cssm2_copy == "direct" {
                 methods::Cssm2Copy::Direct
             } else {

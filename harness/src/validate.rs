@@ -82,7 +82,12 @@ pub fn naga_check_composed(composed: &Composed) -> Result<NagaReport> {
     let (msl, _) = naga::back::msl::write_string(
         &module,
         &info,
-        &naga::back::msl::Options::default(),
+        // MSL 2.0: the oldest wgpu's Metal backend runs (macOS 10.13, iOS 11; wgpu-hal's
+        // metal/adapter.rs); 1.0 has no writable storage in fragment shaders (deep_fragments).
+        &naga::back::msl::Options {
+            lang_version: (2, 0),
+            ..Default::default()
+        },
         &naga::back::msl::PipelineOptions::default(),
     )
     .with_context(|| format!("{name}: naga MSL output failed"))?;

@@ -13,7 +13,7 @@
 use anyhow::{bail, Result};
 use glam::Vec3;
 
-use crate::accuracy::{self, Accumulator, BufferPipelines, ShadingPoints};
+use crate::accuracy::{self, BufferPipelines, ShadingPoints};
 use crate::gpu::GpuContext;
 use crate::gpu_scene::GpuScene;
 use crate::methods::{self, Cssm2Filter, JitterReading, MethodOptions, XiMode};
@@ -83,40 +83,22 @@ fn estimate(
     options: &MethodOptions,
     samples: u32,
     frames: u32,
-) -> Result<(Accumulator, f64, f64, Vec<Vec3>)> {
+) -> Result<accuracy::Accumulated> {
     let method = methods::create("cssm2", ctx, &setup.gpu_scene, options)?;
     let pipelines = BufferPipelines::new(ctx, &setup.gpu_scene, method.as_ref())?;
-    let exact_m: Vec<Vec3> = setup.measured.iter().map(|&i| setup.exact[i]).collect();
-    let mut acc = Accumulator::new(setup.measured.len());
-    let (mut chroma_sq, mut times, mut first) = (0.0, Vec::new(), Vec::new());
     // One untimed frame first: lavapipe compiles pipelines on first use.
     accuracy::method_visibility(ctx, scene, &setup.gpu_scene, method.as_ref(), &pipelines)?;
-    let mut s = scene.clone();
-    for k in 0..samples {
-        let mut sum = vec![Vec3::ZERO; setup.exact.len()];
-        for f in 0..frames {
-            s.seed = scene.seed.wrapping_add(k * frames + f);
-            let (v, ms) = accuracy::method_visibility(
-                ctx,
-                &s,
-                &setup.gpu_scene,
-                method.as_ref(),
-                &pipelines,
-            )?;
-            times.push(ms);
-            for (a, b) in sum.iter_mut().zip(&v) {
-                *a += *b / frames as f32;
-            }
-        }
-        let vm: Vec<Vec3> = setup.measured.iter().map(|&i| sum[i]).collect();
-        acc.add(&vm, &exact_m, &mut chroma_sq);
-        if k == 0 {
-            first = sum;
-        }
-    }
-    times.sort_by(f64::total_cmp);
-    let chroma = (chroma_sq / (setup.measured.len() as f64 * samples as f64)).sqrt();
-    Ok((acc, times[times.len() / 2], chroma, first))
+    accuracy::accumulate_frames(
+        ctx,
+        scene,
+        &setup.gpu_scene,
+        method.as_ref(),
+        &pipelines,
+        &setup.points,
+        &setup.exact,
+        samples,
+        frames,
+    )
 }
 
 /// Fraction of horizontal neighbour pairs of measured pixels, the left one with a partial value
@@ -152,18 +134,18 @@ fn row(
     frames: u32,
 ) -> Result<VariantRow> {
     eprintln!("cssm: measuring {view}: {variant}");
-    let (acc, ms, chroma_rmse, first) = estimate(ctx, scene, setup, options, samples, frames)?;
-    let exact_m: Vec<Vec3> = setup.measured.iter().map(|&i| setup.exact[i]).collect();
+    let run = estimate(ctx, scene, setup, options, samples, frames)?;
+    let acc = &run.accumulator;
     Ok(VariantRow {
         scene: scene.source.display().to_string(),
         view: view.into(),
         variant: variant.into(),
         rmse: acc.rmse(),
-        bias: acc.bias(&exact_m),
+        bias: acc.bias(&run.reference),
         noise: acc.noise(),
-        chroma_rmse,
-        blockiness: blockiness(&setup.points, &first),
-        ms: ms * frames as f64,
+        chroma_rmse: run.chroma_rmse,
+        blockiness: blockiness(&setup.points, &run.first),
+        ms: run.ms * frames as f64,
     })
 }
 

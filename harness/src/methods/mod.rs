@@ -6,6 +6,7 @@
 
 pub mod cssm1;
 pub mod cssm2;
+pub mod deep;
 pub mod pcf_depth;
 pub mod tinted;
 
@@ -218,6 +219,9 @@ pub struct MethodOptions {
     pub xi: XiMode,
     /// How eq. 4 reads s (`CSSM_JITTER` of shadow_jitter.wgsl).
     pub jitter: JitterReading,
+    /// The deep shadow map's fragment budget in list nodes (`--deep-budget`); None: 4 per texel
+    /// within the device's storage-binding limit.
+    pub deep_budget: Option<u64>,
     /// Run the planner's shortcuts (`plan`): passes the scene does not need are skipped, casters
     /// outside the light's frustum are not drawn, a scene without translucent casters takes the
     /// Williams path. False (`--no-plan`): the full pipeline, for comparison.
@@ -266,6 +270,7 @@ impl Default for MethodOptions {
             filter: Cssm2Filter::Single,
             xi: XiMode::Shared,
             jitter: JitterReading::Texels,
+            deep_budget: None,
             plan: true,
         }
     }
@@ -366,6 +371,13 @@ pub const METHODS: &[MethodSpec] = &[
             "translucent per channel (sample mask)",
         ],
         create: |ctx, scene, o| Ok(Box::new(cssm2::Cssm2::new(ctx, scene, o, true)?)),
+    },
+    MethodSpec {
+        name: "deep",
+        label: "Deep shadow map (Lokovic & Veach 2000): exact",
+        variants: &["--deep-budget"],
+        passes: &["opaque depth", "translucent fragments into per-texel lists"],
+        create: |ctx, scene, o| Ok(Box::new(deep::Deep::new(ctx, scene, o)?)),
     },
 ];
 

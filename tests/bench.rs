@@ -1,0 +1,63 @@
+//! `cssm bench` fills every column it reports (never a time asserted): per method a time and an
+//! RMSE against the reference, and the equal-time comparison with CSSM2 accumulated over the
+//! frames the method's time buys.
+
+mod common;
+
+use common::*;
+use cssm::bench::{bench_scene, BenchOptions, MAX_EQUAL_TIME_FRAMES};
+use cssm::methods::MethodOptions;
+
+#[test]
+fn bench_reports_error_and_the_equal_time_comparison() {
+    let ctx = context();
+    let mut scene = load("scenes/analytic/analytic.toml");
+    scene.image_size = (160, 90);
+    let algos: Vec<String> = ["wil78", "cssm2", "deep"].map(String::from).to_vec();
+    let progress = indicatif::ProgressBar::hidden();
+    let records = bench_scene(
+        &ctx,
+        &scene,
+        &algos,
+        &[256],
+        &MethodOptions::default(),
+        &BenchOptions {
+            reps: 1,
+            warmup: 1,
+            rmse_seeds: 2,
+        },
+        &progress,
+    )
+    .unwrap();
+    assert_eq!(records.len(), 3);
+    let by = |a: &str| records.iter().find(|r| r.algo == a).unwrap();
+    for r in &records {
+        assert!(r.total_ms > 0.0 && r.rmse.is_some(), "{r:?}");
+        let frames = r.cssm2_equal_time_frames.expect("equal-time frames");
+        assert!((1..=MAX_EQUAL_TIME_FRAMES).contains(&frames), "{r:?}");
+        assert!(r.cssm2_equal_time_rmse.is_some(), "{r:?}");
+    }
+    // CSSM2 against itself: one frame, its own error.
+    let cssm2 = by("cssm2");
+    assert_eq!(cssm2.cssm2_equal_time_frames, Some(1));
+    assert_eq!(cssm2.cssm2_equal_time_rmse, cssm2.rmse);
+    // The exact method is below CSSM2's error; Williams 78 far above it (black glass).
+    assert!(by("deep").rmse.unwrap() < cssm2.rmse.unwrap());
+    assert!(by("wil78").rmse.unwrap() > 2.0 * cssm2.rmse.unwrap());
+    // The table has the column, and every row a value in it but CSSM2's own.
+    let table = cssm::bench::table(&records);
+    assert!(table.contains("cssm2 at equal time"), "{table}");
+    let json = serde_json::to_value(by("deep")).unwrap();
+    for key in [
+        "scene",
+        "algo",
+        "resolution",
+        "generate_ms",
+        "apply_ms",
+        "total_ms",
+        "rmse",
+        "cssm2_equal_time_rmse",
+    ] {
+        assert!(json.get(key).is_some(), "--json lacks {key}: {json}");
+    }
+}

@@ -1,0 +1,77 @@
+// SPDX-License-Identifier: MIT OR Apache-2.0
+// visibility_deep.wgsl: binding module. The deep shadow map of deep_fragments.wgsl at the
+// receivers' shadow group and its lookup: the visibility at a depth is the product of 1 - rho
+// over the texel's fragments nearer the light (Lokovic and Veach 2000's transmittance function,
+// evaluated at the receiver), times the opaque depth test; filtered by the 9-tap bilinear PCF of
+// Williams 78, so it differs from the exact answer only by the map's resolution and that filter.
+// Paper: McGuire & Enderton 2011, sec. 2 (deep shadow maps), sec. 4.2 (the 9-tap filter).
+// requires: shadow_space.wgsl pcf9_lookup.wgsl
+// provides:
+//   fn deep_texel_visibility(texel: vec2i, depth: f32) -> vec3f
+//   fn deep_visibility(s: vec3f, depth_gradient: vec2f, depth_bias: f32) -> vec3f
+//   fn shadow_visibility(s: vec3f, ds_dx: vec2f, ds_dy: vec2f, depth_gradient: vec2f, depth_bias: f32) -> vec3f
+// bindings: (as deep_fragments.wgsl writes them, read-only here)
+//   @group(3) @binding(0) var<storage, read> deep_heads: array<u32>   (4 B per texel: first node, 0 = none)
+//   @group(3) @binding(1) var<storage, read> deep_nodes: array<vec4f> (16 B per node: rgb = 1 - rho, a = depth)
+//   @group(3) @binding(2) var<storage, read> deep_links: array<u32>   (4 B per node: next node, 0 = end)
+//   @group(3) @binding(3) var deep_opaque_depth: texture_depth_2d     (the opaque depth)
+//   @group(3) @binding(4) var deep_compare_sampler: sampler_comparison (Less, nearest, clamp)
+// conventions: see visibility_cssm2.wgsl for the contract. The product is order-independent, so
+//   the lists need no sort; walks stop after arrayLength(&deep_nodes) nodes whatever the lists
+//   hold. Storage buffers in the vertex stage: core WebGPU, not compatibility mode.
+
+@group(3) @binding(0) var<storage, read> deep_heads: array<u32>;
+@group(3) @binding(1) var<storage, read> deep_nodes: array<vec4f>;
+@group(3) @binding(2) var<storage, read> deep_links: array<u32>;
+@group(3) @binding(3) var deep_opaque_depth: texture_depth_2d;
+@group(3) @binding(4) var deep_compare_sampler: sampler_comparison;
+
+// The light reaching `depth` at one texel (clamped to the map): 0 behind the opaque caster,
+// else the product of the transmitted fractions of the fragments nearer the light.
+fn deep_texel_visibility(texel: vec2i, depth: f32) -> vec3f {
+    let size = vec2i(textureDimensions(deep_opaque_depth));
+    let t = clamp(texel, vec2i(0), size - 1);
+    // The stored test at the texel's centre (nearest: exactly one texel).
+    let centre = (vec2f(t) + 0.5) / vec2f(size);
+    if (textureSampleCompareLevel(deep_opaque_depth, deep_compare_sampler, centre, depth) == 0.0) {
+        return vec3f(0.0);
+    }
+    var lit = vec3f(1.0);
+    let budget = arrayLength(&deep_nodes);
+    var node = deep_heads[u32(t.y * size.x + t.x)];
+    for (var steps = 0u; steps < budget && node != 0u && node < budget; steps++) {
+        let fragment = deep_nodes[node];
+        if (fragment.a < depth) {
+            lit *= fragment.rgb;
+        }
+        node = deep_links[node];
+    }
+    return lit;
+}
+
+// The 9 taps of pcf9_lookup.wgsl, each the bilinear blend of its 4 texels' visibilities (what
+// hardware PCF does with 4 depth tests).
+fn deep_visibility(s: vec3f, depth_gradient: vec2f, depth_bias: f32) -> vec3f {
+    if (!shadow_coord_in_map(s)) {
+        return vec3f(1.0);
+    }
+    let size = vec2f(textureDimensions(deep_opaque_depth));
+    let plane = shadow_receiver_plane(s, depth_gradient, size, 1.0, depth_bias);
+    var lit = vec3f(0.0);
+    for (var i = 0u; i < PCF9_TAP_COUNT; i++) {
+        let offset = pcf9_tap_offset(i);
+        let depth = shadow_tap_depth(plane, offset);
+        let p = s.xy * size + offset - 0.5;
+        let base = floor(p);
+        let f = p - base;
+        let t = vec2i(base);
+        let row0 = mix(deep_texel_visibility(t, depth), deep_texel_visibility(t + vec2i(1, 0), depth), f.x);
+        let row1 = mix(deep_texel_visibility(t + vec2i(0, 1), depth), deep_texel_visibility(t + vec2i(1, 1), depth), f.x);
+        lit += mix(row0, row1, f.y);
+    }
+    return lit / f32(PCF9_TAP_COUNT);
+}
+
+fn shadow_visibility(s: vec3f, ds_dx: vec2f, ds_dy: vec2f, depth_gradient: vec2f, depth_bias: f32) -> vec3f {
+    return deep_visibility(s, depth_gradient, depth_bias);
+}
