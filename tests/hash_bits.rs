@@ -2,7 +2,10 @@
 //! CPU implementation of the documented hash (PCG3D of Jarzynski & Olano 2020, two rounds, seed
 //! mixed in between), and is uniform on [0, 1): chi-square over 16 bins of 3 x 16,384 variates.
 //! Being bit-identical, the CPU replica stands for the GPU in the independence tests below: the
-//! three channels, neighbouring texels and consecutive seeds are uncorrelated.
+//! three channels, neighbouring texels and consecutive seeds are uncorrelated. The stratified
+//! xi (`cssm_xi_stratified`, CSSM2_XI = 2) too: bit-identical, uniform at a texel over seeds, and
+//! stratified over neighbouring texels of one surface (a 13-texel mean spreads far less than
+//! white noise's).
 
 mod common;
 
@@ -35,13 +38,24 @@ fn xi(p: [f32; 3], seed: u32) -> [f32; 3] {
     pcg3d(mixed).map(|x| (x >> 8) as f32 * (1.0 / 16_777_216.0))
 }
 
+/// The CPU replica of cssm_xi_stratified: R2 in 32-bit fixed point plus a per-surface rotation.
+fn xi_stratified(texel: [u32; 2], key: [u32; 3], seed: u32) -> f32 {
+    let dither = texel[0]
+        .wrapping_mul(3_242_174_889)
+        .wrapping_add(texel[1].wrapping_mul(2_447_445_414));
+    let h = pcg3d(key);
+    let rotation = pcg3d([h[0] ^ seed, h[1] ^ (seed ^ 0x9e37_79b9), h[2] ^ 0x2545_f491])[0];
+    (dither.wrapping_add(rotation) >> 8) as f32 * (1.0 / 16_777_216.0)
+}
+
 const SHADER: &str = "// requires: stochastic_hash.wgsl\n\
 @group(0) @binding(0) var<storage, read> positions: array<vec4f>;\n\
 @group(0) @binding(1) var<storage, read_write> out: array<vec4f>;\n\
 @compute @workgroup_size(64) fn main(@builtin(global_invocation_id) id: vec3u) {\n\
     if (id.x >= arrayLength(&positions)) { return; }\n\
     let p = positions[id.x];\n\
-    out[id.x] = vec4f(cssm_xi(p.xyz, bitcast<u32>(p.w)), 0.0);\n\
+    let texel = vec2u(id.x % 128u, id.x / 128u);\n\
+    out[id.x] = vec4f(cssm_xi(p.xyz, bitcast<u32>(p.w)), cssm_xi_stratified(texel, vec3u(7u, 8u, 9u), bitcast<u32>(p.w)));\n\
 }\n";
 
 #[test]
@@ -124,6 +138,13 @@ fn xi_on_the_gpu_is_bit_identical_to_the_documented_hash_and_uniform() {
             assert!((0.0..1.0).contains(&gpu[i][c]));
             bins[(gpu[i][c] * 16.0) as usize] += 1;
         }
+        let texel = [(i % 128) as u32, (i / 128) as u32];
+        let want = xi_stratified(texel, [7, 8, 9], input[3].to_bits());
+        assert_eq!(
+            gpu[i][3].to_bits(),
+            want.to_bits(),
+            "stratified variate {i}"
+        );
     }
     // Chi-square with 15 degrees of freedom: 37.7 is its 0.999 quantile, so a uniform hash fails
     // this one time in a thousand (never, for these fixed inputs, once it has passed).
@@ -221,4 +242,64 @@ fn xi_channels_neighbouring_texels_and_consecutive_seeds_are_uncorrelated() {
         (agree - 0.5).abs() < bound,
         "neighbouring decisions agree {agree} of the time"
     );
+}
+
+/// The stratified xi: uniform at one texel over seeds (what makes CSSM2's decision unbiased),
+/// independent between surface keys, and spread evenly over neighbouring texels: the mean over
+/// CSSM2's 13-tap neighbourhood varies much less than 13 independent variates' 1 / (12 x 13).
+#[test]
+fn the_stratified_xi_is_uniform_per_texel_and_stratified_over_texels() {
+    let mut bins = [0u32; 16];
+    let seeds = 16_384u32;
+    for seed in 0..seeds {
+        bins[(xi_stratified([37, 91], [1, 2, 3], seed) * 16.0) as usize] += 1;
+    }
+    let expected = seeds as f64 / 16.0;
+    let chi2: f64 = bins
+        .iter()
+        .map(|&b| (b as f64 - expected).powi(2) / expected)
+        .sum();
+    assert!(chi2 < 37.7, "not uniform over seeds: {chi2} {bins:?}");
+    // Two surfaces at the same texel: uncorrelated over seeds.
+    let pairs: Vec<(f64, f64)> = (0..4096)
+        .map(|seed| {
+            (
+                xi_stratified([5, 5], [1, 2, 3], seed) as f64,
+                xi_stratified([5, 5], [1, 2, 4], seed) as f64,
+            )
+        })
+        .collect();
+    assert_uncorrelated(&pairs, "two surfaces at one texel");
+    // A cross of 13 texels (radius 2, as CSSM2's taps reach), at many places and seeds.
+    let offsets: Vec<(i32, i32)> = (-2i32..=2)
+        .flat_map(|y| (-2i32..=2).map(move |x| (x, y)))
+        .filter(|(x, y)| x.abs() + y.abs() <= 2)
+        .collect();
+    assert_eq!(offsets.len(), 13);
+    let means: Vec<f64> = (0..2048u32)
+        .map(|k| {
+            let (cx, cy) = (10 + (k * 7) % 500, 10 + (k * 13) % 500);
+            offsets
+                .iter()
+                .map(|&(x, y)| {
+                    xi_stratified(
+                        [(cx as i32 + x) as u32, (cy as i32 + y) as u32],
+                        [9, 9, 9],
+                        k,
+                    ) as f64
+                })
+                .sum::<f64>()
+                / 13.0
+        })
+        .collect();
+    let mean = means.iter().sum::<f64>() / means.len() as f64;
+    let variance = means.iter().map(|m| (m - mean).powi(2)).sum::<f64>() / means.len() as f64;
+    // Measured 0.27 of white noise's; half of it is far outside white noise's sampling error
+    // here (about 3% of its variance for 2048 means).
+    let white = 1.0 / (12.0 * 13.0);
+    assert!(
+        variance < white / 2.0,
+        "a 13-texel mean spreads {variance}, white noise {white}"
+    );
+    eprintln!("13-texel mean variance: stratified {variance:.6}, white {white:.6}");
 }

@@ -167,6 +167,15 @@ fn check_scene(scene: &Scene, name: &str, min_expected_partial: usize, min_unifo
                 ..options.clone()
             },
         ),
+        // Stratified taps spread less than independent ones; the binomial floor stays a bound.
+        (
+            "cssm2",
+            13.0,
+            MethodOptions {
+                xi: XiMode::Stratified,
+                ..options.clone()
+            },
+        ),
     ];
     for (algo, taps, variant) in variants {
         if !runnable(&ctx, algo) {

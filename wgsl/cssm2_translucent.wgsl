@@ -9,6 +9,7 @@
 // composes-with: caster_*.wgsl (concatenated before this file: the vertex stage and the caster)
 // provides:
 //   override CSSM2_XI: u32
+//   fn cssm2_surface_key(world_position: vec3f) -> vec3u
 //   @fragment fn fs_cssm2_translucent(in: CasterVaryings) -> @location(0) vec4f
 // bindings: those of shadow_pass_binding.wgsl (group 0, reads seed) and of the caster source.
 // pipeline: colour blend for RGBA: operation Min, factors One/One; depth test Less against the
@@ -24,14 +25,35 @@
 //   three channels with one xi instead of three: each channel's expectation and variance are
 //   unchanged, but the channels' decisions nest (a fragment that blocks the most transmitted
 //   channel blocks the others), so the noise is mostly in brightness, not hue: the same error,
-//   a chroma error 13-66% lower on every sample scene (docs/accuracy.md). 0 is the paper's.
+//   a chroma error 13-66% lower on every sample scene (docs/accuracy.md). 0 is the paper's. 2
+//   shares one xi stratified over texels per surface (cssm_xi_stratified; the surface is the
+//   fragment's plane from screen derivatives, quantised: layers closer than 1/1024 world units
+//   and parallel within 1/256 share a key and correlate), a measured variant.
 
-// 1: one xi shared by the three channels (the kit's default); 0: one per channel (the paper).
+// 1: one xi shared by the three channels (the kit's default); 0: one per channel (the paper);
+// 2: one shared xi stratified over texels per caster surface.
 override CSSM2_XI: u32 = 1u;
+
+// The key of the caster surface (its plane) through a fragment, from the derivatives of its
+// world position: constant over a planar facet, different between stacked layers.
+fn cssm2_surface_key(world_position: vec3f) -> vec3u {
+    let normal = cross(dpdx(world_position), dpdy(world_position));
+    let length2 = dot(normal, normal);
+    if (!(length2 > 0.0)) {
+        return vec3u(0u);
+    }
+    // One orientation for both windings; the offset along the unit normal.
+    var n = normal * inverseSqrt(length2);
+    n = select(n, -n, n.z < 0.0 || (n.z == 0.0 && n.y < 0.0));
+    let offset = dot(n, world_position);
+    return bitcast<vec3u>(vec3i(vec2i(round(n.xy * 256.0)), i32(clamp(round(offset * 1024.0), -2e9, 2e9))));
+}
 
 @fragment
 fn fs_cssm2_translucent(in: CasterVaryings) -> @location(0) vec4f {
     let caster = caster_translucency(in);
+    // Derivatives before anything branches (uniform control flow).
+    let surface = cssm2_surface_key(in.world_position);
     // A hole lets everything through: it would write 1 in every channel, which MIN blending
     // ignores, so skipping it changes nothing (and saves the hash and the blend).
     if (caster.coverage <= 0.0) {
@@ -41,6 +63,8 @@ fn fs_cssm2_translucent(in: CasterVaryings) -> @location(0) vec4f {
     var xi = cssm_xi(in.world_position, shadow_pass.seed);
     if (CSSM2_XI == 1u) {
         xi = vec3f(xi.x);
+    } else if (CSSM2_XI == 2u) {
+        xi = vec3f(cssm_xi_stratified(vec2u(in.clip_position.xy), surface, shadow_pass.seed));
     }
     let transmitted = select(vec3f(0.0), vec3f(1.0), xi >= rho);
     let z = caster_depth(in);

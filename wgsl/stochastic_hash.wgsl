@@ -9,6 +9,7 @@
 //   fn cssm_pcg3d(v: vec3u) -> vec3u
 //   fn cssm_xi(world_position: vec3f, seed: u32) -> vec3f
 //   fn cssm_xi1(world_position: vec3f, seed: u32, channel: u32) -> f32
+//   fn cssm_xi_stratified(texel: vec2u, surface_key: vec3u, seed: u32) -> f32
 // bindings: none (library module)
 // conventions:
 //   Integer arithmetic only (u32 wrap-around multiply, add, xor, shift), so the same input bits
@@ -45,4 +46,17 @@ fn cssm_xi(world_position: vec3f, seed: u32) -> vec3f {
 // cssm_xi(...).x; other channels re-seed, so any number of wavelengths stay independent.
 fn cssm_xi1(world_position: vec3f, seed: u32, channel: u32) -> f32 {
     return cssm_xi(world_position, seed ^ (channel * 0x632be5abu)).x;
+}
+
+// xi stratified over the map's texels for one caster surface: the R2 low-discrepancy dither
+// (Roberts 2018, "The unreasonable effectiveness of quasirandom sequences": texel . (1/g, 1/g^2)
+// mod 1, g the plastic number; in 32-bit fixed point, so mod 1 is the wrap-around) rotated by one
+// uniform variate per (surface_key, seed) (a Cranley-Patterson rotation). At each texel xi is
+// uniform over seeds, so P(xi < rho) = rho as for cssm_xi; neighbouring texels of one surface
+// spread evenly over [0, 1), so a lookup's taps average less noise; surfaces with different keys
+// get independent rotations, which keeps stacked layers independent (same key: correlated).
+fn cssm_xi_stratified(texel: vec2u, surface_key: vec3u, seed: u32) -> f32 {
+    let dither = texel.x * 3242174889u + texel.y * 2447445414u;
+    let rotation = cssm_pcg3d(cssm_pcg3d(surface_key) ^ vec3u(seed, seed ^ 0x9e3779b9u, 0x2545f491u)).x;
+    return f32((dither + rotation) >> 8u) * (1.0 / 16777216.0);
 }

@@ -270,8 +270,9 @@ struct VariantArgs {
     #[arg(long, default_value = "single", value_parser = ["single", "bilinear"])]
     filter: String,
     /// CSSM2's random decisions: one xi `shared` by the three channels (the default: the same
-    /// error as the paper's, less hue noise) or an `independent` xi per channel (the paper).
-    #[arg(long, default_value = "shared", value_parser = ["independent", "shared"])]
+    /// error as the paper's, less hue noise), an `independent` xi per channel (the paper), or a
+    /// shared xi `stratified` over texels per surface (measured worse, docs/accuracy.md).
+    #[arg(long, default_value = "shared", value_parser = ["independent", "shared", "stratified"])]
     xi: String,
     /// Eq. 4's numerator s in `texels` (the kit's reading), in texture coordinates (`uv`), or
     /// `none` (no jitter).
@@ -359,10 +360,10 @@ impl VariantArgs {
             } else {
                 methods::Cssm2Filter::Single
             },
-            xi: if self.xi == "shared" {
-                methods::XiMode::Shared
-            } else {
-                methods::XiMode::Independent
+            xi: match self.xi.as_str() {
+                "shared" => methods::XiMode::Shared,
+                "stratified" => methods::XiMode::Stratified,
+                _ => methods::XiMode::Independent,
             },
             jitter: match self.jitter.as_str() {
                 "uv" => methods::JitterReading::TextureCoordinates,

@@ -227,10 +227,26 @@ pub fn variants(ctx: &GpuContext, scene: &Scene, seeds: u32) -> Result<Vec<Varia
     let both = MethodOptions {
         filter: Cssm2Filter::Bilinear,
         xi: XiMode::Shared,
-        ..base
+        ..base.clone()
     };
     let both_row = run("bilinear taps and a shared xi", &both, 1)?;
-    Ok(vec![paper, bilinear, equal_time, shared_row, both_row])
+    let stratified = MethodOptions {
+        xi: XiMode::Stratified,
+        ..base
+    };
+    let stratified_row = run(
+        "a shared xi stratified over texels per surface (R2, --xi stratified)",
+        &stratified,
+        1,
+    )?;
+    Ok(vec![
+        paper,
+        bilinear,
+        equal_time,
+        shared_row,
+        both_row,
+        stratified_row,
+    ])
 }
 
 /// RMSE per frame of the running mean and of exponential averages, for one xi mode.

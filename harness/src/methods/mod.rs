@@ -241,6 +241,8 @@ pub enum Cssm2Filter {
 pub enum XiMode {
     Independent = 0,
     Shared = 1,
+    /// One shared xi stratified over texels per caster surface (R2 dither, rotated per surface).
+    Stratified = 2,
 }
 
 /// Eq. 4's numerator: s in texels (the kit's reading), in texture coordinates, or no jitter.
