@@ -36,6 +36,8 @@ pub struct Deep {
     fragments: CasterPipelines,
     pass_group: wgpu::BindGroup,
     heads: wgpu::Buffer,
+    nodes: wgpu::Buffer,
+    links: wgpu::Buffer,
     counter: wgpu::Buffer,
     budget: u64,
     /// The most nodes this device's storage-binding limit holds.
@@ -182,6 +184,8 @@ impl Deep {
             fragments,
             pass_group,
             heads,
+            nodes,
+            links,
             counter,
             budget,
             max_nodes,
@@ -268,10 +272,41 @@ impl ShadowMethod for Deep {
     }
 
     fn shadow_map_picture(&self, ctx: &GpuContext) -> Result<(u32, u32, Vec<u8>)> {
-        // The opaque depth, tinted by the number of fragments per texel would need the lists on
-        // the CPU; the opaque depth alone says where the lists end.
+        // The opaque depth tinted by each texel's whole list: the light that passes every
+        // translucent layer above the opaque caster (Gos04's colour, here exact per texel).
         let depths = self.map.read(ctx, 0)?;
-        Ok((self.map.size, self.map.size, depth_picture(&depths, None)))
+        let stored = self.stored.get().min(self.budget);
+        let bytes = |b: &wgpu::Buffer, size: u64| ctx.read_buffer(b, size);
+        let heads = bytes(&self.heads, depths.len() as u64 * 4)?;
+        let nodes = bytes(&self.nodes, (stored + 1) * 16)?;
+        let links = bytes(&self.links, (stored + 1) * 4)?;
+        let (heads, nodes, links): (&[u32], &[[f32; 4]], &[u32]) = (
+            bytemuck::cast_slice(&heads),
+            bytemuck::cast_slice(&nodes),
+            bytemuck::cast_slice(&links),
+        );
+        let tint: Vec<[f32; 4]> = heads
+            .iter()
+            .map(|&head| {
+                let mut lit = [1.0f32; 4];
+                let mut node = head as usize;
+                for _ in 0..=stored {
+                    if node == 0 || node >= nodes.len() {
+                        break;
+                    }
+                    for c in 0..3 {
+                        lit[c] *= nodes[node][c];
+                    }
+                    node = links[node] as usize;
+                }
+                lit
+            })
+            .collect();
+        Ok((
+            self.map.size,
+            self.map.size,
+            depth_picture(&depths, Some(&tint)),
+        ))
     }
 
     fn plan(&self) -> &super::Plan {
