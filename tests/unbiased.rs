@@ -190,7 +190,7 @@ fn check_scene(scene: &Scene, name: &str, min_expected_partial: usize, min_unifo
 }
 
 /// The deep shadow map against the reference: exact at points where the reference is uniform
-/// over the 9-tap bilinear footprint (the only approximation is that filter), and over the
+/// over its 4-texel bilinear footprint (the only approximation is the map's resolution), and over the
 /// camera's lit shading points unbiased with a small error (the filter's blur at shadow edges).
 fn check_deep(scene: &Scene, name: &str) {
     let ctx = context();
@@ -238,11 +238,11 @@ fn check_deep(scene: &Scene, name: &str) {
     );
     // The filter blurs edges symmetrically: a mean error far below its RMSE.
     assert!(deep.bias.abs() < 0.003, "{name}: deep is biased: {deep:?}");
-    // The exact end of the family: below CSSM2 (one seed, the same pixels) in total and in hue
-    // error. Not much below it everywhere: where the reference resolves detail finer than a
-    // map texel (scarf_gel's threads) both carry the map's resolution error (0.11-0.12).
+    // The exact end of the family: well below CSSM2 (one seed, the same pixels) in total and in
+    // hue error. Measured 0.38-0.69 of CSSM2's RMSE at 480x270 (results.md); 0.85 leaves room for
+    // this test's smaller image without admitting a method that only matches CSSM2.
     assert!(
-        deep.rmse < cssm2.rmse && deep.chroma_rmse < cssm2.chroma_rmse,
+        deep.rmse < 0.85 * cssm2.rmse && deep.chroma_rmse < cssm2.chroma_rmse,
         "{name}: deep {deep:?} against cssm2 {cssm2:?}"
     );
 }

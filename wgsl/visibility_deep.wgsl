@@ -2,10 +2,10 @@
 // visibility_deep.wgsl: binding module. The deep shadow map of deep_fragments.wgsl at the
 // receivers' shadow group and its lookup: the visibility at a depth is the product of 1 - rho
 // over the texel's fragments nearer the light (Lokovic and Veach 2000's transmittance function,
-// evaluated at the receiver), times the opaque depth test; filtered by the 9-tap bilinear PCF of
-// Williams 78, so it differs from the exact answer only by the map's resolution and that filter.
-// Paper: McGuire & Enderton 2011, sec. 2 (deep shadow maps), sec. 4.2 (the 9-tap filter).
-// requires: shadow_space.wgsl pcf9_lookup.wgsl
+// evaluated at the receiver), times the opaque depth test; blended bilinearly between the 4
+// texels around the receiver, so it differs from the exact answer only by the map's resolution.
+// Paper: McGuire & Enderton 2011, sec. 2 (deep shadow maps); Reeves et al. 1987 (bilinear PCF).
+// requires: shadow_space.wgsl
 // provides:
 //   fn deep_texel_visibility(texel: vec2i, depth: f32) -> vec3f
 //   fn deep_visibility(s: vec3f, depth_gradient: vec2f, depth_bias: f32) -> vec3f
@@ -49,27 +49,23 @@ fn deep_texel_visibility(texel: vec2i, depth: f32) -> vec3f {
     return lit;
 }
 
-// The 9 taps of pcf9_lookup.wgsl, each the bilinear blend of its 4 texels' visibilities (what
-// hardware PCF does with 4 depth tests).
+// The 4 texels around the receiver, each tested against the receiver's plane, blended
+// bilinearly (what one hardware PCF tap does with 4 depth tests). No wider filter: the map has
+// no noise to average, and every texel more only blurs (measured: the 9-tap filter had 1.2-1.7
+// times this error on every sample scene, docs/accuracy.md).
 fn deep_visibility(s: vec3f, depth_gradient: vec2f, depth_bias: f32) -> vec3f {
     if (!shadow_coord_in_map(s)) {
         return vec3f(1.0);
     }
     let size = vec2f(textureDimensions(deep_opaque_depth));
-    let plane = shadow_receiver_plane(s, depth_gradient, size, 1.0, depth_bias);
-    var lit = vec3f(0.0);
-    for (var i = 0u; i < PCF9_TAP_COUNT; i++) {
-        let offset = pcf9_tap_offset(i);
-        let depth = shadow_tap_depth(plane, offset);
-        let p = s.xy * size + offset - 0.5;
-        let base = floor(p);
-        let f = p - base;
-        let t = vec2i(base);
-        let row0 = mix(deep_texel_visibility(t, depth), deep_texel_visibility(t + vec2i(1, 0), depth), f.x);
-        let row1 = mix(deep_texel_visibility(t + vec2i(0, 1), depth), deep_texel_visibility(t + vec2i(1, 1), depth), f.x);
-        lit += mix(row0, row1, f.y);
-    }
-    return lit / f32(PCF9_TAP_COUNT);
+    let depth = shadow_receiver_plane(s, depth_gradient, size, 1.0, depth_bias).z;
+    let p = s.xy * size - 0.5;
+    let base = floor(p);
+    let f = p - base;
+    let t = vec2i(base);
+    let row0 = mix(deep_texel_visibility(t, depth), deep_texel_visibility(t + vec2i(1, 0), depth), f.x);
+    let row1 = mix(deep_texel_visibility(t + vec2i(0, 1), depth), deep_texel_visibility(t + vec2i(1, 1), depth), f.x);
+    return mix(row0, row1, f.y);
 }
 
 fn shadow_visibility(s: vec3f, ds_dx: vec2f, ds_dy: vec2f, depth_gradient: vec2f, depth_bias: f32) -> vec3f {

@@ -2,8 +2,8 @@
 //! (Yang et al. 2010): an opaque depth pass, then every translucent fragment nearer the light than
 //! it appends (1 - rho, depth) to its texel's list (wgsl/deep_fragments.wgsl). The lookup
 //! (wgsl/visibility_deep.wgsl) multiplies the fractions in front of the receiver: exact at the
-//! map's resolution, noise-free, filtered by the 9-tap bilinear PCF that Williams 78 uses, and the
-//! expensive end of the run-time-against-error plot (memory grows with the fragment count).
+//! map's resolution, noise-free, blended bilinearly between the 4 texels around the receiver,
+//! and the exact end of the run-time-against-error plot (memory grows with the fragment count).
 //!
 //! The fragment budget (`MethodOptions::deep_budget`, `--deep-budget`) is the number of list
 //! nodes. Every fragment that asks for a node is counted; if more asked than the budget holds,
@@ -321,7 +321,7 @@ impl ShadowMethod for Deep {
         let size = u64::from(self.map.size);
         format!(
             "deep: {size}x{size} {SHADOW_DEPTH_FORMAT:?} opaque depth + per-texel lists, {} of \
-             {} nodes used ({:.1} per texel; {} MB of lists); 9-tap bilinear PCF",
+             {} nodes used ({:.1} per texel; {} MB of lists); bilinear over 4 texels",
             self.stored.get(),
             self.budget,
             self.stored.get() as f64 / (size * size) as f64,
