@@ -25,6 +25,8 @@ fn vs_floor(@location(0) position: vec3f) -> Varyings {
 @fragment
 fn fs_floor(in: Varyings) -> @location(0) vec4f {
     let s = shadow_coord_from_light_clip(camera.light_from_world * vec4f(in.world, 1.0));
-    let light = cssm2_shadowed_light_color(colored_shadow, s, camera.light_color.rgb, 0.002);
+    // The constant bias: two Rgba16Float depth steps near 1 (docs/stability.md); the lookup adds
+    // the receiver plane from its own derivatives.
+    let light = cssm2_shadowed_light_color(colored_shadow, s, camera.light_color.rgb, 2.0 / 2048.0);
     return vec4f(light, 1.0);
 }

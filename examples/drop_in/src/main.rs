@@ -1,7 +1,8 @@
 //! The kit used as an engine would use it, with plain wgpu and no harness: read the WGSL files,
-//! concatenate each with what its header `requires:`, build the three CSSM2 passes (opaque depth
-//! from a position-only stream, depth-to-colour copy, min-blended translucent casters: the mesh
-//! caster source followed by the CSSM2 decision) and a lit floor, render, write a PNG.
+//! concatenate each with what its header `requires:`, build the two CSSM2 passes (opaque casters
+//! from a position-only stream writing their depth into the depth buffer and the colour target at
+//! once, the kit's default; then min-blended translucent casters: the mesh caster source followed
+//! by the CSSM2 decision) and a lit floor, render, write a PNG.
 //!
 //! Scene: a white floor (y = 0, x and z in [-4, 4]) under a green glass pane (y = 1, x in [-3, 0])
 //! and a red one above it (y = 2, x in [-1, 2]), both z in [-1, 1]; a white light straight down;
@@ -161,7 +162,7 @@ pub fn render() -> Result<(u32, u32, Vec<[f32; 4]>)> {
         "opaque depth",
         MAP,
         wgpu::TextureFormat::Depth32Float,
-        U::RENDER_ATTACHMENT | U::TEXTURE_BINDING,
+        U::RENDER_ATTACHMENT,
     );
     let colored = texture(
         "CSSM2",
@@ -238,24 +239,22 @@ pub fn render() -> Result<(u32, u32, Vec<[f32; 4]>)> {
         dst_factor: wgpu::BlendFactor::One,
         operation: wgpu::BlendOperation::Min,
     };
-    // Opaque casters: the mesh caster source's position-only entry, no fragment stage.
+    // Opaque casters: the mesh caster source's position-only entry, and cssm2_opaque_color.wgsl
+    // writing each fragment's depth into the colour target too (CSSM2 steps 2-6 in one pass; the
+    // paper's full-screen copy, cssm2_copy_depth.wgsl, leaves the same values).
     let opaque = pipeline(
-        &shader(&device, &dir, &["caster_mesh.wgsl"])?,
+        &shader(
+            &device,
+            &dir,
+            &["caster_mesh.wgsl", "cssm2_opaque_color.wgsl"],
+        )?,
         "vs_caster_mesh_position",
-        None,
-        Some(&position_layout),
-        depth_state(true, wgpu::CompareFunction::Less),
-    );
-    let copy_module = shader(&device, &dir, &["cssm2_copy_depth.wgsl"])?;
-    let copy = pipeline(
-        &copy_module,
-        "vs_cssm2_copy_depth",
         Some((
-            "fs_cssm2_copy_depth",
+            "fs_cssm2_opaque_color",
             color_state(wgpu::TextureFormat::Rgba16Float, None),
         )),
-        None,
-        None,
+        Some(&position_layout),
+        depth_state(true, wgpu::CompareFunction::Less),
     );
     // Translucent casters: a caster source (here the kit's mesh source; an engine may write its
     // own) followed by the CSSM2 pass module.
@@ -352,18 +351,6 @@ pub fn render() -> Result<(u32, u32, Vec<[f32; 4]>)> {
         )
     };
     let (green_material, red_material) = (material(GREEN_T), material(RED_T));
-    let depth_only_view = depth.create_view(&wgpu::TextureViewDescriptor {
-        aspect: wgpu::TextureAspect::DepthOnly,
-        ..Default::default()
-    });
-    let copy_group = group(
-        &copy,
-        0,
-        &[entry(
-            0,
-            wgpu::BindingResource::TextureView(&depth_only_view),
-        )],
-    );
     let camera_from_world = Mat4::orthographic_rh(-4.0, 4.0, -4.0, 4.0, 0.5, 6.0) * light_view;
     let mut camera = camera_from_world.to_cols_array().to_vec();
     camera.extend(light_from_world.to_cols_array());
@@ -380,10 +367,14 @@ pub fn render() -> Result<(u32, u32, Vec<[f32; 4]>)> {
 
     let mut encoder = device.create_command_encoder(&Default::default());
     {
-        // Steps 2-4 of CSSM2 generateShadowMap: opaque casters into the depth buffer.
+        // Steps 2-6 of CSSM2 generateShadowMap: opaque casters into the depth buffer and, as
+        // their depth in every channel, into the colour target cleared to 1 (no occluder).
         let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-            label: Some("opaque depth"),
-            color_attachments: &[],
+            label: Some("opaque depth and colour"),
+            color_attachments: &[target(
+                &colored_view,
+                wgpu::LoadOp::Clear(wgpu::Color::WHITE),
+            )],
             depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
                 view: &depth_view,
                 depth_ops: Some(wgpu::Operations {
@@ -407,20 +398,6 @@ pub fn render() -> Result<(u32, u32, Vec<[f32; 4]>)> {
         );
         pass.set_vertex_buffer(0, floor.slice(..));
         pass.draw(0..6, 0..1);
-    }
-    {
-        // Steps 5-6: copy depth into all colour channels.
-        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-            label: Some("copy depth"),
-            color_attachments: &[target(
-                &colored_view,
-                wgpu::LoadOp::Clear(wgpu::Color::WHITE),
-            )],
-            ..Default::default()
-        });
-        pass.set_pipeline(&copy);
-        pass.set_bind_group(0, &copy_group, &[]);
-        pass.draw(0..3, 0..1);
     }
     {
         // Steps 7-8: translucent casters with MIN blending, depth test on, depth write off.
