@@ -86,7 +86,8 @@ export async function linkWesl(files) {
   return linker.link({ weslSrc: { './main.wesl': main }, rootModuleName: 'main', libs: [bundle], conditions });
 }
 
-const ENTRY = /@(vertex|fragment|compute)/;
+// An entry-point attribute in code (header comments name entry points too).
+const hasEntryPoint = (text) => text.split('\n').some((l) => !l.trimStart().startsWith('//') && /@(vertex|fragment|compute)/.test(l));
 const declares = (code, entryPoint) => new RegExp(`\\bfn\\s+${entryPoint}\\s*\\(`).test(code);
 
 /**
@@ -106,7 +107,7 @@ export async function shaderModule(device, files, linker = 'headers') {
   if (linker === 'wesl') {
     const { mapGPUCompilationInfo } = (await wesl()).linker;
     const texts = await Promise.all(files.map((f) => fetchText(f)));
-    const roots = files.filter((f, i) => i === files.length - 1 || ENTRY.test(texts[i]));
+    const roots = files.filter((f, i) => i === files.length - 1 || hasEntryPoint(texts[i]));
     for (const root of roots) {
       const linked = await linkWesl([...files.filter((f) => f !== root), root]);
       const name = `${label} (root ${stem(root)})`;

@@ -13,13 +13,13 @@ use std::cell::Cell;
 
 use anyhow::{bail, Result};
 
-use super::{depth_picture, MethodOptions, PcfDepthMap, ShadowMethod, Visibility};
+use super::{depth_picture, numbered_group, MethodOptions, PcfDepthMap, ShadowMethod, Visibility};
 use crate::casters::{
     begin_depth_pass, draw_opaque, opaque_depth_pipeline, CasterPass, CasterPipelines, ShadowLight,
     ShadowPass, SHADOW_DEPTH_FORMAT,
 };
 use crate::gpu::{GpuContext, PassTimer};
-use crate::gpu_scene::{self, GpuScene};
+use crate::gpu_scene::GpuScene;
 
 /// Bytes per node: `deep_nodes` (vec4f) and `deep_links` (u32).
 const NODE_BYTES: u64 = 16 + 4;
@@ -113,42 +113,19 @@ impl Deep {
         };
         let compare_type = wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Comparison);
         // deep_fragments.wgsl's group 3: heads, nodes, links (read-write), depth, sampler, counter.
-        let pass_types = [
-            storage(false),
-            storage(false),
-            storage(false),
-            depth_type,
-            compare_type,
-            storage(false),
-        ];
-        let pass_layout = ctx
-            .device
-            .create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-                label: Some("deep fragments"),
-                entries: &pass_types
-                    .iter()
-                    .enumerate()
-                    .map(|(i, ty)| wgpu::BindGroupLayoutEntry {
-                        binding: i as u32,
-                        visibility: wgpu::ShaderStages::FRAGMENT,
-                        ty: *ty,
-                        count: None,
-                    })
-                    .collect::<Vec<_>>(),
-            });
-        let pass_group = gpu_scene::bind_group(
-            &ctx.device,
+        let (pass_layout, pass_group) = numbered_group(
+            ctx,
             "deep fragments",
-            &pass_layout,
-            &[
-                heads.as_entire_binding(),
-                nodes.as_entire_binding(),
-                links.as_entire_binding(),
-                wgpu::BindingResource::TextureView(&map.sampled),
-                wgpu::BindingResource::Sampler(&nearest),
-                counter.as_entire_binding(),
+            wgpu::ShaderStages::FRAGMENT,
+            vec![
+                (storage(false), heads.as_entire_binding()),
+                (storage(false), nodes.as_entire_binding()),
+                (storage(false), links.as_entire_binding()),
+                (depth_type, wgpu::BindingResource::TextureView(&map.sampled)),
+                (compare_type, wgpu::BindingResource::Sampler(&nearest)),
+                (storage(false), counter.as_entire_binding()),
             ],
-        );
+        )?;
         let fragments = CasterPass {
             label: "deep translucent fragments",
             module: "deep_fragments.wgsl",

@@ -42,32 +42,17 @@ impl Visibility {
         module: &'static str,
         entries: Vec<(wgpu::BindingType, wgpu::BindingResource<'_>)>,
     ) -> Result<Self> {
-        ctx.checked(&format!("shadow group of {module}"), || {
-            let layout_entries: Vec<wgpu::BindGroupLayoutEntry> = entries
-                .iter()
-                .enumerate()
-                .map(|(i, (ty, _))| wgpu::BindGroupLayoutEntry {
-                    binding: i as u32,
-                    visibility: RECEIVER_STAGES,
-                    ty: *ty,
-                    count: None,
-                })
-                .collect();
-            let layout = ctx
-                .device
-                .create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-                    label: Some(module),
-                    entries: &layout_entries,
-                });
-            let resources: Vec<wgpu::BindingResource> =
-                entries.into_iter().map(|(_, r)| r).collect();
-            let group = gpu_scene::bind_group(&ctx.device, module, &layout, &resources);
-            Self {
-                module,
-                layout,
-                group,
-                constants: Vec::new(),
-            }
+        let (layout, group) = numbered_group(
+            ctx,
+            &format!("shadow group of {module}"),
+            RECEIVER_STAGES,
+            entries,
+        )?;
+        Ok(Self {
+            module,
+            layout,
+            group,
+            constants: Vec::new(),
         })
     }
 
@@ -78,6 +63,37 @@ impl Visibility {
             ..Default::default()
         }
     }
+}
+
+/// A bind group layout and its group from (layout type, resource) pairs bound at 0, 1, ...,
+/// visible to `stages`; wgpu errors name `label`.
+pub fn numbered_group(
+    ctx: &GpuContext,
+    label: &str,
+    stages: wgpu::ShaderStages,
+    entries: Vec<(wgpu::BindingType, wgpu::BindingResource<'_>)>,
+) -> Result<(wgpu::BindGroupLayout, wgpu::BindGroup)> {
+    ctx.checked(label, || {
+        let layout_entries: Vec<wgpu::BindGroupLayoutEntry> = entries
+            .iter()
+            .enumerate()
+            .map(|(i, (ty, _))| wgpu::BindGroupLayoutEntry {
+                binding: i as u32,
+                visibility: stages,
+                ty: *ty,
+                count: None,
+            })
+            .collect();
+        let layout = ctx
+            .device
+            .create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+                label: Some(label),
+                entries: &layout_entries,
+            });
+        let resources: Vec<wgpu::BindingResource> = entries.into_iter().map(|(_, r)| r).collect();
+        let group = gpu_scene::bind_group(&ctx.device, label, &layout, &resources);
+        (layout, group)
+    })
 }
 
 /// A shadow method: generates its shadow data and is looked up through its visibility module.
