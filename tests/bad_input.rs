@@ -147,15 +147,15 @@ fn scene_file_errors_name_file_and_line() {
 
 #[test]
 fn probe_points_errors_name_file_and_line() {
-    let e = cssm::probe::parse_points("p.csv", "1,2,3\n# note\n4,five,6\n")
+    let e = cssm::receivers::probe::parse_points("p.csv", "1,2,3\n# note\n4,five,6\n")
         .unwrap_err()
         .to_string();
     assert!(e.contains("p.csv:3") && e.contains("five"), "{e}");
-    let e = cssm::probe::parse_points("p.csv", "1,2\n")
+    let e = cssm::receivers::probe::parse_points("p.csv", "1,2\n")
         .unwrap_err()
         .to_string();
     assert!(e.contains("p.csv:1") && e.contains("x,y,z"), "{e}");
-    let e = cssm::probe::parse_points("p.csv", "1,inf,2\n")
+    let e = cssm::receivers::probe::parse_points("p.csv", "1,inf,2\n")
         .unwrap_err()
         .to_string();
     assert!(e.contains("p.csv:1") && e.contains("not finite"), "{e}");
@@ -181,7 +181,7 @@ fn wgpu_validation_errors_become_errors_that_name_the_pass() {
 fn absurd_shadow_map_size_is_refused_with_the_limit() {
     let ctx = common::context();
     let scene = common::load("scenes/analytic/analytic.toml");
-    let gpu_scene = cssm::gpu_scene::GpuScene::upload(&ctx, &scene).unwrap();
+    let gpu_scene = cssm::gpu::scene::GpuScene::upload(&ctx, &scene).unwrap();
     let options = cssm::methods::MethodOptions {
         shadow_map_size: 1 << 20,
         ..Default::default()
@@ -250,7 +250,7 @@ fn malformed_particle_lines_and_fog_tables_name_the_file_and_line() {
 fn a_readback_that_times_out_is_an_error_naming_the_wait() {
     let ctx = common::context();
     let scene = common::load("scenes/bottles/bottles.toml");
-    let gpu_scene = cssm::gpu_scene::GpuScene::upload(&ctx, &scene).unwrap();
+    let gpu_scene = cssm::gpu::scene::GpuScene::upload(&ctx, &scene).unwrap();
     ctx.wait("upload").unwrap();
     let method = cssm::methods::create(
         "cssm2",
@@ -288,7 +288,7 @@ fn a_readback_that_times_out_is_an_error_naming_the_wait() {
 fn a_lost_device_is_an_error_naming_the_pass_not_a_panic() {
     let ctx = common::context();
     let scene = common::load("scenes/analytic/analytic.toml");
-    let gpu_scene = cssm::gpu_scene::GpuScene::upload(&ctx, &scene).unwrap();
+    let gpu_scene = cssm::gpu::scene::GpuScene::upload(&ctx, &scene).unwrap();
     let method = cssm::methods::create("cssm2", &ctx, &gpu_scene, &Default::default()).unwrap();
     ctx.device.destroy();
     let r = method.generate(
@@ -314,7 +314,7 @@ fn a_lost_device_is_an_error_naming_the_pass_not_a_panic() {
 fn deep_shadow_map_over_budget_is_an_error_with_the_count() {
     let ctx = common::context();
     let scene = common::load("scenes/analytic/analytic.toml");
-    let gpu_scene = cssm::gpu_scene::GpuScene::upload(&ctx, &scene).unwrap();
+    let gpu_scene = cssm::gpu::scene::GpuScene::upload(&ctx, &scene).unwrap();
     let options = |budget| cssm::methods::MethodOptions {
         shadow_map_size: 256,
         deep_budget: Some(budget),

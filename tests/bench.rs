@@ -5,8 +5,8 @@
 mod common;
 
 use common::*;
-use cssm::bench::{bench_scene, BenchOptions, MAX_EQUAL_TIME_FRAMES};
 use cssm::methods::MethodOptions;
+use cssm::studies::bench::{bench_scene, BenchOptions, MAX_EQUAL_TIME_FRAMES};
 
 #[test]
 fn bench_reports_error_and_the_equal_time_comparison() {
@@ -45,7 +45,7 @@ fn bench_reports_error_and_the_equal_time_comparison() {
     assert!(by("deep").rmse.unwrap() < cssm2.rmse.unwrap());
     assert!(by("wil78").rmse.unwrap() > 2.0 * cssm2.rmse.unwrap());
     // The table has the column, and every row a value in it but CSSM2's own.
-    let table = cssm::bench::table(&records);
+    let table = cssm::studies::bench::table(&records);
     assert!(table.contains("cssm2 at equal time"), "{table}");
     let json = serde_json::to_value(by("deep")).unwrap();
     for key in [

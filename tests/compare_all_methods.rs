@@ -25,7 +25,7 @@ fn compare_renders_every_method_and_tabulates_the_marks() {
         shadow_map_size: 512,
         ..Default::default()
     };
-    let c = cssm::compare::compare(&ctx, &scene, &algos, &options, 4).expect("compare");
+    let c = cssm::studies::compare::compare(&ctx, &scene, &algos, &options, 4).expect("compare");
     // 8 methods: two rows of four 160x90 panels with 40-pixel label strips.
     assert_eq!((c.width, c.height), (4 * 160, 2 * (90 + 40)));
     assert_eq!(c.image.len(), (c.width * c.height * 4) as usize);

@@ -151,13 +151,14 @@ fn a_spot_light_projects_the_same_colours() {
             glam::Vec3::ONE,
         ),
     ];
-    let points: Vec<cssm::probe::ProbePoint> = cases
+    let points: Vec<cssm::receivers::probe::ProbePoint> = cases
         .iter()
         .flat_map(|(_, pts, _)| {
-            pts.iter().map(|&position| cssm::probe::ProbePoint {
-                position,
-                normal: up,
-            })
+            pts.iter()
+                .map(|&position| cssm::receivers::probe::ProbePoint {
+                    position,
+                    normal: up,
+                })
         })
         .collect();
     let ctx = context();

@@ -167,7 +167,7 @@ fn csv_readers_never_panic_and_name_the_file() {
             });
             assert_names(particles, Path::new("fuzz.csv"))?;
             let points = bounded("points CSV", move || {
-                cssm::probe::parse_points("points.csv", &b).map(|_| ())
+                cssm::receivers::probe::parse_points("points.csv", &b).map(|_| ())
             });
             assert_names(points, Path::new("points.csv"))
         })

@@ -8,7 +8,7 @@
 mod common;
 
 use common::*;
-use cssm::gpu_scene::GpuScene;
+use cssm::gpu::scene::GpuScene;
 use cssm::methods::{self, MethodOptions};
 use cssm::scene::{self, Scene};
 use glam::{Vec3, Vec4Swizzles as _};
@@ -70,7 +70,7 @@ fn write_scene(dir: &std::path::Path) -> Scene {
 }
 
 fn srgb8(linear: f32) -> u8 {
-    (cssm::image_io::linear_to_srgb(linear) * 255.0 + 0.5) as u8
+    (cssm::plot::image_io::linear_to_srgb(linear) * 255.0 + 0.5) as u8
 }
 
 fn linear(srgb: u8) -> f32 {
@@ -137,12 +137,14 @@ fn render_mean(scene: &Scene, algo: &str) -> Vec<u8> {
     let method = methods::create(algo, &ctx, &gpu_scene, &options).unwrap();
     let mut sum = vec![0f32; (SIZE * SIZE * 3) as usize];
     let pipelines =
-        cssm::render::LitPipelines::new(&ctx, scene, &gpu_scene, method.as_ref()).unwrap();
+        cssm::receivers::camera::LitPipelines::new(&ctx, scene, &gpu_scene, method.as_ref())
+            .unwrap();
     let mut s = scene.clone();
     for k in 0..SEEDS {
         s.seed = scene.seed + k;
         let out =
-            cssm::render::render_with(&ctx, &s, &gpu_scene, method.as_ref(), &pipelines).unwrap();
+            cssm::receivers::camera::render_with(&ctx, &s, &gpu_scene, method.as_ref(), &pipelines)
+                .unwrap();
         for (i, px) in out.image.chunks_exact(4).enumerate() {
             for c in 0..3 {
                 sum[3 * i + c] += linear(px[c]);

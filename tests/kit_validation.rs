@@ -1,11 +1,12 @@
 //! Every WGSL file of the kit, alone and in every composition its header names (receivers with
 //! every method's visibility module, pass modules with every caster source), validates with naga
-//! and compiles with Tint; every header carries the fields the kit promises; struct layouts the
-//! headers state and the Rust structs that mirror them match naga's layout.
+//! and compiles with Tint; every header carries the fields the kit promises; the Rust structs that
+//! mirror WGSL ones match naga's layout. (What each module defines and binds, with struct
+//! layouts, is reflected into docs/kit_reference.md, checked by tests/kit_reference.rs.)
 
 use std::collections::BTreeMap;
 
-use cssm::{kit, mirror, validate};
+use cssm::kit::{self, validate};
 
 fn out_dir(sub: &str) -> std::path::PathBuf {
     let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join(sub);
@@ -48,6 +49,7 @@ fn kit_has_the_modules_the_issues_name() {
 
 #[test]
 fn every_header_is_complete_and_library_modules_bind_nothing() {
+    let (mut kit_header_lines, mut kit_code_lines) = (0, 0);
     for (name, header) in kit::all_headers().expect("headers parse") {
         let path = kit::display_path(&name);
         assert!(
@@ -79,6 +81,19 @@ fn every_header_is_complete_and_library_modules_bind_nothing() {
             header_lines <= code_lines.max(12) + 12,
             "{path}: a {header_lines}-line header over {code_lines} lines of code"
         );
+        // What a module defines and binds is reflected (docs/kit_reference.md), not restated.
+        for field in ["provides:", "bindings:"] {
+            assert!(
+                !head
+                    .lines()
+                    .any(|l| l.trim_start_matches('/').trim().starts_with(field)),
+                "{path}: the header has a `{field}` block; docs/kit_reference.md reflects it"
+            );
+        }
+        if !name.starts_with("harness/") {
+            kit_header_lines += header_lines;
+            kit_code_lines += code_lines;
+        }
         if header.kind == kit::ModuleKind::Library {
             let code: String = source
                 .lines()
@@ -89,21 +104,14 @@ fn every_header_is_complete_and_library_modules_bind_nothing() {
                 "{path}: a library module must not declare bindings"
             );
         }
-        // Every listed function really exists in the file.
-        for item in &header.provides {
-            if let Some(rest) = item
-                .strip_prefix("fn ")
-                .or_else(|| item.split_once(" fn ").map(|(_, r)| r))
-            {
-                let fn_name = rest.split('(').next().unwrap().trim();
-                assert!(
-                    source.contains(&format!("fn {fn_name}(")),
-                    "{path}: `provides:` lists {fn_name}, which the file does not define"
-                );
-            }
-        }
         kit::composition_order(&name).expect("requires resolve");
     }
+    // The kit's headers together: at most 0.6 of its code (issue 18: purpose, paper, requires,
+    // pipeline state and conventions; measured results live in docs/).
+    assert!(
+        kit_header_lines * 10 <= kit_code_lines * 6,
+        "wgsl/: {kit_header_lines} header lines over {kit_code_lines} lines of code (at most 0.6)"
+    );
 }
 
 #[test]
@@ -208,7 +216,7 @@ fn naga_layouts(module: &str) -> BTreeMap<String, (u32, BTreeMap<String, u32>)> 
 
 #[test]
 fn rust_structs_that_mirror_wgsl_match_nagas_layout() {
-    let mirrors = mirror::all();
+    let mirrors = cssm::layouts::all();
     assert!(mirrors.len() >= 10, "{} mirrors", mirrors.len());
     for m in mirrors {
         let layouts = naga_layouts(m.module);
@@ -247,41 +255,6 @@ fn rust_structs_that_mirror_wgsl_match_nagas_layout() {
             );
         }
     }
-}
-
-#[test]
-fn struct_layouts_stated_in_headers_match_nagas_layout() {
-    let mut checked = 0;
-    for (name, header) in kit::all_headers().unwrap() {
-        let stated = kit::stated_layouts(&header);
-        if stated.is_empty() {
-            continue;
-        }
-        let layouts = naga_layouts(&name);
-        for s in stated {
-            let (span, offsets) = layouts
-                .get(&s.name)
-                .unwrap_or_else(|| panic!("{name}: header states struct {}", s.name));
-            assert_eq!(
-                s.size, *span,
-                "{name}: header says {} is {} bytes, naga {span}",
-                s.name, s.size
-            );
-            assert_eq!(s.members.len(), offsets.len(), "{name}: {}", s.name);
-            for (member, offset) in &s.members {
-                assert_eq!(
-                    offsets.get(member),
-                    Some(offset),
-                    "{name}: header says {}.{member} is at {offset}",
-                    s.name
-                );
-            }
-            checked += 1;
-        }
-    }
-    // Every uniform block engines fill is stated with its size (issue: a 68-byte buffer for an
-    // 80-byte struct fails at bind time).
-    assert!(checked >= 10, "only {checked} stated layouts");
 }
 
 #[test]

@@ -56,7 +56,7 @@ fn material<'a>(scene: &'a Scene, name: &str) -> &'a cssm::scene::Material {
 }
 
 /// Floor points under the card at these x (z = 0), probed with CSSM2.
-fn probe_at(scene: &Scene, xs: &[f32]) -> cssm::probe::ProbeResult {
+fn probe_at(scene: &Scene, xs: &[f32]) -> cssm::receivers::probe::ProbeResult {
     let ctx = context();
     let points: Vec<Vec3> = xs.iter().map(|&x| Vec3::new(x, 0.0, 0.0)).collect();
     let options = MethodOptions {

@@ -67,8 +67,9 @@ fn blendable_formats() -> Vec<wgpu::TextureFormat> {
     if ctx.has_feature(wgpu::Features::FLOAT32_BLENDABLE) {
         formats.push(wgpu::TextureFormat::Rgba32Float);
     } else {
-        let scene = cssm::gpu_scene::GpuScene::upload(&ctx, &load("scenes/analytic/analytic.toml"))
-            .unwrap();
+        let scene =
+            cssm::gpu::scene::GpuScene::upload(&ctx, &load("scenes/analytic/analytic.toml"))
+                .unwrap();
         let options = MethodOptions {
             color_format: wgpu::TextureFormat::Rgba32Float,
             ..options()
@@ -83,10 +84,10 @@ fn blendable_formats() -> Vec<wgpu::TextureFormat> {
             e.contains("FLOAT32_BLENDABLE") && e.contains("Rgba16Float"),
             "{e}"
         );
-        eprintln!(
-            "SKIPPED: Rgba32Float on {} (no FLOAT32_BLENDABLE; refused as expected)",
+        cssm::testing::skip(&format!(
+            "Rgba32Float on {} (no FLOAT32_BLENDABLE; refused as expected)",
             ctx.adapter_summary()
-        );
+        ));
     }
     formats
 }

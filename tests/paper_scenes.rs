@@ -109,11 +109,11 @@ fn figure_1_overlapping_bottle_shadows_are_products_and_lit_glass_is_unshadowed(
     // Figure 1a: the lit side of each bottle receives the full light.
     let ctx = context();
     let light_from = -Vec3::new(0.74, -0.643, 0.198).normalize();
-    let lit: Vec<cssm::probe::ProbePoint> = bottles::BOTTLES
+    let lit: Vec<cssm::receivers::probe::ProbePoint> = bottles::BOTTLES
         .iter()
         .map(|(_, _, base)| {
             let side = Vec3::new(light_from.x, 0.0, light_from.z).normalize();
-            cssm::probe::ProbePoint {
+            cssm::receivers::probe::ProbePoint {
                 position: Vec3::from(*base) + side * 0.062 + Vec3::Y * 0.17,
                 normal: Some(side),
             }
@@ -197,13 +197,13 @@ fn the_generated_million_triangle_scene_loads_and_renders() {
     scene.image_size = (320, 180);
     scene.shadow_map_size = 1024;
     let ctx = context();
-    let gpu_scene = cssm::gpu_scene::GpuScene::upload(&ctx, &scene).unwrap();
+    let gpu_scene = cssm::gpu::scene::GpuScene::upload(&ctx, &scene).unwrap();
     let options = cssm::methods::MethodOptions {
         shadow_map_size: 1024,
         ..Default::default()
     };
     let method = cssm::methods::create("cssm2", &ctx, &gpu_scene, &options).unwrap();
-    let out = cssm::render::render(&ctx, &scene, &gpu_scene, method.as_ref()).unwrap();
+    let out = cssm::receivers::camera::render(&ctx, &scene, &gpu_scene, method.as_ref()).unwrap();
     // The lower half of the view is terrain and trees, lit: not the clear colour.
     let lower = &out.image[(out.image.len() / 2)..];
     let bright = lower.chunks_exact(4).filter(|p| p[1] > 40).count();

@@ -9,7 +9,7 @@ mod common;
 use std::path::{Path, PathBuf};
 
 use common::*;
-use cssm::gpu_scene::GpuScene;
+use cssm::gpu::scene::GpuScene;
 use cssm::methods::{self, MethodOptions};
 use cssm::reference::Reference;
 use cssm::scene::Scene;
@@ -126,7 +126,8 @@ fn mean_pixel(scene: &Scene, p: Vec3, radius: f32, seeds: u32) -> Vec3 {
     let gpu_scene = GpuScene::upload(&ctx, scene).unwrap();
     let method = methods::create("cssm2", &ctx, &gpu_scene, &options(scene)).unwrap();
     let pipelines =
-        cssm::render::LitPipelines::new(&ctx, scene, &gpu_scene, method.as_ref()).unwrap();
+        cssm::receivers::camera::LitPipelines::new(&ctx, scene, &gpu_scene, method.as_ref())
+            .unwrap();
     let clip = scene.clip_from_world() * p.extend(1.0);
     let (w, h) = scene.image_size;
     let cx = (clip.x / clip.w * 0.5 + 0.5) * w as f32;
@@ -136,7 +137,8 @@ fn mean_pixel(scene: &Scene, p: Vec3, radius: f32, seeds: u32) -> Vec3 {
     for k in 0..seeds {
         s.seed = scene.seed + k;
         let out =
-            cssm::render::render_with(&ctx, &s, &gpu_scene, method.as_ref(), &pipelines).unwrap();
+            cssm::receivers::camera::render_with(&ctx, &s, &gpu_scene, method.as_ref(), &pipelines)
+                .unwrap();
         for y in 0..h {
             for x in 0..w {
                 let (dx, dy) = (x as f32 + 0.5 - cx, y as f32 + 0.5 - cy);
@@ -223,7 +225,7 @@ fn light_facing_billboards_give_the_same_shadow_map_from_any_camera() {
     let picture = |s: &Scene| {
         let gpu_scene = GpuScene::upload(&ctx, s).unwrap();
         let method = methods::create("cssm2", &ctx, &gpu_scene, &options(s)).unwrap();
-        cssm::render::render(&ctx, s, &gpu_scene, method.as_ref()).unwrap();
+        cssm::receivers::camera::render(&ctx, s, &gpu_scene, method.as_ref()).unwrap();
         method.shadow_map_picture(&ctx).unwrap()
     };
     let (pa, pb) = (picture(&a), picture(&b));
@@ -254,7 +256,8 @@ fn every_method_casts_particles_and_lights_them() {
         }
         let gpu_scene = GpuScene::upload(&ctx, &small).unwrap();
         let method = methods::create(spec.name, &ctx, &gpu_scene, &options(&small)).unwrap();
-        let out = cssm::render::render(&ctx, &small, &gpu_scene, method.as_ref()).unwrap();
+        let out =
+            cssm::receivers::camera::render(&ctx, &small, &gpu_scene, method.as_ref()).unwrap();
         assert!(
             out.image.chunks_exact(4).any(|px| px[0] > 60),
             "{}: empty image",
@@ -284,7 +287,7 @@ fn figure_4_the_shaft_is_white_before_the_statue_and_blue_after_it() {
     let render = |s: &Scene| {
         let gpu_scene = GpuScene::upload(&ctx, s).unwrap();
         let method = methods::create("cssm2", &ctx, &gpu_scene, &options(s)).unwrap();
-        cssm::render::render(&ctx, s, &gpu_scene, method.as_ref()).unwrap()
+        cssm::receivers::camera::render(&ctx, s, &gpu_scene, method.as_ref()).unwrap()
     };
     let (mut small_fog, mut small_clear, mut small_zero) = (fogged.clone(), clear.clone(), zero);
     for s in [&mut small_fog, &mut small_clear, &mut small_zero] {

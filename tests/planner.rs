@@ -6,7 +6,7 @@
 mod common;
 
 use common::*;
-use cssm::gpu_scene::GpuScene;
+use cssm::gpu::scene::GpuScene;
 use cssm::methods::{self, Cssm2Copy, MethodOptions};
 use cssm::scene::Scene;
 
@@ -20,7 +20,7 @@ fn render(scene: &Scene, algo: &str, plan: bool, copy: Cssm2Copy) -> (Vec<[f32; 
         ..Default::default()
     };
     let method = methods::create(algo, &ctx, &gpu_scene, &options).unwrap();
-    let out = cssm::render::render(&ctx, scene, &gpu_scene, method.as_ref()).unwrap();
+    let out = cssm::receivers::camera::render(&ctx, scene, &gpu_scene, method.as_ref()).unwrap();
     (
         out.radiance,
         out.timings.into_iter().map(|(n, _)| n).collect(),
@@ -62,7 +62,7 @@ fn planned_and_full_pipelines_give_identical_images_on_every_sample_scene() {
             copied == planned,
             "{path}: copy pass and direct write differ"
         );
-        if cssm::gpu_scene::GpuScene::upload(&context(), &scene)
+        if cssm::gpu::scene::GpuScene::upload(&context(), &scene)
             .unwrap()
             .has_opaque()
         {
@@ -139,7 +139,7 @@ fn casters_outside_the_light_frustum_are_culled_without_changing_the_image() {
     };
     let ctx = context();
     let gpu_scene = GpuScene::upload(&ctx, &scene).unwrap();
-    let shadow_pass = cssm::casters::ShadowPass::new(&ctx);
+    let shadow_pass = cssm::methods::casters::ShadowPass::new(&ctx);
     shadow_pass.update(&ctx, &scene.shadow_light(), 1);
     let inside = gpu_scene
         .draws

@@ -89,7 +89,7 @@ fn cssm_plot_writes_every_diagnostic_plot() {
     let out = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("plots");
     std::fs::create_dir_all(&out).unwrap();
     let algos = vec!["cssm2".to_string(), "wil78".to_string()];
-    let written = cssm::diagnostics::plot_all(&ctx, &scene, &out, &algos, 2).unwrap();
+    let written = cssm::studies::diagnostics::plot_all(&ctx, &scene, &out, &algos, 2).unwrap();
     let names: Vec<String> = written
         .iter()
         .map(|p| p.file_name().unwrap().to_string_lossy().into_owned())

@@ -7,7 +7,8 @@
 mod common;
 
 use common::*;
-use cssm::stress::{run_cell, Cell};
+use cssm::studies::stress::cell::Cell;
+use cssm::studies::stress::run_cell;
 use glam::Vec3;
 
 fn scratch(name: &str) -> std::path::PathBuf {
@@ -16,7 +17,7 @@ fn scratch(name: &str) -> std::path::PathBuf {
         .join(name)
 }
 
-fn assert_safe_outside_the_stack(cell: &Cell, name: &str) -> cssm::stress::Row {
+fn assert_safe_outside_the_stack(cell: &Cell, name: &str) -> cssm::studies::stress::Row {
     let ctx = context();
     let row = run_cell(&ctx, cell, &scratch(name), "test", name);
     assert!(row.error.is_none(), "{name}: {:?}", row.error);
@@ -28,7 +29,7 @@ fn assert_safe_outside_the_stack(cell: &Cell, name: &str) -> cssm::stress::Row {
         .under_stack_se
         .expect("the floor under the stack was probed");
     assert!(
-        under <= cssm::stress::STACK_LIMIT_SE,
+        under <= cssm::studies::stress::STACK_LIMIT_SE,
         "{name}: the floor under the stack is {under} standard errors off"
     );
     row
@@ -105,7 +106,7 @@ fn receivers_inside_a_stack_see_exactly_the_sheets_above() {
         assert!(row.error.is_none(), "{name}: {:?}", row.error);
         let inside = row.inside_stack_se.expect("receivers on the sheets");
         assert!(
-            inside <= cssm::stress::STACK_LIMIT_SE,
+            inside <= cssm::studies::stress::STACK_LIMIT_SE,
             "{name}: {inside} standard errors off on the sheets"
         );
         assert_eq!(
@@ -163,8 +164,9 @@ fn probe_points_without_normals_take_the_surfaces_and_do_not_self_shadow() {
     let open: Vec<Vec3> = (0..6)
         .map(|k| Vec3::new(-8.0 + 3.0 * k as f32, 0.0, -5.0))
         .collect();
-    let mut points: Vec<cssm::probe::ProbePoint> = open.iter().map(|&p| p.into()).collect();
-    let (filled, missing) = cssm::probe::fill_normals(&reference, &mut points);
+    let mut points: Vec<cssm::receivers::probe::ProbePoint> =
+        open.iter().map(|&p| p.into()).collect();
+    let (filled, missing) = cssm::receivers::probe::fill_normals(&reference, &mut points);
     assert_eq!((filled, missing), (open.len(), 0));
     for p in &points {
         let n = p.normal.unwrap();
@@ -175,7 +177,7 @@ fn probe_points_without_normals_take_the_surfaces_and_do_not_self_shadow() {
         shadow_map_size: scene.shadow_map_size,
         ..Default::default()
     };
-    let bare: Vec<cssm::probe::ProbePoint> = open.iter().map(|&p| p.into()).collect();
+    let bare: Vec<cssm::receivers::probe::ProbePoint> = open.iter().map(|&p| p.into()).collect();
     let without = probe_points(&ctx, &scene, "cssm2", &options, &bare, 4);
     assert!(
         without.mean.iter().any(|m| m.x < 0.99),

@@ -14,13 +14,14 @@
 mod common;
 
 use common::*;
-use cssm::accuracy::{self, BufferPipelines};
+use cssm::gpu::scene::GpuScene;
 use cssm::gpu::GpuContext;
-use cssm::gpu_scene::GpuScene;
 use cssm::methods::{self, Cssm2Filter, MethodOptions, XiMode};
-use cssm::probe::ProbePoint;
+use cssm::receivers::probe::ProbePoint;
+use cssm::receivers::shading_points::{self, ShadingPoints};
 use cssm::reference::Reference;
 use cssm::scene::Scene;
+use cssm::studies::accuracy;
 use glam::Vec3;
 
 const SEEDS: u32 = 32;
@@ -31,13 +32,7 @@ fn shading_points(ctx: &GpuContext, scene: &Scene) -> Vec<ProbePoint> {
     let mut s = scene.clone();
     s.image_size = (192, 108);
     let gpu_scene = GpuScene::upload(ctx, &s).unwrap();
-    let options = MethodOptions {
-        shadow_map_size: s.shadow_map_size,
-        ..Default::default()
-    };
-    let any = methods::create("cssm2", ctx, &gpu_scene, &options).unwrap();
-    let buffers = BufferPipelines::new(ctx, &gpu_scene, any.as_ref()).unwrap();
-    let points = accuracy::shading_points(ctx, &s, &gpu_scene, &buffers).unwrap();
+    let points = ShadingPoints::find(ctx, &s, &gpu_scene).unwrap();
     points
         .measured()
         .into_iter()
@@ -217,9 +212,8 @@ fn check_deep(scene: &Scene, name: &str) {
     let gpu_scene = GpuScene::upload(&ctx, &small).unwrap();
     let record = |algo: &str| {
         let method = methods::create(algo, &ctx, &gpu_scene, &options).unwrap();
-        let buffers = BufferPipelines::new(&ctx, &gpu_scene, method.as_ref()).unwrap();
-        let points = accuracy::shading_points(&ctx, &small, &gpu_scene, &buffers).unwrap();
-        let reference = accuracy::reference_visibility(&Reference::new(&small), &points);
+        let points = ShadingPoints::find(&ctx, &small, &gpu_scene).unwrap();
+        let reference = shading_points::reference_visibility(&Reference::new(&small), &points);
         accuracy::evaluate(
             &ctx,
             &small,

@@ -2,7 +2,7 @@
 //! headless Chromium (WebGPU on SwiftShader) through playwright-core, in core and compatibility
 //! mode, and asserts module compilation, pipeline creation and probed visibility (see its
 //! header); then the same in core mode with every shader linked in the page by the `wesl` npm
-//! linker from the kit's WESL package, written here by `cssm::wesl::write`. Needs Chromium and `npm ci` (scripts/setup.sh --browser installs both); skipped with
+//! linker from the kit's WESL package, written here by `cssm::kit::wesl::write`. Needs Chromium and `npm ci` (scripts/setup.sh --browser installs both); skipped with
 //! a note where they are absent, required in CI.
 
 use std::path::Path;
@@ -18,11 +18,9 @@ fn the_web_example_runs_in_headless_chromium() {
         .join("node_modules/playwright-core/package.json")
         .exists();
     let (Some(chromium), true) = (chromium, playwright) else {
-        assert!(
-            std::env::var_os("CI").is_none(),
-            "CI must run the browser test: Chromium {chromium:?}, playwright-core installed: {playwright}"
-        );
-        eprintln!("SKIPPED: the browser test needs Chromium and playwright-core (scripts/setup.sh --browser)");
+        cssm::testing::skip(&format!(
+            "the browser test needs Chromium ({chromium:?}) and playwright-core (installed: {playwright}); scripts/setup.sh --browser"
+        ));
         return;
     };
     // The package and the page's own shaders as user modules, as `cssm wesl --out DIR --user
@@ -34,7 +32,7 @@ fn the_web_example_runs_in_headless_chromium() {
         .filter(|p| p.extension().is_some_and(|x| x == "wgsl"))
         .collect();
     user.push(root.join("harness/wgsl/probe_points.wgsl"));
-    cssm::wesl::write(&wesl, &user).expect("the WESL package is written");
+    cssm::kit::wesl::write(&wesl, &user).expect("the WESL package is written");
     let output = Command::new("node")
         .arg(root.join("tests/web/run.mjs"))
         .args(["--chromium", chromium])

@@ -7,7 +7,7 @@
 use std::borrow::Cow;
 use std::sync::OnceLock;
 
-use cssm::{kit, validate};
+use cssm::kit::{self, validate};
 use wesl::syntax::PathOrigin;
 use wesl::{CompileOptions, EscapeMangler, Feature, ModulePath, Router, VirtualResolver};
 
@@ -16,9 +16,9 @@ fn absolute(name: &str) -> ModulePath {
 }
 
 /// The generated package, once per test binary.
-fn package() -> &'static [cssm::wesl::WeslModule] {
-    static PACKAGE: OnceLock<Vec<cssm::wesl::WeslModule>> = OnceLock::new();
-    PACKAGE.get_or_init(|| cssm::wesl::package().unwrap())
+fn package() -> &'static [cssm::kit::wesl::WeslModule] {
+    static PACKAGE: OnceLock<Vec<cssm::kit::wesl::WeslModule>> = OnceLock::new();
+    PACKAGE.get_or_init(|| cssm::kit::wesl::package().unwrap())
 }
 
 /// The package mounted as `cssm`, and the user's `main` module beside it.
@@ -31,7 +31,7 @@ fn resolver(main: &str) -> Router {
     user.add_module(absolute("main"), Cow::Owned(main.to_string()));
     let mut router = Router::new();
     router.mount_resolver(
-        ModulePath::new(PathOrigin::Package(cssm::wesl::PACKAGE.into()), vec![]),
+        ModulePath::new(PathOrigin::Package(cssm::kit::wesl::PACKAGE.into()), vec![]),
         kit_modules,
     );
     router.mount_fallback_resolver(user);
@@ -83,7 +83,7 @@ fn linked_compositions() -> Vec<(String, String)> {
         let module = package().iter().find(|m| m.name == stem(name)).unwrap();
         // Import one of its declarations so the linker loads it; with stripping off, all of it
         // (entry points included) reaches the output.
-        let declared = cssm::wesl::declarations(&module.text);
+        let declared = cssm::kit::wesl::declarations(&module.text);
         let first = declared
             .iter()
             .next()
@@ -185,7 +185,7 @@ fn fs_main(@location(0) world: vec3f) -> @location(0) vec4f {
 fn the_cli_writes_the_package() {
     let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("wesl_pkg");
     let receiver = validate::repo_root().join("examples/web/receiver.wgsl");
-    let n = cssm::wesl::write(&dir, &[receiver]).unwrap();
+    let n = cssm::kit::wesl::write(&dir, &[receiver]).unwrap();
     assert_eq!(n, package().len());
     let toml = std::fs::read_to_string(dir.join("wesl.toml")).unwrap();
     assert!(toml.contains("root = \"shaders\""), "{toml}");
@@ -228,7 +228,7 @@ fn the_wesl_npm_linker_links_the_package_too() {
     let tmp = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("wesl_npm");
     let (pkg, out) = (tmp.join("pkg"), tmp.join("out"));
     std::fs::create_dir_all(&out).unwrap();
-    cssm::wesl::write(&pkg, &[]).unwrap();
+    cssm::kit::wesl::write(&pkg, &[]).unwrap();
     let mut jobs = Vec::new();
     for parts in kit::compositions().unwrap() {
         let name = parts.last().unwrap();

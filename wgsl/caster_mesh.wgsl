@@ -1,27 +1,15 @@
 // SPDX-License-Identifier: MIT OR Apache-2.0
-// caster_mesh.wgsl: caster source for triangle meshes with one translucency material per draw:
-// t and alpha from a uniform, alpha multiplied by a coverage texture.
+// caster_mesh.wgsl: pass (caster source) for triangle meshes with one translucency material per
+// draw: t and alpha from a uniform, alpha times a coverage texture.
 // Paper: McGuire & Enderton 2011, sec. 3.1 ("transmission t and coverage alpha can vary across a
 //   texture map"), sec. 3.3 steps 4 and 8 (render all opaque / translucent surfaces).
 // requires: shadow_space.wgsl shadow_caster.wgsl shadow_pass_binding.wgsl translucency.wgsl
-// provides:
-//   struct CasterVaryings { @builtin(position) clip_position, @location(0) world_position, @location(1) uv }
-//   @vertex fn vs_caster_mesh(v: CasterVertex) -> CasterVaryings
-//   @vertex fn vs_caster_mesh_position(@location(0) position: vec3f) -> @builtin(position) vec4f
-//   fn caster_translucency(in: CasterVaryings) -> CasterSample
-//   fn caster_depth(in: CasterVaryings) -> f32
-// bindings:
-//   @group(1) @binding(0) var<uniform> draw: DrawUniforms                (vertex; 64 bytes)
-//   @group(2) @binding(0) var<uniform> caster_material: CasterMaterial   (fragment; 32 bytes, may
-//                                                                          be the prefix of a larger block)
-//   @group(2) @binding(1) var alpha_map: texture_2d<f32>                  (fragment; coverage in .r,
-//                                                                          bind 1x1 white if none)
-//   @group(2) @binding(2) var material_sampler: sampler                   (fragment, filtering)
-// pipeline: vs_caster_mesh reads the mesh vertex stream of shadow_caster.wgsl. vs_caster_mesh_position
-//   reads positions only (any stride, offset 0) and has no fragment stage: the opaque depth pass of
-//   every method (depth write on, compare Less, cleared to 1.0, Depth32Float). Cull none, so thin
-//   and single-sided casters cast.
-// conventions: see shadow_space.wgsl and shadow_caster.wgsl.
+// pipeline: vs_caster_mesh reads the mesh vertex stream of shadow_caster.wgsl;
+//   vs_caster_mesh_position reads positions only (any stride, offset 0), with no fragment stage:
+//   the opaque depth pass of every method (Depth32Float cleared to 1.0, compare Less, depth write
+//   on). Cull none, so thin and single-sided casters cast.
+// conventions: see shadow_space.wgsl and shadow_caster.wgsl. caster_material may be the prefix of
+//   a larger block; alpha_map: coverage in .r (bind 1x1 white if none); material_sampler filters.
 
 struct CasterVaryings {
     @builtin(position) clip_position: vec4f,

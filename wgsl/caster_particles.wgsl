@@ -1,24 +1,16 @@
 // SPDX-License-Identifier: MIT OR Apache-2.0
-// caster_particles.wgsl: caster source for billboard particles. In every shadow pass each particle
-// is a quad facing the light (a camera-facing quad seen from the light would be edge-on), with
-// per-particle t and alpha times the texture's coverage, so smoke (t = 0, partial coverage) and
-// coloured transmissive sprites both follow eq. 1.
+// caster_particles.wgsl: pass (caster source) for billboard particles: in every shadow pass each
+// is a quad facing the light (a camera-facing one would be edge-on), with per-particle t and
+// alpha times the texture's coverage, so smoke and coloured sprites both follow eq. 1.
 // Paper: McGuire & Enderton 2011, sec. 3.1 eq. 1, Figure 6 ("a particle system of opaque,
 //   partially-covering fog modeled with texture-mapped billboards").
 // requires: shadow_space.wgsl shadow_caster.wgsl shadow_pass_binding.wgsl translucency.wgsl stochastic_hash.wgsl particle_billboard.wgsl particle_bindings.wgsl
-// provides:
-//   struct CasterVaryings { @builtin(position) clip_position, @location(0) world_position, @location(1) uv, @location(2) corner, @location(3) translucency, @location(4) depth_half_extent }
-//   @vertex fn vs_caster_particles(@builtin(vertex_index) vertex_index: u32, particle: ParticleInstance) -> CasterVaryings
-//   fn caster_translucency(in: CasterVaryings) -> CasterSample
-//   fn caster_depth(in: CasterVaryings) -> f32
-// bindings: as particle_bindings.wgsl (group 2) and shadow_pass_binding.wgsl (group 0).
-// pipeline: draw PARTICLE_VERTEX_COUNT vertices per instance, one instance per particle, from an
-//   instance-rate buffer of ParticleInstance (32 bytes: two vec4f, locations 0 and 1); cull none.
-// conventions: see particle_billboard.wgsl. With particle_system.depth_spread = 1 the depth a
-//   fragment hands the pass (caster_depth) is drawn uniformly inside the particle's sphere along
-//   the light, from a hash independent of the stochastic decision's xi, instead of the quad's one
-//   planar depth. Only passes that store depth as a colour (CSSM2, CSSM2-MSAA) read caster_depth;
-//   depth-buffer passes keep the planar depth.
+// pipeline: PARTICLE_VERTEX_COUNT vertices per instance, one instance per particle, from an
+//   instance-rate buffer of ParticleInstance (two vec4f, locations 0 and 1); cull none.
+// conventions: see particle_billboard.wgsl. With particle_system.depth_spread = 1, caster_depth is
+//   drawn uniformly inside the particle's sphere along the light (from a hash independent of xi)
+//   instead of the quad's planar depth; only passes that store depth as a colour (CSSM2,
+//   CSSM2-MSAA) read it, depth-buffer passes keep the planar depth.
 
 struct CasterVaryings {
     @builtin(position) clip_position: vec4f,

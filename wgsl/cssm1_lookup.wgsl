@@ -1,22 +1,14 @@
 // SPDX-License-Identifier: MIT OR Apache-2.0
-// cssm1_lookup.wgsl: shadowedLightColor for CSSM1, one stochastic depth map per wavelength, each
-// filtered with the 9-tap PCF, then averaged into the RGB bands.
+// cssm1_lookup.wgsl: library. shadowedLightColor for CSSM1: one stochastic depth map per
+// wavelength, each filtered by the 9-tap PCF, averaged into the RGB bands.
 // Paper: McGuire & Enderton 2011, sec. 3.2 (CSSM1 shadowedLightColor: per wavelength,
 //   I_lambda = L_lambda / n * sum_i (shadow[lambda](s_xy + Delta_i) > s_z)).
 // requires: shadow_space.wgsl pcf9_lookup.wgsl
-// provides:
-//   const CSSM1_MAX_WAVELENGTHS: u32
-//   fn cssm1_wavelength_nm(i: u32, count: u32) -> f32
-//   fn cssm1_band(i: u32, count: u32) -> u32
-//   fn cssm1_visibility(depth_maps: texture_depth_2d_array, compare_sampler: sampler_comparison, count: u32, s: vec3f, depth_gradient: vec2f, depth_bias: f32) -> vec3f
-//   fn cssm1_shadowed_light_color(depth_maps: texture_depth_2d_array, compare_sampler: sampler_comparison, count: u32, s: vec3f, depth_gradient: vec2f, light_color: vec3f, depth_bias: f32) -> vec3f
-// bindings: none (library module). One layer per wavelength (layer i = wavelength i).
-// conventions: see shadow_space.wgsl. Wavelength sampling (the kit's rule, not the paper's): count
-//   samples at the centres of equal bins over 400-700 nm, lambda_i = 400 + 300 (i + 0.5) / count.
-//   Bands: blue below 500 nm, green 500-600 nm, red from 600 nm; count >= 3 puts at least one
-//   sample in each band (3 gives exactly 450, 550, 650 nm). An RGB material is upsampled by giving
-//   every wavelength its band's t (box rule), so with RGB materials CSSM1 has CSSM2's expectation
-//   for any count; RGB output is the mean visibility of each band's wavelengths.
+// conventions: see shadow_space.wgsl. Layer i of depth_maps is wavelength i. Wavelengths (the
+//   kit's rule, not the paper's): the centres of count equal bins over 400-700 nm; bands: blue
+//   below 500 nm, green 500-600, red from 600, so count >= 3 samples every band (3: 450, 550, 650
+//   nm). An RGB material gives every wavelength its band's t (box rule), so CSSM1 then has
+//   CSSM2's expectation for any count; RGB output is the mean visibility of each band.
 
 const CSSM1_MAX_WAVELENGTHS: u32 = 16u;
 

@@ -1,21 +1,14 @@
 // SPDX-License-Identifier: MIT OR Apache-2.0
-// cssm2_copy_depth.wgsl: pass module. Copies the opaque depth buffer into all four channels of the
-// CSSM2 colour target, so that the translucent pass can min-blend against it.
+// cssm2_copy_depth.wgsl: pass. Copies the opaque depth buffer into all four channels of the CSSM2
+// colour target, for the translucent pass to min-blend against.
 // Paper: McGuire & Enderton 2011, sec. 3.3, CSSM2 generateShadowMap steps 5-6 ("enable colour
 //   write, disable depth write; copy depth to all colour channels by rendering a large quad").
 // requires: fullscreen_triangle.wgsl
-// provides:
-//   @vertex fn vs_cssm2_copy_depth(@builtin(vertex_index) i: u32) -> @builtin(position) vec4f
-//   @fragment fn fs_cssm2_copy_depth(@builtin(position) frag_coord: vec4f) -> @location(0) vec4f
-// bindings:
-//   @group(0) @binding(0) var opaque_depth: texture_2d<f32>   (fragment; the opaque pass's depth
-//                          texture bound with sample type unfilterable-float, which WebGPU allows
-//                          for depth formats; unlike texture_depth_2d it also translates to GLSL)
-// pipeline: 3 vertices, no blending (plain replace), no depth attachment: run it in a render pass
-//   of its own, after the opaque pass and before the translucent one. (WebGPU allows sampling a
-//   depth texture that is attached read-only, which would merge this pass into the translucent
-//   one, but wgpu's GL backend refuses it.) Colour target Rgba16Float by default (Rgb10a2Unorm,
-//   Rgba32Float also work), the same size as the depth buffer.
+// pipeline: 3 vertices, no blending, no depth attachment: a render pass of its own after the
+//   opaque pass, before the translucent one (sampling a read-only depth attachment would merge
+//   them; wgpu's GL backend refuses it). Target: Rgba16Float (or Rgb10a2Unorm, Rgba32Float), the
+//   depth buffer's size. Bind the depth texture as unfilterable-float (WebGPU allows it for depth
+//   formats and, unlike texture_depth_2d, it translates to GLSL).
 // conventions: see shadow_space.wgsl. One fragment per texel: frag_coord.xy is the texel centre.
 
 @group(0) @binding(0) var opaque_depth: texture_2d<f32>;

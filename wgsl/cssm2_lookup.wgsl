@@ -1,31 +1,18 @@
 // SPDX-License-Identifier: MIT OR Apache-2.0
-// cssm2_lookup.wgsl: shadowedLightColor for CSSM2, the 13-tap jittered lookup into the packed RGB
-// coloured stochastic shadow map.
+// cssm2_lookup.wgsl: library. shadowedLightColor for CSSM2: the 13-tap jittered lookup into the
+// packed RGB coloured stochastic shadow map.
 // Paper: McGuire & Enderton 2011, sec. 3.3 (CSSM2 shadowedLightColor), sec. 3.4, eq. 2-4:
 //   I = L / n * sum_i (texture(shadow, s_xy + Delta_i).rgb > s_z),  Delta_i = X_i + delta(s_xy),
 //   X_i in {(0,0), (+-3,+-3), (+-4,0), (0,+-4), (+-7,0), (0,+-7)} texels.
 // requires: shadow_space.wgsl shadow_jitter.wgsl
-// provides:
-//   const CSSM2_TAP_COUNT: u32
-//   override CSSM2_FILTER: u32
-//   fn cssm2_tap_offset(i: u32) -> vec2f
-//   fn cssm2_visibility_grad(shadow_map: texture_2d<f32>, s: vec3f, ds_dx: vec2f, ds_dy: vec2f, depth_gradient: vec2f, depth_bias: f32) -> vec3f
-//   fn cssm2_shadowed_light_color_grad(shadow_map: texture_2d<f32>, s: vec3f, ds_dx: vec2f, ds_dy: vec2f, depth_gradient: vec2f, light_color: vec3f, depth_bias: f32) -> vec3f
-//   fn cssm2_shadowed_light_color(shadow_map: texture_2d<f32>, s: vec3f, light_color: vec3f, depth_bias: f32) -> vec3f
-// bindings: none (library module): the shadow map is a parameter, bind it as texture_2d<f32>
-//   (Rgba16Float, Rgb10a2Unorm or Rgba32Float). No sampler: every tap is a single texel
-//   (textureLoad), as the paper's "13 single taps". The paper says CSSM2 cannot use bilinear PCF
-//   (sec. 3.5: hardware comparison only works on depth formats), but four loads can:
-//   CSSM2_FILTER = 1 compares each tap's 2 x 2 texels and weights them bilinearly (52 loads;
-//   measured in docs/accuracy.md). The default, 0, is the paper's filter.
-// conventions: see shadow_space.wgsl. s = (u, v, depth) is the receiver's shadow coordinate;
-//   ds_dx, ds_dy are d(s.xy)/d(screen x, y) in UV units per pixel (what dpdx(s.xy) returns).
-//   depth_gradient and depth_bias: the receiver-plane bias of shadow_space.wgsl; depth_bias
-//   covers depth quantisation (Rgba16Float keeps 11 mantissa bits: 2^-11 steps for depths in
-//   [0.5, 1)). Taps outside the map are lit. cssm2_shadowed_light_color calls dpdx/dpdy (for the
-//   jitter and the receiver plane), so WGSL requires it in uniform control flow of a fragment
-//   shader (Tint enforces this); anywhere else use the _grad entry with derivatives you computed
-//   (analytically, or with dpdx at the top of the shader before branching).
+// conventions: see shadow_space.wgsl. shadow_map: texture_2d<f32> (Rgba16Float, Rgb10a2Unorm or
+//   Rgba32Float), no sampler: each tap loads one texel (the paper's "13 single taps");
+//   CSSM2_FILTER = 1 loads each tap's 2 x 2 texels and weights them bilinearly, 0 (the default)
+//   is the paper's. s = (u, v, depth); ds_dx, ds_dy = dpdx / dpdy of s.xy (UV per pixel);
+//   depth_gradient, depth_bias: shadow_space.wgsl's receiver plane (depth_bias covers
+//   quantisation: Rgba16Float steps are 2^-11 in [0.5, 1)). Taps outside the map are lit.
+//   cssm2_shadowed_light_color calls dpdx / dpdy: only in uniform control flow of a fragment
+//   shader (Tint enforces it); elsewhere use the _grad form with derivatives of your own.
 
 const CSSM2_TAP_COUNT: u32 = 13u;
 

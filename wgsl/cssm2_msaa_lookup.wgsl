@@ -1,20 +1,14 @@
 // SPDX-License-Identifier: MIT OR Apache-2.0
-// cssm2_msaa_lookup.wgsl: the CSSM2 13-tap lookup on a 4x multisampled CSSM2 map at half
-// resolution per axis (CSSM2-MSAA): the taps are placed in full-resolution texels, and each one
-// reads the sample that lies in its quadrant of the low-resolution pixel.
+// cssm2_msaa_lookup.wgsl: library. The CSSM2 13-tap lookup on a 4x multisampled map at half
+// resolution per axis (CSSM2-MSAA): taps placed in full-resolution texels, each reading the
+// sample in its quadrant of the low-resolution pixel.
 // Paper: McGuire & Enderton 2011, sec. 3.4 eq. 2-4 (the filter), sec. 3.5 (MSAA generation).
 // requires: shadow_space.wgsl shadow_jitter.wgsl cssm2_lookup.wgsl
-// provides:
-//   fn cssm2_msaa_sample_of_quadrant(quadrant: vec2u) -> i32
-//   fn cssm2_msaa_visibility_grad(shadow_map: texture_multisampled_2d<f32>, s: vec3f, ds_dx: vec2f, ds_dy: vec2f, depth_gradient: vec2f, depth_bias: f32) -> vec3f
-//   fn cssm2_msaa_shadowed_light_color(shadow_map: texture_multisampled_2d<f32>, s: vec3f, light_color: vec3f, depth_bias: f32) -> vec3f
-// bindings: none (library module); bind the multisampled colour target as
-//   texture_multisampled_2d<f32> (unfilterable-float).
-// conventions: see shadow_space.wgsl. A 4x map of W x W pixels stands for a 2W x 2W map: tap
-//   position p (full-resolution texels) reads pixel floor(p / 2), sample of quadrant
-//   floor(2 fract(p / 2)). The standard 4x sample positions of Vulkan, D3D and Metal (in 1/16
-//   pixel: (6, 2), (14, 6), (2, 10), (10, 14), i.e. samples 0..3) put exactly one sample in each
-//   quadrant: top-left 0, top-right 1, bottom-left 2, bottom-right 3.
+// conventions: see shadow_space.wgsl; bind the map as texture_multisampled_2d<f32>
+//   (unfilterable-float). A W x W 4x map stands for a 2W x 2W one: tap position p (full-resolution
+//   texels) reads pixel floor(p / 2), sample of quadrant floor(2 fract(p / 2)). The standard 4x
+//   positions of Vulkan, D3D and Metal ((6, 2), (14, 6), (2, 10), (10, 14) in 1/16 pixel) put
+//   one sample in each quadrant: top-left 0, top-right 1, bottom-left 2, bottom-right 3.
 
 fn cssm2_msaa_sample_of_quadrant(quadrant: vec2u) -> i32 {
     const samples = array<i32, 4>(0, 1, 2, 3);

@@ -1,34 +1,24 @@
 // SPDX-License-Identifier: MIT OR Apache-2.0
-// cssm2_translucent.wgsl: pass module (fragment stage). Translucent casters into the CSSM2 colour
-// target with MIN blending: each fragment writes, per channel, its depth where the photon is
-// stopped and 1 where it passes, so each channel keeps the depth of the nearest stochastic blocker.
+// cssm2_translucent.wgsl: pass (fragment stage). Translucent casters into the CSSM2 colour target
+// with MIN blending: per channel, a fragment writes its depth where the photon is stopped and 1
+// where it passes, so each channel keeps the depth of its nearest stochastic blocker.
 // Paper: McGuire & Enderton 2011, sec. 3.3, CSSM2 generateShadowMap steps 7-8 ("set MIN blending;
 //   render all translucent surfaces; let each fragment's colour be max(z, (xi > rho))"), with rho
 //   from eq. 1 (translucency.wgsl) and xi from a position hash (stochastic_hash.wgsl).
 // requires: shadow_caster.wgsl shadow_pass_binding.wgsl translucency.wgsl stochastic_hash.wgsl
 // composes-with: caster_*.wgsl (concatenated before this file: the vertex stage and the caster)
-// provides:
-//   override CSSM2_XI: u32
-//   fn cssm2_surface_key(world_position: vec3f) -> vec3u
-//   @fragment fn fs_cssm2_translucent(in: CasterVaryings) -> @location(0) vec4f
-// bindings: those of shadow_pass_binding.wgsl (group 0, reads seed) and of the caster source.
-// pipeline: colour blend for RGBA: operation Min, factors One/One; depth test Less against the
-//   opaque depth buffer with depth write OFF (translucent casters never hide each other: all of
-//   them must reach the blend); cull none. Without opaque casters, build the pipeline without a
-//   depth state (or keep a depth buffer cleared to 1.0 attached): WebGPU refuses a pipeline with a
+// pipeline: blend RGBA with operation Min, factors One/One; depth test Less against the opaque
+//   depth, depth write OFF (all translucent casters must reach the blend); cull none. Without
+//   opaque casters, no depth state (or a depth buffer cleared to 1.0 attached): WebGPU refuses a
 //   depth state in a pass without a depth attachment.
-// conventions: see shadow_space.wgsl. Output rgb: per-channel stochastic depth; a: the fragment's
-//   depth, so after MIN blending alpha holds the nearest caster with any coverage (a Williams map of
-//   all surfaces; the CSSM2 lookup does not read it). The decision is xi >= rho with xi on [0, 1):
-//   P(pass) = 1 - rho exactly at both ends (rho = 0 always passes, rho = 1 never does), where the
-//   paper's xi > rho on [0, 1] is equal in expectation. CSSM2_XI = 1 (the default) decides the
-//   three channels with one xi instead of three: each channel's expectation and variance are
-//   unchanged, but the channels' decisions nest (a fragment that blocks the most transmitted
-//   channel blocks the others), so the noise is mostly in brightness, not hue: the same error,
-//   a chroma error 13-66% lower on every sample scene (docs/accuracy.md). 0 is the paper's. 2
-//   shares one xi stratified over texels per surface (cssm_xi_stratified; the surface is the
-//   fragment's plane from screen derivatives, quantised: layers closer than 1/1024 world units
-//   and parallel within 1/256 share a key and correlate), a measured variant.
+// conventions: see shadow_space.wgsl. rgb: per-channel stochastic depth; a: the fragment's depth
+//   (after MIN, a Williams map of all surfaces; the lookup ignores it). The test xi >= rho with
+//   xi on [0, 1) gives P(pass) = 1 - rho exactly at both ends (the paper's xi > rho on [0, 1] is
+//   equal in expectation). CSSM2_XI: 1 (the default) one xi for the three channels (each
+//   channel's expectation and variance unchanged, but the decisions nest, so the noise is in
+//   brightness, not hue); 0 the paper's, one per channel; 2 one xi stratified over texels per
+//   surface (cssm_xi_stratified; the surface is the fragment's plane from screen derivatives,
+//   quantised: layers closer than 1/1024 world units and parallel within 1/256 share a key).
 
 // 1: one xi shared by the three channels (the kit's default); 0: one per channel (the paper);
 // 2: one shared xi stratified over texels per caster surface.

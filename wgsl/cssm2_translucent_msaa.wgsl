@@ -1,27 +1,21 @@
 // SPDX-License-Identifier: MIT OR Apache-2.0
-// cssm2_translucent_msaa.wgsl: pass module (fragment stage). CSSM2 translucent casters into a
-// multisampled colour target at reduced resolution, the stochastic decision made per sample
-// through the output coverage mask instead of per fragment (CSSM2-MSAA).
+// cssm2_translucent_msaa.wgsl: pass (fragment stage). CSSM2 translucent casters into a
+// multisampled colour target at reduced resolution, deciding per sample through the output
+// coverage mask instead of per fragment (CSSM2-MSAA).
 // Paper: McGuire & Enderton 2011, sec. 3.5: "Rendering the CSSM at 1/8 resolution with 8 MSAA
 //   samples per pixel yields equivalent coverage at reduced rendering cost ... replace the
 //   per-fragment discard decision with a per-coverage-mask element decision (gl_SampleMask)".
 // requires: shadow_caster.wgsl shadow_pass_binding.wgsl translucency.wgsl stochastic_hash.wgsl
 // composes-with: caster_*.wgsl (concatenated before this file: the vertex stage and the caster)
-// provides:
-//   struct Cssm2MsaaChannel { channel: u32 @0, sample_count: u32 @4 } (8 bytes)
-//   @fragment fn fs_cssm2_translucent_msaa(in: CasterVaryings) -> Cssm2MsaaOutput
-// bindings:
-//   @group(3) @binding(0) var<uniform> msaa_channel: Cssm2MsaaChannel     (fragment; 8 bytes, bind 16)
-//   and those of shadow_pass_binding.wgsl and of the caster source.
-// pipeline: one draw of the translucent casters per colour channel (channel = 0, 1, 2) with the
-//   colour write mask set to that channel only: a coverage mask is shared by all channels, while
-//   CSSM2 decides each channel independently. Blend Min (One, One); depth test Less against the
-//   multisampled opaque depth, depth write off; multisample count = sample_count (<= 8). Needs
-//   @builtin(sample_mask), which WebGPU compatibility mode lacks (so does wgpu's GL backend,
-//   gfx-rs/wgpu issue 6085), as it lacks multisampled Rgba16Float: use cssm2_translucent.wgsl there.
-// conventions: see shadow_space.wgsl. The shader runs once per pixel; sample i of channel c keeps
-//   the fragment's depth (blocked) where xi(c * 8 + i) < rho_c and is masked off (unchanged:
-//   transmitted) elsewhere, so each sample is an independent CSSM2 decision as at full resolution.
+// pipeline: one draw per colour channel (msaa_channel.channel = 0, 1, 2) with the colour write
+//   mask set to that channel (a coverage mask is shared by the channels, CSSM2 decides each
+//   alone). Blend Min (One, One); depth test Less against the multisampled opaque depth, no depth
+//   write; sample count = msaa_channel.sample_count (<= 8). Needs @builtin(sample_mask) (not in
+//   WebGPU compatibility mode; broken on wgpu's GL backend, gfx-rs/wgpu issue 6085) and
+//   multisampled Rgba16Float (not in compatibility mode): use cssm2_translucent.wgsl there.
+// conventions: see shadow_space.wgsl. Bind msaa_channel as 16 bytes. Sample i of channel c keeps
+//   the fragment's depth where xi(c * 8 + i) < rho_c and is masked off (transmitted) elsewhere:
+//   each sample is an independent CSSM2 decision, as at full resolution.
 
 struct Cssm2MsaaChannel {
     // 0 = red, 1 = green, 2 = blue.

@@ -1,28 +1,19 @@
 // SPDX-License-Identifier: MIT OR Apache-2.0
-// deep_fragments.wgsl: pass module (fragment stage). The exact end of the method family: a deep
-// shadow map (Lokovic and Veach 2000) kept as a linked list per texel of every translucent
-// fragment (Yang et al. 2010, per-pixel linked lists with an atomic counter): each fragment
-// nearer the light than the opaque depth appends (1 - rho, depth) to its texel's list.
+// deep_fragments.wgsl: pass (fragment stage). The exact end of the method family: a deep shadow
+// map (Lokovic and Veach 2000) as a linked list per texel (Yang et al. 2010, with an atomic
+// counter): each fragment nearer the light than the opaque depth appends (1 - rho, depth).
 // Paper: McGuire & Enderton 2011, sec. 2 (deep shadow maps: exact, memory unbounded); eq. 1 via
 //   translucency.wgsl.
 // requires: shadow_caster.wgsl shadow_pass_binding.wgsl translucency.wgsl
 // composes-with: caster_*.wgsl (concatenated before this file: the vertex stage and the caster)
-// provides:
-//   struct DeepCounter { allocated: atomic<u32> @0 } (4 bytes)
-//   @fragment fn fs_deep_fragments(in: CasterVaryings)
-// bindings: those of shadow_pass_binding.wgsl and of the caster source, and
-//   @group(3) @binding(0) var<storage, read_write> deep_heads: array<atomic<u32>>  (4 B per texel, row-major, cleared to 0)
-//   @group(3) @binding(1) var<storage, read_write> deep_nodes: array<vec4f>  (16 B per node: rgb = 1 - rho, a = depth)
-//   @group(3) @binding(2) var<storage, read_write> deep_links: array<u32>    (4 B per node: next node, 0 = end)
-//   @group(3) @binding(3) var deep_opaque_depth: texture_depth_2d            (the opaque depth, also attached read-only)
-//   @group(3) @binding(4) var deep_compare_sampler: sampler_comparison       (Less, nearest, clamp)
-//   @group(3) @binding(5) var<storage, read_write> deep_counter: DeepCounter (4 B, cleared to 0)
-// pipeline: no colour target; the opaque depth attached read-only (no write, compare Less); cull
-//   none. Clear heads and counter before the pass.
-// conventions: see shadow_space.wgsl. Node 0 is the list end, so the budget is
-//   arrayLength(&deep_nodes) - 1 nodes; deep_counter.allocated counts every fragment that asked,
-//   so allocated > budget says how many were dropped (the harness reports it). The opaque test is
-//   done here too: a shader with side effects may run before the depth test.
+// pipeline: no colour target; the opaque depth attached read-only (compare Less) and also bound
+//   as deep_opaque_depth, with deep_compare_sampler: compare Less, nearest, clamp; cull none.
+//   Clear deep_heads and deep_counter to 0 before the pass.
+// conventions: see shadow_space.wgsl. deep_heads: one u32 per texel, row-major (its first node,
+//   0 = none); deep_nodes: rgb = 1 - rho, a = depth; deep_links: the next node, 0 = end. Node 0
+//   is the end, so the budget is arrayLength(&deep_nodes) - 1 nodes; deep_counter.allocated counts
+//   every fragment that asked (allocated > budget: how many were dropped). The opaque test is
+//   repeated here: a shader with side effects may run before the depth test.
 
 struct DeepCounter {
     allocated: atomic<u32>,

@@ -1,29 +1,18 @@
 // SPDX-License-Identifier: MIT OR Apache-2.0
-// fog_planes.wgsl: pass module. Mitchell's light shafts through any method's visibility
-// (concatenate a visibility_*.wgsl first): view-aligned planes between the near and far bounds
-// of the scene, drawn after the opaque scene and depth-tested against it, each fragment adding
-// the in-scattered light of its slab of fog.
+// fog_planes.wgsl: pass (receiver). Mitchell's light shafts through any method's visibility:
+// view-aligned planes between the scene's near and far bounds, depth-tested against the opaque
+// scene, each fragment adding the in-scattered light of its slab of fog.
 // Paper: McGuire & Enderton 2011, Figures 3 and 4 (light shafts by combining CSSM with Mitchell
 //   2004: the shaft is white before the blue statue and blue after it).
 // requires: shadow_space.wgsl shadow_receiver.wgsl fog_scattering.wgsl
 // composes-with: visibility_*.wgsl (concatenated before this file: the method's shadow group)
-// provides:
-//   struct FogPlane { @location(0) ndc_rect: vec4f, @location(1) depth_spacing: vec2f }
-//   @vertex fn vs_fog_plane(@builtin(vertex_index) vertex_index: u32, plane: FogPlane) -> FogVaryings
-//   @fragment fn fs_fog_plane(in: FogVaryings) -> @location(0) vec4f
-// bindings:
-//   @group(0) @binding(0) var<uniform> view: ReceiverView                 (vertex, fragment; 304 bytes)
-//   @group(0) @binding(2) var<uniform> fog: FogUniforms                   (vertex, fragment; 80 bytes)
-//   @group(3): the visibility module's resources.
-// pipeline: 6 vertices per instance, one instance per plane from an instance-rate stream of
-//   FogPlane (24 bytes: ndc_rect = the part of the screen the plane covers, x0, y0, x1, y1;
-//   depth_spacing = its distance along camera_forward and the spacing to the next plane);
-//   additive blending (One, One), depth test Less against the opaque depth, no depth write, cull
-//   none. Clip each plane's rectangle to the light's volume on the CPU (the fog outside scatters
-//   nothing): fewer fragments, the same image.
-// conventions: see fog_scattering.wgsl. The lookup uses explicit derivatives: a plane
-//   perpendicular to the view axis moves d * right * 2 / width per pixel in x (and d * up * 2 /
-//   height in -y), so d(s)/d(pixel) is exact and the pass is valid in any control flow.
+// pipeline: 6 vertices per instance, one instance per plane, from an instance-rate FogPlane
+//   stream (24 bytes: ndc_rect = the screen rectangle x0, y0, x1, y1 it covers; depth_spacing =
+//   its distance along camera_forward and the spacing to the next); blend One, One; depth test
+//   Less against the opaque depth, no depth write; cull none. Clip each rectangle to the light's
+//   volume on the CPU (fog outside it scatters nothing): fewer fragments, the same image.
+// conventions: see fog_scattering.wgsl. Explicit derivatives: a plane at distance d moves
+//   d * right * 2 / width per pixel in x (d * up * 2 / height in -y): exact, in any control flow.
 
 struct FogPlane {
     @location(0) ndc_rect: vec4f,

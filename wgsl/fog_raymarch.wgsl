@@ -1,24 +1,16 @@
 // SPDX-License-Identifier: MIT OR Apache-2.0
-// fog_raymarch.wgsl: pass module. The same single-scattering integral as fog_planes.wgsl, ray
-// marched per pixel from the camera to the opaque surface (or the fog's far bound) with a
-// jittered start, through any method's visibility (concatenate a visibility_*.wgsl first), as
-// Bevy's volumetric fog does with an ordinary shadow map: noise instead of the planes' banding.
+// fog_raymarch.wgsl: pass (receiver). fog_planes.wgsl's single-scattering integral ray marched
+// per pixel from the camera to the opaque surface (or the fog's far bound) with a jittered
+// start, through any method's visibility, as Bevy's volumetric fog: noise instead of banding.
 // Paper: McGuire & Enderton 2011, Figures 3-4 (light shafts through CSSM), beyond the paper.
 // requires: shadow_space.wgsl shadow_receiver.wgsl fog_scattering.wgsl fullscreen_triangle.wgsl stochastic_hash.wgsl
 // composes-with: visibility_*.wgsl (concatenated before this file: the method's shadow group)
-// provides:
-//   @vertex fn vs_fog_raymarch(@builtin(vertex_index) i: u32) -> @builtin(position) vec4f
-//   @fragment fn fs_fog_raymarch(@builtin(position) frag_coord: vec4f) -> @location(0) vec4f
-// bindings:
-//   @group(0) @binding(0) var<uniform> view: ReceiverView                 (fragment; 304 bytes)
-//   @group(0) @binding(1) var scene_depth: texture_2d<f32>                (fragment; the opaque depth, unfilterable-float)
-//   @group(0) @binding(2) var<uniform> fog: FogUniforms                   (fragment; 80 bytes)
-//   @group(3): the visibility module's resources.
-// pipeline: 3 vertices, additive blending (One, One), no depth attachment, after the opaque scene.
-// conventions: see fog_scattering.wgsl. fog.march.x steps of equal length per ray, the first at
-//   a random fraction of a step (a hash of the pixel and fog.march.y), so the estimate is unbiased
-//   and its error is noise. Derivatives: a point at distance t along the ray moves by about t * 2
-//   / width * right per pixel (the plane's formula), valid in any control flow.
+// pipeline: 3 vertices, blend One, One, no depth attachment, after the opaque scene; scene_depth
+//   is the opaque depth bound as unfilterable-float.
+// conventions: see fog_scattering.wgsl. fog.march.x equal steps per ray, the first at a random
+//   fraction of a step (a hash of the pixel and fog.march.y): unbiased, its error is noise.
+//   Derivatives: a point at distance t moves about t * 2 / width * right per pixel (the planes'
+//   formula), valid in any control flow.
 
 @group(0) @binding(0) var<uniform> view: ReceiverView;
 @group(0) @binding(1) var scene_depth: texture_2d<f32>;

@@ -1,24 +1,17 @@
 // SPDX-License-Identifier: MIT OR Apache-2.0
-// fog_scattering.wgsl: single scattering of the shadowed light in a homogeneous fog, shared by
-// the fog passes (fog_planes.wgsl: Mitchell's view-aligned planes; fog_raymarch.wgsl: a
-// ray march): the fog's uniforms, the Henyey-Greenstein phase function, and the in-scattered
-// radiance of a slab of fog at a point.
+// fog_scattering.wgsl: library. Single scattering of the shadowed light in a homogeneous fog,
+// shared by fog_planes.wgsl and fog_raymarch.wgsl: the fog's uniforms, the Henyey-Greenstein
+// phase function, the in-scattered radiance of a slab of fog at a point.
 // Paper: McGuire & Enderton 2011, sec. 2 and Figures 3-4 ("renders a traditional shadow map ...
 //   fills the scene with hundreds of translucent fog planes that receive the shadowing ... it
 //   naturally extends to use the new CSSM"); Mitchell 2004, "Light Shafts" (ShaderX3).
 // requires: shadow_space.wgsl shadow_receiver.wgsl
-// provides:
-//   struct FogUniforms { camera_right: vec4f @0, camera_up: vec4f @16, camera_forward: vec4f @32, scattering: vec4f @48, march: vec4f @64 } (80 bytes)
-//   fn fog_phase(cos_theta: f32, g: f32) -> f32
-//   fn fog_inscatter(view: ReceiverView, fog: FogUniforms, p: vec3f, visibility: vec3f, length: f32) -> vec3f
-// bindings: none (library module); the fog passes bind FogUniforms at @group(0) @binding(2).
-// conventions: see shadow_receiver.wgsl. camera_right / camera_up: the camera's unit axes times
-//   tan(half field of view) along them, so a view-aligned plane at distance d along
-//   camera_forward spans d * (right, up) over NDC [-1, 1]^2. scattering: rgb = density (per
-//   world unit) times the fog's colour (its single-scattering albedo), w = anisotropy g.
-//   march: x = steps of the ray march, y = the frame's seed (jitter), z = far bound of the fog
-//   along camera_forward. The fog lives inside the light's volume (the shadow map's frustum):
-//   outside it, it scatters nothing.
+// conventions: see shadow_receiver.wgsl. The fog passes bind FogUniforms at @group(0)
+//   @binding(2). camera_right / camera_up: the camera's unit axes times tan(half field of view),
+//   so a plane at distance d along camera_forward spans d * (right, up) over NDC [-1, 1]^2.
+//   scattering: rgb = density per world unit times the fog's colour (albedo), w = anisotropy g.
+//   march: x = ray-march steps, y = the frame's seed, z = the fog's far bound along
+//   camera_forward. Fog outside the light's volume (the map's frustum) scatters nothing.
 
 struct FogUniforms {
     camera_right: vec4f,

@@ -1,27 +1,17 @@
 // SPDX-License-Identifier: MIT OR Apache-2.0
-// particle_billboard.wgsl: billboard particles shared by the shadow passes (light-facing quads) and
-// the camera pass (camera-facing quads): the per-particle instance stream, the particle system's
-// uniform, the quad's corners and the sphere each particle stands for.
+// particle_billboard.wgsl: library. Billboard particles shared by the shadow passes (light-facing
+// quads) and the camera pass (camera-facing): the instance stream, the particle system's uniform,
+// the quad's corners and the sphere each particle stands for.
 // Paper: McGuire & Enderton 2011, sec. 4.1 and Figure 6 (particle smoke of texture-mapped
 //   billboards casting and receiving coloured shadows; "banding artifacts ... occur because the
 //   particles are billboards. The soft particle method ... can be used to conceal this artifact").
 // requires: none
-// provides:
-//   struct ParticleInstance { @location(0) center_radius: vec4f, @location(1) translucency: vec4f }
-//   struct ParticleSystem { albedo: vec3f @0, depth_spread: f32 @12, soft_fade: f32 @16 } (32 bytes)
-//   const PARTICLE_VERTEX_COUNT: u32
-//   fn particle_corner(vertex_index: u32) -> vec2f
-//   fn particle_basis(facing: vec3f) -> mat2x3f
-//   fn particle_half_thickness(corner: vec2f) -> f32
-//   fn particle_on_light_plane(p: vec3f, center: vec3f, to_light: vec3f) -> vec3f
-//   fn particle_soft_fade(scene_distance: f32, particle_distance: f32, fade_distance: f32) -> f32
-// bindings: none (library module); particle_bindings.wgsl binds ParticleSystem and the texture.
-// conventions: one instance per particle, PARTICLE_VERTEX_COUNT (6) vertices each (two triangles,
-//   no index buffer), instance step mode: center_radius = (world centre, radius = the quad's half
-//   size in world units), translucency = (t r, g, b, alpha), eq. 1's inputs per particle. Corner
-//   c in [-1, 1]^2 maps to texture uv = 0.5 c * (1, -1) + 0.5. Each particle stands for a sphere of
-//   its radius: its coverage texture is the sphere's projected density, and its depth extent along
-//   the light at corner c is +-radius sqrt(1 - |c|^2).
+// conventions: one instance per particle (instance step mode), PARTICLE_VERTEX_COUNT (6) vertices
+//   each (two triangles, no index buffer): center_radius = (world centre, radius = the quad's half
+//   size in world units), translucency = (t r, g, b, alpha), eq. 1's inputs. Corner c in [-1, 1]^2
+//   maps to uv = 0.5 c * (1, -1) + 0.5. Each particle stands for a sphere of its radius: its
+//   coverage texture is the sphere's projected density, its depth extent along the light at c
+//   +-radius sqrt(1 - |c|^2).
 
 struct ParticleInstance {
     @location(0) center_radius: vec4f,

@@ -1,36 +1,24 @@
 // SPDX-License-Identifier: MIT OR Apache-2.0
-// particle_camera.wgsl: pass module. The camera pass of billboard particles, lit through any
-// method's visibility (concatenate a visibility_*.wgsl first): camera-facing quads, shadowed at the
-// point of their light-facing twin in the shadow map (so a particle never shadows itself, and
-// particles lower along the light are shadowed by those above), with a soft-particle fade
-// against the opaque scene behind.
+// particle_camera.wgsl: pass (receiver). The camera pass of billboard particles through any
+// method's visibility: camera-facing quads shadowed at their light-facing twin's point in the map
+// (a particle never shadows itself; those lower along the light are shadowed by those above),
+// with a soft-particle fade against the opaque scene behind.
 // Paper: McGuire & Enderton 2011, Figure 6 and sec. 4.1 (particle smoke casting and receiving
 //   coloured shadows; "the soft particle method ... can be used to conceal this artifact").
 // requires: shadow_space.wgsl shadow_receiver.wgsl particle_billboard.wgsl particle_bindings.wgsl
 // composes-with: visibility_*.wgsl (concatenated before this file: the method's shadow group)
-// provides:
-//   @vertex fn vs_particle(@builtin(vertex_index) vertex_index: u32, particle: ParticleInstance) -> ParticleVaryings
-//   @vertex fn vs_particle_vertex_lit(@builtin(vertex_index) vertex_index: u32, particle: ParticleInstance) -> ParticleVaryings
-//   @fragment fn fs_particle_reflect(in: ParticleVaryings) -> @location(0) vec4f
-//   @fragment fn fs_particle_reflect_vertex_lit(in: ParticleVaryings) -> @location(0) vec4f
-//   @fragment fn fs_particle_transmit(in: ParticleVaryings) -> @location(0) vec4f
-// bindings:
-//   @group(0) @binding(0) var<uniform> view: ReceiverView                 (vertex, fragment; 304 bytes)
-//   @group(0) @binding(1) var scene_depth: texture_2d<f32>                (fragment; a copy of the camera's
-//                          depth after the opaque pass, Depth32Float bound as unfilterable-float)
-//   @group(2): particle_bindings.wgsl; @group(3): the visibility module's resources.
 // pipeline: PARTICLE_VERTEX_COUNT vertices per instance from the ParticleInstance stream, cull
-//   none, depth test Less against the opaque depth, no depth write. Particles are drawn far to
-//   near, each twice as translucent surfaces are (appendix): fs_particle_transmit with blend
-//   dst * src (Zero, Src), then fs_particle_reflect(_vertex_lit) with One, One.
+//   none, depth test Less against the opaque depth, no depth write; scene_depth: a copy of the
+//   camera's Depth32Float depth after the opaque pass, bound as unfilterable-float. Particles are
+//   drawn far to near, each twice as translucent surfaces are (appendix): fs_particle_transmit
+//   with blend dst * src (Zero, Src), then fs_particle_reflect(_vertex_lit) with One, One.
 //   vs_particle + fs_particle_reflect look the shadow up per fragment (explicit derivatives of the
-//   light-plane point); vs_particle_vertex_lit + fs_particle_reflect_vertex_lit look it up 4 times
-//   per particle and interpolate (instead of once per covered pixel): at the 2-point
-//   Gauss-Legendre nodes (corner / sqrt(3)), so the four samples average a smooth light over the
-//   quad as its area mean would, where samples at the corners would see only its rim.
-// conventions: see shadow_receiver.wgsl and particle_billboard.wgsl. Particles are lit
-//   isotropically: albedo * (ambient + L * visibility) * coverage, coverage = alpha * texture *
-//   soft fade. Output is linear radiance.
+//   light-plane point); the _vertex_lit pair 4 times per particle, interpolated, at the 2-point
+//   Gauss-Legendre nodes (corner / sqrt(3)): the four average a smooth light over the quad as its
+//   area mean would, where samples at the corners would see only its rim.
+// conventions: see shadow_receiver.wgsl and particle_billboard.wgsl. Lit isotropically:
+//   albedo * (ambient + L * visibility) * coverage, coverage = alpha * texture * soft fade. Output
+//   is linear radiance.
 
 struct ParticleVaryings {
     @builtin(position) clip_position: vec4f,

@@ -1,21 +1,13 @@
 // SPDX-License-Identifier: MIT OR Apache-2.0
-// pcf9_lookup.wgsl: the paper's 9-tap percentage-closer filter for depth shadow maps: hardware
-// comparison taps (bilinear PCF, four depth tests each) at the centre and at a 2-texel radius
-// every 45 degrees. Used by Williams 78, End10, Gos04 / Fil09 (depth part) and CSSM1.
+// pcf9_lookup.wgsl: library. The paper's 9-tap percentage-closer filter for depth maps: hardware
+// comparison taps (bilinear PCF) at the centre and at a 2-texel radius every 45 degrees; used by
+// Williams 78, End10, Gos04 / Fil09 (depth part) and CSSM1.
 // Paper: McGuire & Enderton 2011, sec. 4.2 ("9 bilinear taps placed at the center and at a
 //   2-texel radius in 45 degree intervals"); sec. 3.2 (shadow2D); Reeves et al. 1987 (PCF).
 // requires: shadow_space.wgsl
-// provides:
-//   const PCF9_TAP_COUNT: u32
-//   fn pcf9_tap_offset(i: u32) -> vec2f
-//   fn pcf9_visibility(depth_map: texture_depth_2d, compare_sampler: sampler_comparison, s: vec3f, depth_gradient: vec2f, depth_bias: f32) -> f32
-//   fn pcf9_visibility_layer(depth_maps: texture_depth_2d_array, compare_sampler: sampler_comparison, layer: u32, s: vec3f, depth_gradient: vec2f, depth_bias: f32) -> f32
-// bindings: none (library module). Bind the depth map as texture_depth_2d (or _array) and a
-//   comparison sampler with compare Less, linear min/mag filtering and clamp-to-edge addressing.
-// conventions: see shadow_space.wgsl. The taps use textureSampleCompareLevel (level 0), which
-//   WGSL allows in every stage and any control flow (depth maps have one mip), so there is no
-//   uniformity requirement and no separate explicit-derivative entry. depth_gradient, depth_bias:
-//   the receiver-plane bias of shadow_space.wgsl, reach 1 texel (bilinear PCF).
+// conventions: see shadow_space.wgsl (receiver-plane reach: 1 texel). Bind a texture_depth_2d (or
+//   _array) and a comparison sampler: compare Less, linear min/mag, clamp-to-edge. The taps use
+//   textureSampleCompareLevel (level 0): valid in every stage and any control flow.
 
 const PCF9_TAP_COUNT: u32 = 9u;
 

@@ -1,26 +1,18 @@
 // SPDX-License-Identifier: MIT OR Apache-2.0
-// shadow_caster.wgsl: what every pass that renders casters from the light shares: the per-pass
-// uniforms, the translucency a caster hands to the pass, and the world -> light-clip transform.
+// shadow_caster.wgsl: library. What every pass that renders casters from the light shares: the
+// per-pass and per-draw uniforms, the translucency a caster hands the pass, the world ->
+// light-clip transform.
 // Paper: McGuire & Enderton 2011, sec. 3.3, CSSM2 generateShadowMap step 1 ("set the projection
 //   matrix from the light's viewpoint"); the same transform serves every baseline's depth pass.
 // requires: shadow_space.wgsl
-// provides:
-//   struct ShadowPassUniforms { light_from_world: mat4x4f @0, light_position: vec4f @64, seed: u32 @80 } (96 bytes)
-//   struct CasterSample { transmission: vec3f @0, coverage: f32 @12 } (16 bytes)
-//   struct DrawUniforms { world_from_object: mat4x4f @0 } (64 bytes)
-//   struct CasterVertex { @location(0) position: vec3f, @location(1) normal: vec3f, @location(2) uv: vec2f }
-//   fn shadow_caster_clip(shadow_uniforms: ShadowPassUniforms, world_position: vec3f) -> vec4f
-//   fn shadow_caster_to_light(shadow_uniforms: ShadowPassUniforms, world_position: vec3f) -> vec3f
-// bindings: none (library module); shadow_pass_binding.wgsl binds ShadowPassUniforms at @group(0)
-//   @binding(0), caster_mesh.wgsl DrawUniforms at @group(1) @binding(0).
 // conventions: see shadow_space.wgsl. A caster pass is a caster source (caster_mesh.wgsl,
 //   caster_particles.wgsl, or an engine's own) followed by a pass module (cssm2_translucent.wgsl,
-//   stochastic_depth.wgsl, ...). The source provides the vertex entry point, `struct
-//   CasterVaryings` (at least @builtin(position) clip_position and world_position: vec3f) and
-//   `fn caster_translucency(in: CasterVaryings) -> CasterSample` and `fn caster_depth(in:
-//   CasterVaryings) -> f32`; the pass module provides the fragment entry point. So every method's
-//   pass takes every kind of caster, and a new caster kind is one file. Mesh vertex stream: one
-//   interleaved buffer of 32-byte vertices, position vec3f at offset 0, normal vec3f at 12, uv
+//   ...). The source defines the vertex entry point, struct CasterVaryings (at least
+//   @builtin(position) clip_position and world_position: vec3f), fn caster_translucency(in:
+//   CasterVaryings) -> CasterSample and fn caster_depth(in: CasterVaryings) -> f32; the pass, the
+//   fragment entry point. shadow_pass_binding.wgsl binds ShadowPassUniforms at @group(0)
+//   @binding(0), caster_mesh.wgsl DrawUniforms at @group(1) @binding(0). Mesh vertex stream: one
+//   interleaved buffer of 32-byte vertices: position vec3f at offset 0, normal vec3f at 12, uv
 //   vec2f at 24 (UV origin top-left).
 
 struct ShadowPassUniforms {

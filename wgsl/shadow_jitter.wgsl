@@ -1,24 +1,16 @@
 // SPDX-License-Identifier: MIT OR Apache-2.0
-// shadow_jitter.wgsl: the derivative-scaled micro-offset that jitters every filter tap, so that a
-// shadow-map texel magnified over many screen pixels shows single-pixel noise instead of blocks.
+// shadow_jitter.wgsl: library. The derivative-scaled micro-offset that jitters every filter tap,
+// so that a magnified shadow-map texel shows single-pixel noise instead of blocks.
 // Paper: McGuire & Enderton 2011, sec. 3.4, eq. 4:
 //   delta(s_xy) = ([(5 s_xy) mod (2, 2)] - (1, 1)) / (6 (||ds_xy/dx||_1, ||ds_xy/dy||_1))
 // requires: none
-// provides:
-//   const CSSM_MIN_FOOTPRINT_TEXELS: f32
-//   override CSSM_JITTER: u32
-//   fn cssm_jitter_numerator(s_texels: vec2f, s_uv: vec2f) -> vec2f
-//   fn cssm_jitter_texels(s_texels: vec2f, ds_dx_texels: vec2f, ds_dy_texels: vec2f) -> vec2f
-// bindings: none (library module)
-// conventions:
-//   All quantities are in shadow-map texels (see shadow_space.wgsl): s_texels = s.xy * map_size,
-//   ds_dx_texels = d(s_texels)/d(screen x), ds_dy_texels = d(s_texels)/d(screen y), that is the
-//   screen-space derivatives of the texel coordinate (dpdx / dpdy, or analytic ones).
-//   The paper's denominator grows with the pixel's footprint in the map, so the jitter is large
-//   where the map is magnified and negligible where it is minified. It is unbounded as the
-//   footprint goes to zero (or when a caller passes zero derivatives); the kit clamps each
-//   footprint to at least CSSM_MIN_FOOTPRINT_TEXELS, which bounds |delta| by 2 texels per axis.
-//   This clamp is ours, not the paper's; so is the choice of units for s (CSSM_JITTER, below).
+// conventions: in shadow-map texels (shadow_space.wgsl): s_texels = s.xy * map_size;
+//   ds_dx_texels, ds_dy_texels: its screen derivatives (dpdx / dpdy, or analytic). The paper's
+//   denominator grows with the pixel's footprint in the map (large jitter where the map is
+//   magnified, negligible where minified) and is unbounded as the footprint, or a caller's
+//   derivatives, go to zero: the kit clamps each footprint to at least CSSM_MIN_FOOTPRINT_TEXELS,
+//   bounding |delta| by 2 texels per axis. The clamp is ours, not the paper's; so is the choice of
+//   units for s (CSSM_JITTER, below).
 
 const CSSM_MIN_FOOTPRINT_TEXELS: f32 = 1.0 / 12.0;
 

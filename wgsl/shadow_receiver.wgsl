@@ -1,25 +1,15 @@
 // SPDX-License-Identifier: MIT OR Apache-2.0
-// shadow_receiver.wgsl: what every receiver of a shadow-casting light needs besides the method's
-// visibility: the view and light uniforms, the light's direction and cone at a point, the depth
-// bias and the receiver plane, and shadow-coordinate steps from world-space ones (for
-// explicit-derivative lookups).
+// shadow_receiver.wgsl: library. What every receiver of a shadow-casting light needs besides the
+// method's visibility: the view and light uniforms, the light's direction and cone at a point,
+// the depth bias and receiver plane, shadow-coordinate steps from world-space ones.
 // Paper: McGuire & Enderton 2011, sec. 3.2 (shadowedLightColor step 1: the projected shadow map
 //   coordinate), sec. 3.4 eq. 4 (the lookup's jitter needs d(s)/d(screen)).
 // requires: shadow_space.wgsl
-// provides:
-//   struct ReceiverView { clip_from_world: mat4x4f @0, world_from_clip: mat4x4f @64, light_from_world: mat4x4f @128, camera_position: vec4f @192, light_color: vec4f @208, light_position: vec4f @224, spot_direction: vec4f @240, ambient: vec4f @256, depth_bias: vec4f @272, viewport: vec4f @288 } (304 bytes)
-//   fn receiver_shadow_coord(view: ReceiverView, world_position: vec3f) -> vec3f
-//   fn receiver_world_from_ndc(view: ReceiverView, ndc: vec3f) -> vec3f
-//   fn receiver_shadow_delta(view: ReceiverView, world_position: vec3f, s: vec3f, world_delta: vec3f) -> vec3f
-//   fn receiver_depth_gradient(view: ReceiverView, world_position: vec3f, s: vec3f, normal: vec3f) -> vec2f
-//   fn receiver_to_light(view: ReceiverView, world_position: vec3f) -> vec3f
-//   fn receiver_in_cone(view: ReceiverView, world_position: vec3f) -> f32
-//   fn receiver_depth_bias(view: ReceiverView) -> f32
-// bindings: none (library module); receivers bind ReceiverView at @group(0) @binding(0).
-// conventions: see shadow_space.wgsl. light_position: w = 0, xyz = unit vector towards a
-//   directional light; w = 1, xyz = the spot's position. spot_direction: xyz = unit direction the
-//   spot points along, w = cos(half cone angle) (-1 for directional lights). depth_bias: x the
-//   constant bias in light-depth units (shadow_space.wgsl), yzw unused. viewport: (width, height, 1 / width, 1 / height) in pixels.
+// conventions: see shadow_space.wgsl. Receivers bind ReceiverView at @group(0) @binding(0).
+//   light_position: w = 0, xyz = unit vector towards a directional light; w = 1, xyz = the spot's
+//   position. spot_direction: xyz = the spot's unit direction, w = cos(half cone angle) (-1 for
+//   directional lights). depth_bias.x: the constant bias in light-depth units. viewport: (width,
+//   height, 1 / width, 1 / height) in pixels.
 
 struct ReceiverView {
     clip_from_world: mat4x4f,

@@ -1,31 +1,24 @@
 // SPDX-License-Identifier: MIT OR Apache-2.0
-// shadow_space.wgsl: light-space conventions shared by every shadow pass and lookup in the kit.
+// shadow_space.wgsl: library. The light-space conventions of every shadow pass and lookup.
 // Paper: McGuire & Enderton 2011, sec. 3.2 (shadowedLightColor step 1: "the projected shadow map
 //   texture coordinate and depth value").
 // requires: none
-// provides:
-//   fn shadow_coord_from_light_clip(light_clip: vec4f) -> vec3f
-//   fn shadow_coord_in_map(s: vec3f) -> bool
-//   fn shadow_depth_gradient(ds_a: vec3f, ds_b: vec3f) -> vec2f
-//   fn shadow_receiver_plane(s: vec3f, depth_gradient: vec2f, map_size: vec2f, reach_texels: f32, depth_bias: f32) -> vec3f
-//   fn shadow_tap_depth(plane: vec3f, offset_texels: vec2f) -> f32
-// bindings: none (library module)
-// conventions (stated once here for the whole kit):
-//   light_from_world   maps world space to the light's clip space with WebGPU's clip conventions:
-//                      x, y in [-1, 1] with +y up, z in [0, 1] with 0 at the light's near plane.
-//                      Orthographic for directional lights, perspective for spot lights.
-//   shadow coordinate  s = (u, v, depth): u = 0.5 x + 0.5, v = 0.5 - 0.5 y (UV origin at the top-left
-//                      corner of texel (0, 0), v down, as WebGPU textures), depth = z / w in [0, 1].
+// conventions: stated once here for the whole kit.
+//   light_from_world   world -> the light's clip space, WebGPU conventions: x, y in [-1, 1] with
+//                      +y up, z in [0, 1] with 0 at the near plane. Orthographic for directional
+//                      lights, perspective for spot lights.
+//   shadow coordinate  s = (u, v, depth): u = 0.5 x + 0.5, v = 0.5 - 0.5 y (origin at the
+//                      top-left corner of texel (0, 0), v down, as WebGPU textures), depth = z / w.
 //   texel space        s.xy * map_size; texel (i, j) covers [i, i + 1) x [j, j + 1).
-//   depth maps         cleared to 1.0 (farthest). A stored depth greater than the receiver's depth
-//                      means the light reaches the receiver ("lit"), as GLSL shadow2D's LESS compare.
-//   depth bias         receiver-plane (Isidoro 2006, "Shadow mapping: GPU-based tips and
-//                      techniques", GDC): a tap at offset o texels compares against the receiver's
-//                      plane extended to it, s.z + depth_gradient . o / map_size, less the constant
-//                      depth_bias (format quantisation) and the plane's change over the distance from
-//                      the tap to the texel centres it reads (reach_texels: 0.5 for one texel, 1 for
-//                      bilinear PCF). depth_gradient = d(depth)/d(s.xy) of the receiver's tangent
-//                      plane; vec2f(0.0) where there is none (particles, fog): constant bias only.
+//   depth maps         cleared to 1.0 (farthest). A stored depth greater than the receiver's
+//                      means lit, as GLSL shadow2D's LESS compare.
+//   depth bias         receiver-plane (Isidoro 2006, GDC): a tap at offset o texels compares
+//                      against the receiver's plane extended to it, s.z + depth_gradient . o /
+//                      map_size, less the constant depth_bias (format quantisation) and the
+//                      plane's change from the tap to the texel centres it reads (reach_texels:
+//                      0.5 for one texel, 1 for bilinear PCF). depth_gradient = d(depth)/d(s.xy)
+//                      of the receiver's tangent plane; vec2f(0.0) where there is none
+//                      (particles, fog): constant bias only.
 
 // Projects a light-clip-space position to the shadow coordinate s = (u, v, depth).
 fn shadow_coord_from_light_clip(light_clip: vec4f) -> vec3f {

@@ -1,26 +1,19 @@
 // SPDX-License-Identifier: MIT OR Apache-2.0
-// stochastic_depth.wgsl: pass module (fragment stage). Stochastic transparency shadow depth: a
-// translucent caster writes depth only where its random screen-door decision stops the photon,
-// and is discarded elsewhere. One wavelength per pass: CSSM1 renders it once per wavelength into
-// its own layer, End10 once with a monochrome transmission.
+// stochastic_depth.wgsl: pass (fragment stage). Stochastic transparency shadow depth: a
+// translucent caster writes depth only where its random screen-door decision stops the photon
+// and is discarded elsewhere; one wavelength per pass (CSSM1: once per wavelength, each into its
+// own layer; End10: once, monochrome).
 // Paper: McGuire & Enderton 2011, sec. 3.2 (CSSM1 generateShadowMap: "render all surfaces;
 //   discard fragments with xi_lambda > rho_lambda"); Enderton et al. 2010 (stochastic
 //   transparency shadow maps); eq. 1 via translucency.wgsl.
 // requires: shadow_caster.wgsl shadow_pass_binding.wgsl translucency.wgsl stochastic_hash.wgsl
 // composes-with: caster_*.wgsl (concatenated before this file: the vertex stage and the caster)
-// provides:
-//   struct StochasticDepthPass { transmission_weights: vec3f @0, stream: u32 @12 } (16 bytes)
-//   @fragment fn fs_stochastic_depth(in: CasterVaryings)
-// bindings:
-//   @group(3) @binding(0) var<uniform> stochastic_depth_pass: StochasticDepthPass   (fragment; 16 bytes)
-//   and those of shadow_pass_binding.wgsl and of the caster source.
 // pipeline: depth only (no colour target), depth write on, compare Less, cull none; opaque
-//   casters go into the same depth buffer first (caster_mesh.wgsl vs_caster_mesh_position).
+//   casters first into the same depth buffer (caster_mesh.wgsl's vs_caster_mesh_position).
 // conventions: see shadow_space.wgsl. This pass's t is dot(t_rgb, transmission_weights): CSSM1
-//   gives the one-hot weight of the wavelength's RGB band (the box rule; spectral materials bind
-//   their t at that wavelength in every channel), End10 (1/3, 1/3, 1/3), the mean. `stream` picks
-//   an independent xi per wavelength. Discards where xi >= rho, so P(depth written) = rho
-//   exactly, as in cssm2_translucent.wgsl.
+//   gives the one-hot weight of the wavelength's RGB band (box rule; spectral materials bind their
+//   t at that wavelength in every channel), End10 (1/3, 1/3, 1/3). `stream` picks an independent
+//   xi per wavelength. Discards where xi >= rho, so P(depth written) = rho exactly.
 
 struct StochasticDepthPass {
     transmission_weights: vec3f,

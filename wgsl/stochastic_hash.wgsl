@@ -1,24 +1,16 @@
 // SPDX-License-Identifier: MIT OR Apache-2.0
-// stochastic_hash.wgsl: the random vector xi of the stochastic shadow pass, a hash of the
-// fragment's world-space position and a per-frame seed.
+// stochastic_hash.wgsl: library. The random vector xi of the stochastic shadow pass: a hash of
+// the fragment's world-space position and a per-frame seed.
 // Paper: McGuire & Enderton 2011, sec. 3.2: "xi is a vector of uniformly distributed random
 //   numbers on [0, 1], which we compute by a hash of the fragment's world-space position,
 //   following Enderton et al."
 // requires: none
-// provides:
-//   fn cssm_pcg3d(v: vec3u) -> vec3u
-//   fn cssm_xi(world_position: vec3f, seed: u32) -> vec3f
-//   fn cssm_xi1(world_position: vec3f, seed: u32, channel: u32) -> f32
-//   fn cssm_xi_stratified(texel: vec2u, surface_key: vec3u, seed: u32) -> f32
-// bindings: none (library module)
-// conventions:
-//   Integer arithmetic only (u32 wrap-around multiply, add, xor, shift), so the same input bits
-//   give bit-identical xi on every backend and vendor; no fract(sin(x)), whose precision varies.
-//   The position enters as its IEEE-754 bits, so xi is a pure function of (position, seed): a
-//   static scene with a fixed seed gives a stable, non-flickering map; change the seed per frame
-//   to integrate noise over time.
-//   Each component of xi is an independent uniform variate on [0, 1) with 2^-24 resolution, one
-//   per colour channel (CSSM1 draws one per wavelength, as the paper's xi_lambda).
+// conventions: integer arithmetic only (u32 wrap-around multiply, add, xor, shift), so the same
+//   input bits give bit-identical xi on every backend and vendor (no fract(sin(x))). The position
+//   enters as its IEEE-754 bits: xi is a pure function of (position, seed), so a fixed seed gives
+//   a stable map; change it per frame to integrate noise over time. Each component is an
+//   independent uniform variate on [0, 1) with 2^-24 resolution, one per colour channel (CSSM1
+//   draws one per wavelength, the paper's xi_lambda).
 
 // PCG3D, the 3-D permuted congruential hash of Jarzynski & Olano, "Hash Functions for GPU
 // Rendering", JCGT 9(3), 2020: best quality per cost among the hashes tested there.

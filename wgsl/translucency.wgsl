@@ -1,23 +1,17 @@
 // SPDX-License-Identifier: MIT OR Apache-2.0
-// translucency.wgsl: the probabilistic coloured translucency model that unifies partial coverage
-// and transmission.
+// translucency.wgsl: library. The probabilistic coloured translucency model that unifies partial
+// coverage and transmission.
 // Paper: McGuire & Enderton 2011, sec. 3.1, eq. 1: rho_lambda = (1 - t_lambda) * alpha, the
 //   probability that a photon of wavelength lambda that hits the triangle is absorbed or
 //   reflected (not transmitted).
 // requires: none
-// provides:
-//   struct CasterMaterial { transmission: vec3f @0, alpha: f32 @12, coverage_transform: vec4f @16 } (32 bytes)
-//   fn cssm_rho(alpha: f32, transmission: vec3f) -> vec3f
-//   fn cssm_rho1(alpha: f32, transmission: f32) -> f32
-// bindings: none (library module)
 // conventions:
-//   alpha          coverage P(S | A) in [0, 1] (MTL `d`, times `map_d`): the fraction of the triangle
-//                  that is surface; 0 = a cut-out hole, 1 = fully covered.
+//   alpha          coverage P(S | A) in [0, 1] (MTL `d`, times `map_d`): the fraction of the
+//                  triangle that is surface; 0 = a cut-out hole, 1 = fully covered.
 //   transmission   t_lambda = P(T | S) in [0, 1] per channel (MTL `Tf`): 0 = opaque, 1 = clear.
-//   Both may vary per material or per texel: callers pass whatever they sampled.
-//   Inputs are clamped to [0, 1] so that out-of-range art (HDR colours, negative values) cannot
-//   produce a probability outside [0, 1]. WGSL leaves clamp(NaN) indeterminate, so NaN must be
-//   rejected before it reaches the GPU (the harness refuses NaN materials at load time).
+//   Both may vary per material or texel. Inputs are clamped to [0, 1], so out-of-range art cannot
+//   give a probability outside it; WGSL leaves clamp(NaN) indeterminate, so reject NaN before it
+//   reaches the GPU (the harness refuses NaN materials at load time).
 
 // A caster's per-material translucency, laid out for a uniform buffer (32 bytes). Casters
 // multiply alpha by their coverage texture, read at uv * coverage_transform.xy +

@@ -1,24 +1,14 @@
 // SPDX-License-Identifier: MIT OR Apache-2.0
-// visibility_deep.wgsl: binding module. The deep shadow map of deep_fragments.wgsl at the
-// receivers' shadow group and its lookup: the visibility at a depth is the product of 1 - rho
-// over the texel's fragments nearer the light (Lokovic and Veach 2000's transmittance function,
-// evaluated at the receiver), times the opaque depth test; blended bilinearly between the 4
-// texels around the receiver, so it differs from the exact answer only by the map's resolution.
+// visibility_deep.wgsl: bindings. deep_fragments.wgsl's deep shadow map at the receivers' shadow
+// group and its lookup: the product of 1 - rho over the texel's fragments nearer the light
+// (Lokovic and Veach 2000's transmittance function at the receiver) times the opaque depth test,
+// blended bilinearly between the 4 texels around the receiver: exact up to the map's resolution.
 // Paper: McGuire & Enderton 2011, sec. 2 (deep shadow maps); Reeves et al. 1987 (bilinear PCF).
 // requires: shadow_space.wgsl
-// provides:
-//   fn deep_texel_visibility(texel: vec2i, depth: f32) -> vec3f
-//   fn deep_visibility(s: vec3f, depth_gradient: vec2f, depth_bias: f32) -> vec3f
-//   fn shadow_visibility(s: vec3f, ds_dx: vec2f, ds_dy: vec2f, depth_gradient: vec2f, depth_bias: f32) -> vec3f
-// bindings: (as deep_fragments.wgsl writes them, read-only here)
-//   @group(3) @binding(0) var<storage, read> deep_heads: array<u32>   (4 B per texel: first node, 0 = none)
-//   @group(3) @binding(1) var<storage, read> deep_nodes: array<vec4f> (16 B per node: rgb = 1 - rho, a = depth)
-//   @group(3) @binding(2) var<storage, read> deep_links: array<u32>   (4 B per node: next node, 0 = end)
-//   @group(3) @binding(3) var deep_opaque_depth: texture_depth_2d     (the opaque depth)
-//   @group(3) @binding(4) var deep_compare_sampler: sampler_comparison (Less, nearest, clamp)
-// conventions: see visibility_cssm2.wgsl for the contract. The product is order-independent, so
-//   the lists need no sort; walks stop after arrayLength(&deep_nodes) nodes whatever the lists
-//   hold. Storage buffers in the vertex stage: core WebGPU, not compatibility mode.
+// conventions: see visibility_cssm2.wgsl for the contract. The buffers as deep_fragments.wgsl
+//   writes them, read-only here; deep_compare_sampler: compare Less, nearest, clamp. The product
+//   is order-independent, so the lists need no sort; walks stop after arrayLength(&deep_nodes)
+//   nodes whatever the lists hold. Storage buffers in the vertex stage: core WebGPU only.
 
 @group(3) @binding(0) var<storage, read> deep_heads: array<u32>;
 @group(3) @binding(1) var<storage, read> deep_nodes: array<vec4f>;

@@ -3,12 +3,7 @@
 // frame, drawn full screen into the history target, whose blend state (constant weight w:
 // history = frame w + history (1 - w)) does the averaging.
 // requires: fullscreen_triangle.wgsl
-// provides:
-//   @vertex fn vs_accumulate(@builtin(vertex_index) i: u32) -> @builtin(position) vec4f
-//   @fragment fn fs_accumulate(@builtin(position) p: vec4f) -> @location(0) vec4f
-// bindings:
-//   @group(0) @binding(0) var frame: texture_2d<f32>   (this frame's linear image)
-// conventions: the history target is the same size as the frame.
+// conventions: frame is this frame's linear image; the history target is the same size.
 
 @group(0) @binding(0) var frame: texture_2d<f32>;
 

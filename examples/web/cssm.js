@@ -3,7 +3,7 @@
 // "Dropping CSSM2 into an engine", a lit receiver, a probe of the visibility at points (the
 // harness's compute probe), and accumulation over frames with a new seed each.
 
-import { checked, shaderModule } from './kit.js';
+import { checked, layouts, shaderModule } from './kit.js';
 import { directionalLight } from './scene.js';
 
 export const MAP_SIZE = 512;
@@ -61,6 +61,9 @@ export class Cssm {
 
   async init() {
     const d = this.device;
+    // Struct layouts from naga (kit.js): every uniform below is written at its reflected offsets.
+    const L = await layouts();
+    this.layouts = L;
     const { bounds } = await import('./scene.js');
     this.lightFromWorld = directionalLight(this.lightDirection, bounds(this.draws));
     const towards = this.lightDirection.map((v) => -v);
@@ -80,13 +83,17 @@ export class Cssm {
     // Resources: the shadow depth buffer (shared by both methods) and CSSM2's colour target.
     this.depth = d.createTexture({ size: [MAP_SIZE, MAP_SIZE], format: 'depth32float', usage: GPUTextureUsage.RENDER_ATTACHMENT | GPUTextureUsage.TEXTURE_BINDING });
     this.colour = d.createTexture({ size: [MAP_SIZE, MAP_SIZE], format: 'rgba16float', usage: GPUTextureUsage.RENDER_ATTACHMENT | GPUTextureUsage.TEXTURE_BINDING });
-    this.passBytes = new ArrayBuffer(96);
-    new Float32Array(this.passBytes, 0, 16).set(this.lightFromWorld);
-    new Float32Array(this.passBytes, 64, 4).set([...towards, 0]);
+    // ShadowPassUniforms (shadow_caster.wgsl); the seed is written per frame (generate).
+    const pass = L.ShadowPassUniforms;
+    this.passBytes = new ArrayBuffer(pass.size);
+    new Float32Array(this.passBytes, pass.members.light_from_world, 16).set(this.lightFromWorld);
+    new Float32Array(this.passBytes, pass.members.light_position, 4).set([...towards, 0]);
     this.passBuffer = uniform(d, this.passBytes);
     this.passGroup = d.createBindGroup({ layout: this.passLayout, entries: [{ binding: 0, resource: { buffer: this.passBuffer } }] });
-    const identity = new Float32Array([1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1]);
-    const drawGroup = d.createBindGroup({ layout: this.drawLayout, entries: [{ binding: 0, resource: { buffer: uniform(d, identity) } }] });
+    // DrawUniforms (shadow_caster.wgsl): the board is in world space.
+    const drawBytes = new ArrayBuffer(L.DrawUniforms.size);
+    new Float32Array(drawBytes, L.DrawUniforms.members.world_from_object, 16).set([1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1]);
+    const drawGroup = d.createBindGroup({ layout: this.drawLayout, entries: [{ binding: 0, resource: { buffer: uniform(d, drawBytes) } }] });
     const white = d.createTexture({ size: [1, 1], format: 'rgba8unorm', usage: GPUTextureUsage.TEXTURE_BINDING | GPUTextureUsage.COPY_DST });
     d.queue.writeTexture({ texture: white }, new Uint8Array([255, 255, 255, 255]), { bytesPerRow: 4 }, [1, 1]);
     const sampler = d.createSampler({ magFilter: 'linear', minFilter: 'linear' });
@@ -95,8 +102,12 @@ export class Cssm {
       d.queue.writeBuffer(draw.buffer, 0, draw.vertices);
       draw.count = draw.vertices.length / 8;
       draw.drawGroup = drawGroup;
-      // CasterMaterial (translucency.wgsl): transmission @0, alpha @12, coverage_transform @16.
-      const m = new Float32Array([...draw.material.transmission, draw.material.alpha, 1, 1, 0, 0]);
+      // CasterMaterial (translucency.wgsl); coverage_transform (scale xy, offset zw): identity.
+      const material = L.CasterMaterial;
+      const m = new ArrayBuffer(material.size);
+      new Float32Array(m, material.members.transmission, 3).set(draw.material.transmission);
+      new Float32Array(m, material.members.alpha, 1)[0] = draw.material.alpha;
+      new Float32Array(m, material.members.coverage_transform, 4).set([1, 1, 0, 0]);
       draw.materialGroup = d.createBindGroup({
         layout: this.materialLayout,
         entries: [
@@ -188,7 +199,7 @@ export class Cssm {
 
   /** The shadow map of `method` ('cssm2' or 'wil78') for frame `seed`. */
   generate(encoder, method, seed) {
-    new Uint32Array(this.passBytes, 80, 1)[0] = seed >>> 0;
+    new Uint32Array(this.passBytes, this.layouts.ShadowPassUniforms.members.seed, 1)[0] = seed >>> 0;
     this.device.queue.writeBuffer(this.passBuffer, 0, this.passBytes);
     const opaque = this.draws.filter((x) => !x.translucent);
     const translucent = this.draws.filter((x) => x.translucent);
@@ -229,14 +240,21 @@ export class Cssm {
   async probe(method, points, seeds, first = 1) {
     const d = this.device;
     const m = this.methods[method];
-    const params = new ArrayBuffer(96);
-    new Float32Array(params, 0, 16).set(this.lightFromWorld);
+    // probe_points.wgsl's ProbeParams and its array of ProbeReceiver.
+    const P = this.layouts.ProbeParams;
+    const params = new ArrayBuffer(P.size);
+    new Float32Array(params, P.members.light_from_world, 16).set(this.lightFromWorld);
     // A footprint of one texel per "pixel", as the harness's probe.
-    new Float32Array(params, 64, 4).set([1 / MAP_SIZE, 0, 0, 1 / MAP_SIZE]);
-    new Uint32Array(params, 80, 1)[0] = points.length;
-    // probe_points.wgsl's ProbeReceiver (32 bytes): position, bias, receiver-plane gradient
-    // (zero: the constant bias, for points given without a normal).
-    const input = new Float32Array(points.flatMap((p) => [...p, this.depthBias, 0, 0, 0, 0]));
+    new Float32Array(params, P.members.ds_dx, 2).set([1 / MAP_SIZE, 0]);
+    new Float32Array(params, P.members.ds_dy, 2).set([0, 1 / MAP_SIZE]);
+    new Uint32Array(params, P.members.count, 1)[0] = points.length;
+    const R = this.layouts.ProbeReceiver;
+    const input = new ArrayBuffer(points.length * R.size);
+    points.forEach((p, i) => {
+      new Float32Array(input, i * R.size + R.members.position, 3).set(p);
+      new Float32Array(input, i * R.size + R.members.depth_bias, 1)[0] = this.depthBias;
+      // depth_gradient stays zero: the constant bias, for points given without a normal.
+    });
     const bytes = points.length * 16;
     const inBuffer = d.createBuffer({ size: input.byteLength, usage: GPUBufferUsage.STORAGE | GPUBufferUsage.COPY_DST });
     d.queue.writeBuffer(inBuffer, 0, input);

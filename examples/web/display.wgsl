@@ -2,17 +2,9 @@
 // examples/web/display.wgsl: the web example's presentation pass (not part of the kit): the
 // accumulated image on the left, the CSSM2 shadow map (or Williams 78's depth map) on the right.
 // requires: fullscreen_triangle.wgsl
-// provides:
-//   struct DisplayParams { scene_width: u32 @0, map_is_depth: u32 @4 } (16 bytes)
-//   @vertex fn vs_display(@builtin(vertex_index) i: u32) -> @builtin(position) vec4f
-//   @fragment fn fs_display(@builtin(position) p: vec4f) -> @location(0) vec4f
-// bindings: (every texture unfilterable-float: the pass loads texels)
-//   @group(0) @binding(0) var<uniform> display: DisplayParams     (fragment; 16 bytes)
-//   @group(0) @binding(1) var image: texture_2d<f32>              (the accumulated linear image)
-//   @group(0) @binding(2) var shadow_colour: texture_2d<f32>      (the CSSM2 colour target)
-//   @group(0) @binding(3) var shadow_depth: texture_2d<f32>       (the Depth32Float map, bound as
-//                                                                   unfilterable-float)
-// conventions: the canvas is a non-sRGB format, so this pass encodes sRGB itself.
+// conventions: every texture is bound as unfilterable-float (the pass loads texels; shadow_depth
+//   is the Depth32Float map); image is the accumulated linear image, shadow_colour the CSSM2
+//   colour target. The canvas is a non-sRGB format, so this pass encodes sRGB itself.
 
 struct DisplayParams {
     scene_width: u32,

@@ -4,16 +4,9 @@
 // Paper: McGuire & Enderton 2011, sec. 3.2 (shadowedLightColor = L * visibility).
 // requires: shadow_space.wgsl
 // composes-with: visibility_*.wgsl (concatenated before this file: the method's shadow group)
-// provides:
-//   struct WebCamera { clip_from_world: mat4x4f @0, light_from_world: mat4x4f @64, light: vec4f @128, ambient: vec4f @144, depth_bias: f32 @160 } (176 bytes)
-//   @vertex fn vs_web_receiver(@location(0) position: vec3f, @location(1) normal: vec3f) -> WebVaryings
-//   @fragment fn fs_web_receiver(in: WebVaryings) -> @location(0) vec4f
-// bindings:
-//   @group(0) @binding(0) var<uniform> camera: WebCamera         (vertex, fragment; 176 bytes)
-//   @group(1) @binding(0) var<uniform> surface: vec4f            (fragment; 16 bytes: linear albedo, a = opacity)
-//   @group(3): the visibility module's resources.
-// conventions: see shadow_space.wgsl. light.xyz is the unit vector towards the (directional)
-//   light and light.w its intensity; output is linear radiance, alpha the surface's opacity.
+// conventions: see shadow_space.wgsl. WebCamera's layout: examples/web/layouts.json (generated).
+//   light.xyz is the unit vector towards the (directional) light and light.w its intensity;
+//   surface: linear albedo, a = opacity. Output is linear radiance, alpha the surface's opacity.
 
 struct WebCamera {
     clip_from_world: mat4x4f,

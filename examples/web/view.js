@@ -37,14 +37,15 @@ export class View {
     const clip = multiply(perspective(fovY, w / h, 0.1, 100), lookAt(position, target, [0, 1, 0]));
     this.clipFromWorld = clip;
 
-    // WebCamera (receiver.wgsl): clip_from_world @0, light_from_world @64, light @128,
-    // ambient @144, depth_bias @160; 176 bytes.
-    const bytes = new Float32Array(44);
-    bytes.set(clip, 0);
-    bytes.set(cssm.lightFromWorld, 16);
-    bytes.set([...normalize(cssm.lightDirection.map((v) => -v)), 1.0], 32);
-    bytes.set([0.12, 0.12, 0.14, 0], 36);
-    bytes[40] = cssm.depthBias;
+    // WebCamera (receiver.wgsl), at the offsets naga reflects (examples/web/layouts.json).
+    const camera = cssm.layouts.WebCamera;
+    const bytes = new ArrayBuffer(camera.size);
+    const at = (member, count) => new Float32Array(bytes, camera.members[member], count);
+    at('clip_from_world', 16).set(clip);
+    at('light_from_world', 16).set(cssm.lightFromWorld);
+    at('light', 4).set([...normalize(cssm.lightDirection.map((v) => -v)), 1.0]);
+    at('ambient', 4).set([0.12, 0.12, 0.14, 0]);
+    at('depth_bias', 1)[0] = cssm.depthBias;
     const cameraBuffer = d.createBuffer({ size: bytes.byteLength, usage: GPUBufferUsage.UNIFORM | GPUBufferUsage.COPY_DST });
     d.queue.writeBuffer(cameraBuffer, 0, bytes);
     const cameraLayout = d.createBindGroupLayout({ entries: [{ binding: 0, visibility: GPUShaderStage.VERTEX | GPUShaderStage.FRAGMENT, buffer: {} }] });
@@ -125,7 +126,9 @@ export class View {
         fragment: { module: display, entryPoint: 'fs_display', targets: [{ format: this.format }] },
       }),
     );
-    this.displayParams = d.createBuffer({ size: 16, usage: GPUBufferUsage.UNIFORM | GPUBufferUsage.COPY_DST });
+    // DisplayParams (display.wgsl), written per frame (render); uniform buffers of at least 16 bytes.
+    this.displayStruct = cssm.layouts.DisplayParams;
+    this.displayParams = d.createBuffer({ size: Math.max(16, this.displayStruct.size), usage: GPUBufferUsage.UNIFORM | GPUBufferUsage.COPY_DST });
     this.displayGroup = d.createBindGroup({
       layout: displayLayout,
       entries: [
@@ -176,7 +179,10 @@ export class View {
     acc.setBlendConstant([w, w, w, w]);
     acc.draw(3);
     acc.end();
-    d.queue.writeBuffer(this.displayParams, 0, new Uint32Array([this.sceneWidth, method === 'wil78' ? 1 : 0, 0, 0]));
+    const params = new ArrayBuffer(this.displayParams.size);
+    new Uint32Array(params, this.displayStruct.members.scene_width, 1)[0] = this.sceneWidth;
+    new Uint32Array(params, this.displayStruct.members.map_is_depth, 1)[0] = method === 'wil78' ? 1 : 0;
+    d.queue.writeBuffer(this.displayParams, 0, params);
     const target = this.context ? this.context.getCurrentTexture() : this.offscreen;
     const show = encoder.beginRenderPass({ colorAttachments: [{ view: target.createView(), clearValue: [0, 0, 0, 1], loadOp: 'clear', storeOp: 'store' }] });
     show.setPipeline(this.display);

@@ -1,28 +1,29 @@
 //! Harness for the CSSM WGSL kit: validates the modules, runs them headless (lavapipe or any
 //! Vulkan adapter, falling back to GL) over OBJ scenes, and measures what they compute.
+//!
+//! The folders are the architecture, each using only those above it in this list:
+//! - `scene`: the scene model (OBJ, MTL, textures, scene files, particles); no GPU types.
+//! - `plot`: pictures: PNG output, text, charts.
+//! - `kit`: the WGSL kit as files: headers, composition, naga reflection, validation, WESL.
+//! - `gpu`: the device, shader modules, pass timing, and the scene uploaded to the GPU.
+//! - `methods`: shadow methods (one table), their caster passes and visibility bindings.
+//! - `receivers`: what looks a method's shadow up: the camera pass, fog, probes, shading points.
+//! - `reference`: the exact CPU ray cast the measurements compare against.
+//! - `studies`: measurements: accuracy, bench, stress, compare, plots, the design studies.
+//! - `generate`: the paper's scenes as deterministic generators.
+//! - `layouts`: every Rust struct that mirrors a WGSL one, checked against naga.
+//! - `cli`: the `cssm` command, one file per subcommand.
+//! - `testing`: how a test that cannot run here says so.
 
-pub mod accuracy;
-pub mod bench;
-pub mod casters;
-pub mod compare;
-pub mod diagnostics;
-pub mod fog;
+pub mod cli;
 pub mod generate;
 pub mod gpu;
-pub mod gpu_scene;
-pub mod image_io;
 pub mod kit;
-pub mod measure;
+pub mod layouts;
 pub mod methods;
-pub mod mirror;
 pub mod plot;
-pub mod probe;
 pub mod receivers;
 pub mod reference;
-pub mod render;
 pub mod scene;
-pub mod stress;
-pub mod text;
-pub mod validate;
-pub mod variants;
-pub mod wesl;
+pub mod studies;
+pub mod testing;

@@ -1,19 +1,17 @@
 // SPDX-License-Identifier: MIT OR Apache-2.0
-// harness/wgsl/lit_surface.wgsl: pass module of the harness (an example of kit use, not part of
-// the drop-in kit): the camera pass of meshes, Lambert diffuse albedo * (ambient + max(n.l, 0) *
-// L * visibility) plus a Blinn-Phong highlight (MTL Ks, Ns), with the visibility of whichever
-// method's visibility_*.wgsl precedes it. Translucent surfaces are drawn far to near in two
-// passes each (appendix, "transmission"): multiply the background by the transmitted fraction,
-// then add the reflected light premultiplied by coverage; transmitting surfaces also reflect a
-// Fresnel share (Schlick, F0 = 0.04) of the sky, so glass shows as glass.
+// harness/wgsl/lit_surface.wgsl: pass (receiver) of the harness, an example of kit use, not part
+// of the drop-in kit: the camera pass of meshes, Lambert albedo * (ambient + max(n.l, 0) * L *
+// visibility) plus a Blinn-Phong highlight (MTL Ks, Ns), through whichever method's
+// visibility_*.wgsl precedes it.
 // Paper: McGuire & Enderton 2011, sec. 3.2, appendix (eye-ray blending).
 // requires: harness/surface.wgsl
 // composes-with: visibility_*.wgsl (concatenated before this file: the method's shadow group)
-// provides:
-//   @fragment fn fs_lit_reflect(in: SurfaceVaryings) -> @location(0) vec4f
-//   @fragment fn fs_lit_transmit(in: SurfaceVaryings) -> @location(0) vec4f
-// bindings: those of harness/surface.wgsl; @group(3): the visibility module's resources.
-// conventions: see harness/surface.wgsl. Output is linear radiance (the harness converts to sRGB).
+// pipeline: translucent surfaces far to near, two passes each (appendix, "transmission"):
+//   fs_lit_transmit multiplies the background by the transmitted fraction, then fs_lit_reflect
+//   adds the reflected light premultiplied by coverage.
+// conventions: see harness/surface.wgsl. Transmitting surfaces also reflect a Fresnel share
+//   (Schlick, F0 = 0.04) of the sky, so glass shows as glass. Output is linear radiance (the
+//   harness converts to sRGB).
 
 @fragment
 fn fs_lit_reflect(in: SurfaceVaryings) -> @location(0) vec4f {

@@ -1,24 +1,15 @@
 // SPDX-License-Identifier: MIT OR Apache-2.0
-// harness/wgsl/probe_points.wgsl: pass module of the harness. Evaluates the visibility I / L of
+// harness/wgsl/probe_points.wgsl: pass (compute) of the harness. The visibility I / L of
 // whichever method's visibility_*.wgsl precedes it (the real kit function) at a list of
-// world-space points in a compute shader, for `cssm probe` and the accuracy tests.
+// world-space points, for `cssm probe` and the accuracy tests.
 // Paper: McGuire & Enderton 2011, sec. 3.2 (shadowedLightColor, evaluated per point).
 // requires: shadow_space.wgsl
 // composes-with: visibility_*.wgsl (concatenated before this file: the method's shadow group)
-// provides:
-//   struct ProbeParams { light_from_world: mat4x4f @0, ds_dx: vec2f @64, ds_dy: vec2f @72, count: u32 @80 } (96 bytes)
-//   struct ProbeReceiver { position: vec3f @0, depth_bias: f32 @12, depth_gradient: vec2f @16 } (32 bytes)
-//   @compute @workgroup_size(64) fn cs_probe(@builtin(global_invocation_id) id: vec3u)
-// bindings:
-//   @group(0) @binding(0) var<uniform> probe: ProbeParams                 (96 bytes)
-//   @group(0) @binding(1) var<storage, read> points: array<ProbeReceiver>  (32 bytes each)
-//   @group(0) @binding(2) var<storage, read_write> visibility: array<vec4f> (rgb = I / L)
-//   @group(3): the visibility module's resources.
-// conventions: see shadow_space.wgsl. A compute shader has no screen derivatives, so the probe
-//   passes explicit ones (ds_dx, ds_dy, UV units per "pixel"): the harness uses a footprint of one
-//   shadow-map texel per pixel unless told otherwise. Each point carries its constant bias and its
-//   receiver plane's depth gradient (from its normal, as the camera pass computes it; zero
-//   without one).
+// conventions: see shadow_space.wgsl. visibility: rgb = I / L per point. A compute shader has no
+//   screen derivatives, so the probe passes explicit ones (ds_dx, ds_dy, UV units per "pixel"):
+//   the harness uses a footprint of one shadow-map texel per pixel unless told otherwise. Each
+//   point carries its constant bias and its receiver plane's depth gradient (from its normal, as
+//   the camera pass computes it; zero without one).
 
 struct ProbeParams {
     light_from_world: mat4x4f,

@@ -1,28 +1,14 @@
 // SPDX-License-Identifier: MIT OR Apache-2.0
-// harness/wgsl/surface.wgsl: the harness's meshes as camera-pass receivers (an example of kit use,
-// not part of the drop-in kit): bindings, the vertex stage, and the material and light terms that
-// the lit pass (lit_surface.wgsl) and the accuracy buffers (surface_buffers.wgsl) share.
+// harness/wgsl/surface.wgsl: pass (vertex stage) of the harness, an example of kit use, not part
+// of the drop-in kit: its meshes as camera-pass receivers: bindings, the vertex stage, and the
+// material and light terms that lit_surface.wgsl and surface_buffers.wgsl share.
 // Paper: McGuire & Enderton 2011, sec. 3.2 ("ShadowedLightColor must be applied in the context of
 //   some other algorithm for rendering translucent surfaces"), appendix (eye-ray blending).
 // requires: shadow_space.wgsl translucency.wgsl shadow_caster.wgsl shadow_receiver.wgsl
-// provides:
-//   struct SurfaceMaterial { caster: CasterMaterial @0, albedo: vec4f @32, albedo_transform: vec4f @48, specular: vec4f @64 } (80 bytes)
-//   struct SurfaceVaryings, struct SurfacePoint
-//   @vertex fn vs_lit(v: CasterVertex) -> SurfaceVaryings
-//   fn surface_coverage(uv: vec2f) -> f32
-//   fn surface_fresnel(n_dot_v: f32) -> f32
-//   fn surface_normal(in: SurfaceVaryings) -> vec3f
-//   fn surface_point(in: SurfaceVaryings) -> SurfacePoint
-// bindings:
-//   @group(0) @binding(0) var<uniform> view: ReceiverView            (vertex, fragment; 304 bytes)
-//   @group(1) @binding(0) var<uniform> draw: DrawUniforms            (vertex; 64 bytes)
-//   @group(2) @binding(0) var<uniform> material: SurfaceMaterial     (fragment; 80 bytes)
-//   @group(2) @binding(1) var alpha_map: texture_2d<f32>              (fragment; coverage in .r)
-//   @group(2) @binding(2) var material_sampler: sampler               (fragment, filtering)
-//   @group(2) @binding(3) var albedo_map: texture_2d<f32>             (fragment; sRGB colour)
 // conventions: see shadow_space.wgsl and shadow_receiver.wgsl; vertex stream as
-//   shadow_caster.wgsl. Radiance is linear. surface_point computes derivatives and samples
-//   textures: call it first, in uniform control flow.
+//   shadow_caster.wgsl. alpha_map: coverage in .r; albedo_map: sRGB colour; material_sampler
+//   filters. Radiance is linear. surface_point takes derivatives and samples textures: call it
+//   first, in uniform control flow.
 
 struct SurfaceMaterial {
     caster: CasterMaterial,

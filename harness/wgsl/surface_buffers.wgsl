@@ -1,22 +1,17 @@
 // SPDX-License-Identifier: MIT OR Apache-2.0
-// harness/wgsl/surface_buffers.wgsl: pass module of the harness: the camera's shading points for
-// `cssm accuracy`. fs_surface_buffers writes, per pixel of the nearest opaque surface, its world
-// position and the diffuse light it would receive unshadowed; fs_surface_visibility writes the
-// method's visibility there, computed exactly as lit_surface.wgsl does (same derivatives and
-// bias), so the lit image is ambient + direct * visibility for any method or the reference.
+// harness/wgsl/surface_buffers.wgsl: pass (receiver) of the harness: the camera's shading points
+// for `cssm accuracy`. fs_surface_buffers writes, per pixel of the nearest opaque surface, its
+// world position and the diffuse light it would receive unshadowed; fs_surface_visibility the
+// method's visibility there, computed as lit_surface.wgsl does (same derivatives and bias), so
+// the lit image is ambient + direct * visibility for any method or the reference.
 // Paper: McGuire & Enderton 2011, sec. 3.2 (shadowedLightColor = L * visibility).
 // requires: harness/surface.wgsl
 // composes-with: visibility_*.wgsl (concatenated before this file: the method's shadow group)
-// provides:
-//   struct SurfaceBuffers { @location(0) position: vec4f, @location(1) direct: vec4f, @location(2) ambient: vec4f }
-//   @fragment fn fs_surface_buffers(in: SurfaceVaryings) -> SurfaceBuffers
-//   @fragment fn fs_surface_visibility(in: SurfaceVaryings) -> @location(0) vec4f
-// bindings: those of harness/surface.wgsl; @group(3): the visibility module's resources.
 // pipeline: opaque meshes only, depth test Less with depth write, no blending. Targets:
-//   Rgba32Float (position, w = 1 where covered), Rgba16Float (direct), Rgba16Float (ambient):
-//   32 bytes per pixel, WebGPU's maxColorAttachmentBytesPerSample, so the normal travels
-//   octahedron-encoded (Cigolle et al., JCGT 3(2) 2014) in the alphas of direct and ambient.
-//   the visibility pass one Rgba16Float target.
+//   Rgba32Float (position, w = 1 where covered), Rgba16Float (direct), Rgba16Float (ambient): 32
+//   bytes per pixel, WebGPU's maxColorAttachmentBytesPerSample, so the normal travels
+//   octahedron-encoded (Cigolle et al., JCGT 3(2) 2014) in the alphas of direct and ambient. The
+//   visibility pass: one Rgba16Float target.
 // conventions: see harness/surface.wgsl. direct = albedo * max(n.l, 0) * L (in the cone),
 //   ambient = albedo * ambient light; no highlights (accuracy is about the diffuse shadow).
 

@@ -6,10 +6,10 @@ pub mod board;
 
 use std::path::PathBuf;
 
+use cssm::gpu::scene::GpuScene;
 use cssm::gpu::GpuContext;
-use cssm::gpu_scene::GpuScene;
 use cssm::methods::{self, MethodOptions};
-use cssm::probe::{self, ProbeOptions, ProbeResult};
+use cssm::receivers::probe::{self, ProbeOptions, ProbeResult};
 use cssm::scene::{self, Scene};
 use glam::Vec3;
 
@@ -36,10 +36,10 @@ pub fn context() -> GpuContext {
 pub fn runnable(ctx: &GpuContext, algo: &str) -> bool {
     let ok = !(algo == "cssm2-msaa" && ctx.info.backend == wgpu::Backend::Gl);
     if !ok {
-        eprintln!(
-            "SKIPPED: {algo} on {} (wgpu's GL backend cannot run it)",
+        cssm::testing::skip(&format!(
+            "{algo} on {} (wgpu's GL backend cannot run it)",
             ctx.adapter_summary()
-        );
+        ));
     }
     ok
 }
@@ -263,17 +263,17 @@ pub fn probe_up(
     probe_points(ctx, scene, algo, &options, &points, seeds)
 }
 
-/// The shared models folder beside the repository (../shared/scenes), or None with a note:
-/// machines without it skip the tests of real models.
+/// The shared models folder beside the repository (../shared/scenes), or None after
+/// `cssm::testing::skip`: machines without it skip the tests of real models (CI fails).
 pub fn shared_scenes() -> Option<PathBuf> {
     let dir = repo().join("../shared/scenes");
     if dir.join("sibenik/sibenik.obj").is_file() {
         Some(dir)
     } else {
-        eprintln!(
-            "SKIPPED: the shared models folder {} is not there",
+        cssm::testing::skip(&format!(
+            "the shared models folder {} is not there",
             dir.display()
-        );
+        ));
         None
     }
 }

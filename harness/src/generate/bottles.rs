@@ -9,7 +9,7 @@ use std::path::Path;
 use anyhow::Result;
 use glam::Vec3;
 
-use super::{write_file, ObjBuilder};
+use super::obj_writer::{write_file, ObjBuilder};
 
 /// (name, t, base centre).
 pub const BOTTLES: [(&str, [f32; 3], [f32; 3]); 3] = [

@@ -7,7 +7,7 @@ use std::path::Path;
 use anyhow::Result;
 use glam::{Vec2, Vec3};
 
-use super::{write_file, ObjBuilder};
+use super::obj_writer::{write_file, ObjBuilder};
 
 /// Transmission of the lower roof, the upper roof and the glass floor.
 pub const LOWER_ROOF_T: [f32; 3] = [0.8, 0.9, 0.95];

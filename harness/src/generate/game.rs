@@ -9,7 +9,7 @@ use std::path::Path;
 use anyhow::Result;
 use glam::{Vec2, Vec3};
 
-use super::{write_file, write_mask, ObjBuilder, Pcg};
+use super::obj_writer::{write_file, write_mask, ObjBuilder, Pcg};
 
 const CELLS: u32 = 500;
 /// Terrain side in metres.

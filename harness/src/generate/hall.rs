@@ -9,7 +9,7 @@ use std::path::Path;
 use anyhow::Result;
 use glam::{Vec2, Vec3};
 
-use super::{write_file, ObjBuilder};
+use super::obj_writer::{write_file, ObjBuilder};
 
 /// The statue's glass and the window's.
 pub const STATUE_T: [f32; 3] = [0.15, 0.3, 0.9];

@@ -7,7 +7,7 @@ use std::path::Path;
 
 use anyhow::Result;
 
-use super::{write_file, write_mask, ObjBuilder};
+use super::obj_writer::{write_file, write_mask, ObjBuilder};
 
 /// The gel's transmission.
 pub const GEL_T: [f32; 3] = [0.9, 0.08, 0.06];

@@ -10,7 +10,7 @@ use std::path::Path;
 use anyhow::Result;
 use glam::Vec3;
 
-use super::{write_file, ObjBuilder, Pcg};
+use super::obj_writer::{write_file, ObjBuilder, Pcg};
 
 pub const ORANGE_T: [f32; 3] = [0.95, 0.5, 0.12];
 /// The smoke's box and its particles: an optical depth of about 2 from top to bottom (1500

@@ -8,15 +8,21 @@
 
 use anyhow::{bail, Result};
 
-use super::{params_buffer, uniform_type, MethodOptions, PcfDepthMap, ShadowMethod, Visibility};
-use crate::casters::{
-    begin_depth_pass, draw_opaque, opaque_depth_pipeline, CasterPass, CasterPipelines, ShadowLight,
-    ShadowPass, SHADOW_DEPTH_FORMAT,
-};
+use super::options::MethodOptions;
+use super::resources::PcfDepthMap;
+use super::shadow_method::{MethodCore, ShadowMethod};
+use super::visibility::Visibility;
+use crate::gpu::resources::{self, bind_group, uniform_entry};
+use crate::gpu::scene::{GpuScene, MaterialUniforms};
 use crate::gpu::{GpuContext, PassTimer};
-use crate::gpu_scene::{bind_group, uniform_layout_entry, GpuScene, MaterialUniforms};
-use crate::mirror::Mirror;
+use crate::kit::mirror::Mirror;
+use crate::methods::casters::{
+    CasterPass, CasterPipelines, OpaqueDepth, ShadowPass, SHADOW_DEPTH_FORMAT,
+};
 use crate::scene::spectrum;
+
+/// The passes it runs, for the plan.
+const PASSES: &[&str] = &["per wavelength: opaque depth + stochastic depth"];
 
 /// CSSM1_MAX_WAVELENGTHS of wgsl/cssm1_lookup.wgsl.
 pub const MAX_WAVELENGTHS: u32 = 16;
@@ -55,9 +61,13 @@ impl StochasticDepthPass {
             .device
             .create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
                 label: Some("StochasticDepthPass"),
-                entries: &[uniform_layout_entry(0, wgpu::ShaderStages::FRAGMENT)],
+                entries: &[uniform_entry::<StochasticDepthPass>(
+                    0,
+                    wgpu::ShaderStages::FRAGMENT,
+                )],
             });
-        let buffer = params_buffer(ctx, "StochasticDepthPass", bytemuck::bytes_of(self));
+        let buffer =
+            resources::uniform_buffer(ctx, "StochasticDepthPass", bytemuck::bytes_of(self));
         let group = bind_group(
             &ctx.device,
             "StochasticDepthPass",
@@ -76,14 +86,12 @@ struct Wavelength {
 }
 
 pub struct Cssm1 {
-    plan: super::Plan,
     wavelengths: u32,
-    shadow_pass: ShadowPass,
     map: PcfDepthMap,
-    opaque_pipeline: wgpu::RenderPipeline,
+    opaque: OpaqueDepth,
     stochastic: CasterPipelines,
     passes: Vec<Wavelength>,
-    visibility: Visibility,
+    core: MethodCore,
 }
 
 impl Cssm1 {
@@ -99,7 +107,7 @@ impl Cssm1 {
             );
         }
         let size = options.shadow_map_size;
-        let shadow_pass = ShadowPass::new(ctx).with_culling(options.plan);
+        let shadow_pass = ShadowPass::for_options(ctx, options);
         let map = PcfDepthMap::new(ctx, "cssm1 depth maps", size, n)?;
         let spectral = scene
             .materials
@@ -142,17 +150,15 @@ impl Cssm1 {
             .collect();
         let layout = layout.expect("at least 3 wavelengths");
         let stochastic = CasterPass {
-            label: "cssm1 stochastic depth",
-            module: "stochastic_depth.wgsl",
-            fragment_entry: "fs_stochastic_depth",
-            targets: vec![],
             pass_layout: Some(&layout),
-            depth: Some((true, wgpu::CompareFunction::Less)),
-            sample_count: 1,
-            constants: vec![],
+            ..CasterPass::depth(
+                "cssm1 stochastic depth",
+                "stochastic_depth.wgsl",
+                "fs_stochastic_depth",
+            )
         }
         .build(ctx, &shadow_pass, scene)?;
-        let params = params_buffer(
+        let params = resources::uniform_buffer(
             ctx,
             "Cssm1Params",
             bytemuck::bytes_of(&Cssm1Params {
@@ -160,41 +166,26 @@ impl Cssm1 {
                 _pad: [0; 3],
             }),
         );
-        let mut entries = map.visibility_entries();
-        entries.push((uniform_type(), params.as_entire_binding()));
+        let mut entries = map.visibility_resources();
+        entries.push(params.as_entire_binding());
         let visibility = Visibility::new(ctx, "visibility_cssm1.wgsl", entries)?;
         Ok(Self {
-            plan: super::Plan::new(
-                options,
-                scene,
-                "cssm1",
-                &["per wavelength: opaque depth + stochastic depth"],
-            ),
             wavelengths: n,
-            opaque_pipeline: opaque_depth_pipeline(ctx, &shadow_pass, scene, 1)?,
+            opaque: OpaqueDepth::new(ctx, &shadow_pass, scene)?,
             stochastic,
-            shadow_pass,
             map,
             passes,
-            visibility,
+            core: MethodCore::new("cssm1", options, scene, PASSES, shadow_pass, visibility),
         })
     }
 }
 
 impl ShadowMethod for Cssm1 {
-    fn name(&self) -> &'static str {
-        "cssm1"
+    fn core(&self) -> &MethodCore {
+        &self.core
     }
 
-    fn generate(
-        &self,
-        ctx: &GpuContext,
-        scene: &GpuScene,
-        light: &ShadowLight,
-        seed: u32,
-        timer: &mut PassTimer,
-    ) -> Result<()> {
-        self.shadow_pass.update(ctx, light, seed);
+    fn passes(&self, ctx: &GpuContext, scene: &GpuScene, timer: &mut PassTimer) -> Result<()> {
         for (w, (view, wavelength)) in self.map.layers.iter().zip(&self.passes).enumerate() {
             ctx.timed_pass(
                 timer,
@@ -203,18 +194,13 @@ impl ShadowMethod for Cssm1 {
                     spectrum::wavelength_nm(w as u32, self.wavelengths)
                 ),
                 |encoder, ts| {
-                    let mut pass = begin_depth_pass(encoder, view, ts);
-                    draw_opaque(
-                        &mut pass,
-                        &self.opaque_pipeline,
-                        &self.shadow_pass,
-                        scene,
-                        scene.opaque(),
-                    );
+                    let mut pass =
+                        self.opaque
+                            .begin(encoder, view, ts, &self.core.shadow_pass, scene);
                     pass.set_bind_group(3, &wavelength.group, &[]);
                     self.stochastic.draw(
                         &mut pass,
-                        &self.shadow_pass,
+                        &self.core.shadow_pass,
                         scene,
                         wavelength.materials.as_deref(),
                     );
@@ -222,10 +208,6 @@ impl ShadowMethod for Cssm1 {
             )?;
         }
         Ok(())
-    }
-
-    fn visibility(&self) -> &Visibility {
-        &self.visibility
     }
 
     fn shadow_map_picture(&self, ctx: &GpuContext) -> Result<(u32, u32, Vec<u8>)> {
@@ -245,15 +227,8 @@ impl ShadowMethod for Cssm1 {
         Ok((
             self.map.size,
             self.map.size,
-            crate::image_io::depth_map_picture(&texels),
+            crate::plot::image_io::depth_map_picture(&texels),
         ))
-    }
-
-    fn plan(&self) -> &super::Plan {
-        &self.plan
-    }
-    fn depth_step(&self) -> f32 {
-        super::FLOAT32_DEPTH_STEP
     }
 
     fn describe(&self) -> String {

@@ -13,13 +13,19 @@ use std::cell::Cell;
 
 use anyhow::{bail, Result};
 
-use super::{depth_picture, numbered_group, MethodOptions, PcfDepthMap, ShadowMethod, Visibility};
-use crate::casters::{
-    begin_depth_pass, draw_opaque, opaque_depth_pipeline, CasterPass, CasterPipelines, ShadowLight,
-    ShadowPass, SHADOW_DEPTH_FORMAT,
-};
+use super::options::MethodOptions;
+use super::resources::PcfDepthMap;
+use super::shadow_method::{MethodCore, ShadowMethod};
+use super::visibility::{reflected_group, Visibility, SHADOW_GROUP};
+use crate::gpu::pass::{self, DepthTarget};
+use crate::gpu::scene::GpuScene;
 use crate::gpu::{GpuContext, PassTimer};
-use crate::gpu_scene::GpuScene;
+use crate::methods::casters::{
+    CasterPass, CasterPipelines, OpaqueDepth, ShadowPass, SHADOW_DEPTH_FORMAT,
+};
+
+/// The passes it runs, for the plan.
+const PASSES: &[&str] = &["opaque depth", "translucent fragments into per-texel lists"];
 
 /// Bytes per node: `deep_nodes` (vec4f) and `deep_links` (u32).
 const NODE_BYTES: u64 = 16 + 4;
@@ -29,10 +35,8 @@ const NODE_BYTES: u64 = 16 + 4;
 pub const DEFAULT_NODES_PER_TEXEL: u64 = 4;
 
 pub struct Deep {
-    plan: super::Plan,
-    shadow_pass: ShadowPass,
     map: PcfDepthMap,
-    opaque_pipeline: wgpu::RenderPipeline,
+    opaque: OpaqueDepth,
     fragments: CasterPipelines,
     pass_group: wgpu::BindGroup,
     heads: wgpu::Buffer,
@@ -44,15 +48,7 @@ pub struct Deep {
     max_nodes: u64,
     /// Fragments stored by the last `generate`.
     stored: Cell<u64>,
-    visibility: Visibility,
-}
-
-fn storage(read_only: bool) -> wgpu::BindingType {
-    wgpu::BindingType::Buffer {
-        ty: wgpu::BufferBindingType::Storage { read_only },
-        has_dynamic_offset: false,
-        min_binding_size: None,
-    }
+    core: MethodCore,
 }
 
 fn storage_buffer(ctx: &GpuContext, label: &str, size: u64) -> Result<wgpu::Buffer> {
@@ -94,7 +90,7 @@ impl Deep {
                 limits.max_storage_buffer_binding_size
             );
         }
-        let shadow_pass = ShadowPass::new(ctx).with_culling(options.plan);
+        let shadow_pass = ShadowPass::for_options(ctx, options);
         let map = PcfDepthMap::new(ctx, "deep opaque depth", size, 1)?;
         let heads = storage_buffer(ctx, "deep list heads", texels * 4)?;
         let nodes = storage_buffer(ctx, "deep nodes", (budget + 1) * 16)?;
@@ -106,57 +102,37 @@ impl Deep {
             compare: Some(wgpu::CompareFunction::Less),
             ..Default::default()
         });
-        let depth_type = wgpu::BindingType::Texture {
-            sample_type: wgpu::TextureSampleType::Depth,
-            view_dimension: wgpu::TextureViewDimension::D2,
-            multisampled: false,
-        };
-        let compare_type = wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Comparison);
-        // deep_fragments.wgsl's group 3: heads, nodes, links (read-write), depth, sampler, counter.
-        let (pass_layout, pass_group) = numbered_group(
+        // The lists and the opaque depth: visibility_deep.wgsl's group 3, read-only; the first
+        // five bindings of deep_fragments.wgsl's group 3 (read-write), then its counter.
+        let lists = vec![
+            heads.as_entire_binding(),
+            nodes.as_entire_binding(),
+            links.as_entire_binding(),
+            wgpu::BindingResource::TextureView(&map.sampled),
+            wgpu::BindingResource::Sampler(&nearest),
+        ];
+        let mut pass_resources = lists.clone();
+        pass_resources.push(counter.as_entire_binding());
+        let (pass_layout, pass_group) = reflected_group(
             ctx,
-            "deep fragments",
+            &["caster_mesh.wgsl", "deep_fragments.wgsl"],
+            SHADOW_GROUP,
             wgpu::ShaderStages::FRAGMENT,
-            vec![
-                (storage(false), heads.as_entire_binding()),
-                (storage(false), nodes.as_entire_binding()),
-                (storage(false), links.as_entire_binding()),
-                (depth_type, wgpu::BindingResource::TextureView(&map.sampled)),
-                (compare_type, wgpu::BindingResource::Sampler(&nearest)),
-                (storage(false), counter.as_entire_binding()),
-            ],
+            pass_resources,
         )?;
         let fragments = CasterPass {
-            label: "deep translucent fragments",
-            module: "deep_fragments.wgsl",
-            fragment_entry: "fs_deep_fragments",
-            targets: vec![],
             pass_layout: Some(&pass_layout),
             depth: Some((false, wgpu::CompareFunction::Less)),
-            sample_count: 1,
-            constants: vec![],
+            ..CasterPass::depth(
+                "deep translucent fragments",
+                "deep_fragments.wgsl",
+                "fs_deep_fragments",
+            )
         }
         .build(ctx, &shadow_pass, scene)?;
-        let visibility = Visibility::new(
-            ctx,
-            "visibility_deep.wgsl",
-            vec![
-                (storage(true), heads.as_entire_binding()),
-                (storage(true), nodes.as_entire_binding()),
-                (storage(true), links.as_entire_binding()),
-                (depth_type, wgpu::BindingResource::TextureView(&map.sampled)),
-                (compare_type, wgpu::BindingResource::Sampler(&nearest)),
-            ],
-        )?;
+        let visibility = Visibility::new(ctx, "visibility_deep.wgsl", lists)?;
         Ok(Self {
-            plan: super::Plan::new(
-                options,
-                scene,
-                "deep",
-                &["opaque depth", "translucent fragments into per-texel lists"],
-            ),
-            opaque_pipeline: opaque_depth_pipeline(ctx, &shadow_pass, scene, 1)?,
-            shadow_pass,
+            opaque: OpaqueDepth::new(ctx, &shadow_pass, scene)?,
             map,
             fragments,
             pass_group,
@@ -167,56 +143,43 @@ impl Deep {
             budget,
             max_nodes,
             stored: Cell::new(0),
-            visibility,
+            core: MethodCore::new("deep", options, scene, PASSES, shadow_pass, visibility),
         })
     }
 }
 
 impl ShadowMethod for Deep {
-    fn name(&self) -> &'static str {
-        "deep"
+    fn core(&self) -> &MethodCore {
+        &self.core
     }
 
-    fn generate(
-        &self,
-        ctx: &GpuContext,
-        scene: &GpuScene,
-        light: &ShadowLight,
-        seed: u32,
-        timer: &mut PassTimer,
-    ) -> Result<()> {
-        self.shadow_pass.update(ctx, light, seed);
+    fn passes(&self, ctx: &GpuContext, scene: &GpuScene, timer: &mut PassTimer) -> Result<()> {
         ctx.timed_pass(timer, "deep opaque depth", |encoder, ts| {
             // The lists start empty (head 0, counter 0) every frame.
             encoder.clear_buffer(&self.heads, 0, None);
             encoder.clear_buffer(&self.counter, 0, None);
-            let mut pass = begin_depth_pass(encoder, &self.map.layers[0], ts);
-            draw_opaque(
-                &mut pass,
-                &self.opaque_pipeline,
-                &self.shadow_pass,
+            // The pass ends when the returned pass is dropped.
+            self.opaque.begin(
+                encoder,
+                &self.map.layers[0],
+                ts,
+                &self.core.shadow_pass,
                 scene,
-                scene.opaque(),
             );
         })?;
         ctx.timed_pass(timer, "deep translucent fragments", |encoder, ts| {
-            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some("deep translucent fragments"),
-                color_attachments: &[],
-                // Read-only, and bound as a texture at the same time (the shader's own test).
-                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                    view: &self.map.layers[0],
-                    depth_ops: None,
-                    stencil_ops: None,
-                }),
-                timestamp_writes: ts,
-                occlusion_query_set: None,
-                multiview_mask: None,
-            });
-            pass.set_bind_group(0, &self.shadow_pass.bind_group, &[]);
+            // Read-only, and bound as a texture at the same time (the shader's own test).
+            let mut pass = pass::begin(
+                encoder,
+                "deep translucent fragments",
+                &[],
+                Some(DepthTarget::ReadOnly(&self.map.layers[0])),
+                ts,
+            );
+            pass.set_bind_group(0, &self.core.shadow_pass.bind_group, &[]);
             pass.set_bind_group(3, &self.pass_group, &[]);
             self.fragments
-                .draw(&mut pass, &self.shadow_pass, scene, None);
+                .draw(&mut pass, &self.core.shadow_pass, scene, None);
         })?;
         let bytes = ctx.read_buffer(&self.counter, 4)?;
         let asked = u64::from(u32::from_le_bytes([bytes[0], bytes[1], bytes[2], bytes[3]]));
@@ -242,10 +205,6 @@ impl ShadowMethod for Deep {
         }
         self.stored.set(asked);
         Ok(())
-    }
-
-    fn visibility(&self) -> &Visibility {
-        &self.visibility
     }
 
     fn shadow_map_picture(&self, ctx: &GpuContext) -> Result<(u32, u32, Vec<u8>)> {
@@ -279,19 +238,7 @@ impl ShadowMethod for Deep {
                 lit
             })
             .collect();
-        Ok((
-            self.map.size,
-            self.map.size,
-            depth_picture(&depths, Some(&tint)),
-        ))
-    }
-
-    fn plan(&self) -> &super::Plan {
-        &self.plan
-    }
-
-    fn depth_step(&self) -> f32 {
-        super::FLOAT32_DEPTH_STEP
+        Ok(self.map.picture(&depths, Some(&tint)))
     }
 
     fn describe(&self) -> String {

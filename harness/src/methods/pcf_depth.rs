@@ -10,30 +10,58 @@
 use anyhow::Result;
 
 use super::cssm1::StochasticDepthPass;
-use super::{depth_picture, MethodOptions, PcfDepthMap, ShadowMethod, Visibility};
-use crate::casters::{
-    begin_depth_pass, draw_opaque, opaque_depth_pipeline, CasterPass, CasterPipelines, ShadowLight,
-    ShadowPass, SHADOW_DEPTH_FORMAT,
-};
+use super::options::MethodOptions;
+use super::resources::PcfDepthMap;
+use super::shadow_method::{MethodCore, ShadowMethod};
+use super::visibility::Visibility;
+use crate::gpu::scene::GpuScene;
 use crate::gpu::{GpuContext, PassTimer};
-use crate::gpu_scene::GpuScene;
+use crate::methods::casters::{
+    CasterPass, CasterPipelines, OpaqueDepth, ShadowPass, SHADOW_DEPTH_FORMAT,
+};
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Variant {
-    Wil78,
-    End10,
+/// The passes it runs, for the plan.
+const PASSES: &[&str] = &["depth (opaque, then translucent casters)"];
+
+/// One form of the single-depth-map method: how its translucent casters enter the map.
+pub struct Form {
+    /// The `--algo` name.
+    pub name: &'static str,
+    /// The translucent casters' pass module and its fragment entry point.
+    pub module: &'static str,
+    pub entry: &'static str,
+    /// Stochastic depth (binds `StochasticDepthPass` at group 3) rather than a cut-out test.
+    pub stochastic: bool,
+    /// What the map holds of translucent casters, for reports.
+    pub about: &'static str,
 }
 
+/// Williams 1978: translucent casters are opaque wherever they have any coverage.
+pub const WIL78: Form = Form {
+    name: "wil78",
+    module: "shadow_depth_cutout.wgsl",
+    entry: "fs_shadow_depth_cutout",
+    stochastic: false,
+    about: "translucent casters rendered opaque where covered",
+};
+
+/// Enderton et al. 2010: stochastic depth with rho = (1 - mean(t)) alpha.
+pub const END10: Form = Form {
+    name: "end10",
+    module: "stochastic_depth.wgsl",
+    entry: "fs_stochastic_depth",
+    stochastic: true,
+    about: "stochastic translucent casters, t_mono = mean(t)",
+};
+
 pub struct PcfDepth {
-    plan: super::Plan,
-    variant: Variant,
-    shadow_pass: ShadowPass,
+    form: &'static Form,
     map: PcfDepthMap,
-    opaque_pipeline: wgpu::RenderPipeline,
+    opaque: OpaqueDepth,
     /// The translucent casters' depth pass (cut-out for Wil78, stochastic for End10) and its
     /// group 3; None when Wil78 ignores them.
     translucent: Option<(CasterPipelines, Option<wgpu::BindGroup>)>,
-    visibility: Visibility,
+    core: MethodCore,
 }
 
 impl PcfDepth {
@@ -41,133 +69,74 @@ impl PcfDepth {
         ctx: &GpuContext,
         scene: &GpuScene,
         options: &MethodOptions,
-        variant: Variant,
+        form: &'static Form,
     ) -> Result<Self> {
         let size = options.shadow_map_size;
-        let shadow_pass = ShadowPass::new(ctx).with_culling(options.plan);
+        let shadow_pass = ShadowPass::for_options(ctx, options);
         let map = PcfDepthMap::new(ctx, "depth shadow map", size, 1)?;
-        let opaque_pipeline = opaque_depth_pipeline(ctx, &shadow_pass, scene, 1)?;
-        let depth = Some((true, wgpu::CompareFunction::Less));
-        let translucent = match variant {
-            Variant::Wil78 if options.wil78_ignore_translucent => None,
-            Variant::Wil78 => Some((
-                CasterPass {
-                    label: "wil78 translucent as opaque",
-                    module: "shadow_depth_cutout.wgsl",
-                    fragment_entry: "fs_shadow_depth_cutout",
-                    targets: vec![],
-                    pass_layout: None,
-                    depth,
-                    sample_count: 1,
-                    constants: vec![],
-                }
-                .build(ctx, &shadow_pass, scene)?,
-                None,
-            )),
-            Variant::End10 => {
-                let (layout, group) = StochasticDepthPass {
+        let opaque = OpaqueDepth::new(ctx, &shadow_pass, scene)?;
+        let ignored = !form.stochastic && options.wil78_ignore_translucent;
+        let translucent = if ignored {
+            None
+        } else {
+            let stochastic = form.stochastic.then(|| {
+                StochasticDepthPass {
                     transmission_weights: [1.0 / 3.0; 3],
                     stream: 0,
                 }
-                .group(ctx);
-                Some((
-                    CasterPass {
-                        label: "end10 stochastic depth",
-                        module: "stochastic_depth.wgsl",
-                        fragment_entry: "fs_stochastic_depth",
-                        targets: vec![],
-                        pass_layout: Some(&layout),
-                        depth,
-                        sample_count: 1,
-                        constants: vec![],
-                    }
-                    .build(ctx, &shadow_pass, scene)?,
-                    Some(group),
-                ))
+                .group(ctx)
+            });
+            let pipelines = CasterPass {
+                pass_layout: stochastic.as_ref().map(|(layout, _)| layout),
+                ..CasterPass::depth(form.about, form.module, form.entry)
             }
+            .build(ctx, &shadow_pass, scene)?;
+            Some((pipelines, stochastic.map(|(_, group)| group)))
         };
-        let visibility = Visibility::new(ctx, "visibility_pcf9.wgsl", map.visibility_entries())?;
-        let name = match variant {
-            Variant::Wil78 => "wil78",
-            Variant::End10 => "end10",
-        };
+        let visibility = Visibility::new(ctx, "visibility_pcf9.wgsl", map.visibility_resources())?;
         Ok(Self {
-            plan: super::Plan::new(
-                options,
-                scene,
-                name,
-                &["depth (opaque, then translucent casters)"],
-            ),
-            variant,
-            shadow_pass,
+            form,
             map,
-            opaque_pipeline,
+            opaque,
             translucent,
-            visibility,
+            core: MethodCore::new(form.name, options, scene, PASSES, shadow_pass, visibility),
         })
     }
 }
 
 impl ShadowMethod for PcfDepth {
-    fn name(&self) -> &'static str {
-        match self.variant {
-            Variant::Wil78 => "wil78",
-            Variant::End10 => "end10",
-        }
+    fn core(&self) -> &MethodCore {
+        &self.core
     }
 
-    fn generate(
-        &self,
-        ctx: &GpuContext,
-        scene: &GpuScene,
-        light: &ShadowLight,
-        seed: u32,
-        timer: &mut PassTimer,
-    ) -> Result<()> {
-        self.shadow_pass.update(ctx, light, seed);
+    fn passes(&self, ctx: &GpuContext, scene: &GpuScene, timer: &mut PassTimer) -> Result<()> {
         let name = format!("{} depth", self.name());
         ctx.timed_pass(timer, &name, |encoder, ts| {
-            let mut pass = begin_depth_pass(encoder, &self.map.layers[0], ts);
-            draw_opaque(
-                &mut pass,
-                &self.opaque_pipeline,
-                &self.shadow_pass,
+            let mut pass = self.opaque.begin(
+                encoder,
+                &self.map.layers[0],
+                ts,
+                &self.core.shadow_pass,
                 scene,
-                scene.opaque(),
             );
             if let Some((pipelines, group)) = &self.translucent {
                 if let Some(group) = group {
                     pass.set_bind_group(3, group, &[]);
                 }
-                pipelines.draw(&mut pass, &self.shadow_pass, scene, None);
+                pipelines.draw(&mut pass, &self.core.shadow_pass, scene, None);
             }
         })
     }
 
-    fn visibility(&self) -> &Visibility {
-        &self.visibility
-    }
-
     fn shadow_map_picture(&self, ctx: &GpuContext) -> Result<(u32, u32, Vec<u8>)> {
-        Ok((
-            self.map.size,
-            self.map.size,
-            depth_picture(&self.map.read(ctx, 0)?, None),
-        ))
-    }
-
-    fn plan(&self) -> &super::Plan {
-        &self.plan
-    }
-    fn depth_step(&self) -> f32 {
-        super::FLOAT32_DEPTH_STEP
+        Ok(self.map.picture(&self.map.read(ctx, 0)?, None))
     }
 
     fn describe(&self) -> String {
-        let what = match (self.variant, self.translucent.is_some()) {
-            (Variant::Wil78, true) => "translucent casters rendered opaque where covered",
-            (Variant::Wil78, false) => "translucent casters ignored",
-            (Variant::End10, _) => "stochastic translucent casters, t_mono = mean(t)",
+        let what = if self.translucent.is_some() {
+            self.form.about
+        } else {
+            "translucent casters ignored"
         };
         format!(
             "{}: {}x{} {:?} depth map, 4 bytes/texel ({what}); 9-tap PCF",

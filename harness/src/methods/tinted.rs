@@ -11,35 +11,54 @@
 
 use anyhow::Result;
 
-use super::{
-    depth_picture, linear_sampler, shadow_texture, MethodOptions, PcfDepthMap, ShadowMethod,
-    Visibility,
-};
-use crate::casters::{
-    begin_depth_pass, draw_opaque, opaque_depth_pipeline, CasterPass, CasterPipelines, ShadowLight,
-    ShadowPass, SHADOW_DEPTH_FORMAT,
-};
+use super::options::MethodOptions;
+use super::resources::{linear_sampler, shadow_texture, PcfDepthMap};
+use super::shadow_method::{MethodCore, ShadowMethod};
+use super::visibility::Visibility;
+use crate::gpu::pass::{self, ColorTarget, DepthTarget};
+use crate::gpu::scene::GpuScene;
 use crate::gpu::{GpuContext, PassTimer};
-use crate::gpu_scene::GpuScene;
+use crate::methods::casters::{
+    CasterPass, CasterPipelines, OpaqueDepth, ShadowPass, SHADOW_DEPTH_FORMAT,
+};
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Variant {
-    Gos04,
-    Fil09,
+/// The passes it runs, for the plan.
+const PASSES: &[&str] = &["opaque depth", "transmittance colour"];
+
+/// One form of the transmittance-product method: whether transmitters are depth tested.
+pub struct Form {
+    /// The `--algo` name.
+    pub name: &'static str,
+    /// Only transmitters nearer the light than the opaque depth multiply in (Fil09), or all.
+    pub depth_tested: bool,
+    /// Which transmitters the colour map holds, for reports.
+    pub about: &'static str,
 }
+
+/// Gosselin 2004: the product of every transmitter, regardless of depth.
+pub const GOS04: Form = Form {
+    name: "gos04",
+    depth_tested: false,
+    about: "all transmitters, no depth test",
+};
+
+/// StarCraft II (Filion 2008): the product of the transmitters nearer than the opaque depth.
+pub const FIL09: Form = Form {
+    name: "fil09",
+    depth_tested: true,
+    about: "transmitters nearer than the opaque depth",
+};
 
 const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
 
 pub struct Tinted {
-    plan: super::Plan,
-    variant: Variant,
-    shadow_pass: ShadowPass,
+    form: &'static Form,
     map: PcfDepthMap,
     color: wgpu::Texture,
     color_view: wgpu::TextureView,
-    opaque_pipeline: wgpu::RenderPipeline,
+    opaque: OpaqueDepth,
     product: CasterPipelines,
-    visibility: Visibility,
+    core: MethodCore,
 }
 
 impl Tinted {
@@ -47,10 +66,10 @@ impl Tinted {
         ctx: &GpuContext,
         scene: &GpuScene,
         options: &MethodOptions,
-        variant: Variant,
+        form: &'static Form,
     ) -> Result<Self> {
         let size = options.shadow_map_size;
-        let shadow_pass = ShadowPass::new(ctx).with_culling(options.plan);
+        let shadow_pass = ShadowPass::for_options(ctx, options);
         use wgpu::TextureUsages as U;
         let map = PcfDepthMap::new(ctx, "opaque depth map", size, 1)?;
         let color = shadow_texture(
@@ -68,9 +87,6 @@ impl Tinted {
             operation: wgpu::BlendOperation::Add,
         };
         let product = CasterPass {
-            label: "transmittance product",
-            module: "transmittance_product.wgsl",
-            fragment_entry: "fs_transmittance_product",
             targets: vec![Some(wgpu::ColorTargetState {
                 format: COLOR_FORMAT,
                 blend: Some(wgpu::BlendState {
@@ -79,117 +95,72 @@ impl Tinted {
                 }),
                 write_mask: wgpu::ColorWrites::ALL,
             })],
-            pass_layout: None,
-            depth: match variant {
-                Variant::Gos04 => None,
-                Variant::Fil09 => Some((false, wgpu::CompareFunction::Less)),
-            },
-            sample_count: 1,
-            constants: vec![],
+            depth: form
+                .depth_tested
+                .then_some((false, wgpu::CompareFunction::Less)),
+            ..CasterPass::depth(
+                "transmittance product",
+                "transmittance_product.wgsl",
+                "fs_transmittance_product",
+            )
         }
         .build(ctx, &shadow_pass, scene)?;
         let color_view = color.create_view(&Default::default());
         let linear = linear_sampler(ctx);
-        let mut entries = map.visibility_entries();
-        entries.push((
-            wgpu::BindingType::Texture {
-                sample_type: wgpu::TextureSampleType::Float { filterable: true },
-                view_dimension: wgpu::TextureViewDimension::D2,
-                multisampled: false,
-            },
-            wgpu::BindingResource::TextureView(&color_view),
-        ));
-        entries.push((
-            wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
-            wgpu::BindingResource::Sampler(&linear),
-        ));
+        let mut entries = map.visibility_resources();
+        entries.push(wgpu::BindingResource::TextureView(&color_view));
+        entries.push(wgpu::BindingResource::Sampler(&linear));
         let visibility = Visibility::new(ctx, "visibility_tinted.wgsl", entries)?;
-        let name = match variant {
-            Variant::Gos04 => "gos04",
-            Variant::Fil09 => "fil09",
-        };
         Ok(Self {
-            plan: super::Plan::new(
-                options,
-                scene,
-                name,
-                &["opaque depth", "transmittance colour"],
-            ),
-            variant,
+            form,
             map,
             color_view,
             color,
-            opaque_pipeline: opaque_depth_pipeline(ctx, &shadow_pass, scene, 1)?,
+            opaque: OpaqueDepth::new(ctx, &shadow_pass, scene)?,
             product,
-            shadow_pass,
-            visibility,
+            core: MethodCore::new(form.name, options, scene, PASSES, shadow_pass, visibility),
         })
     }
 }
 
 impl ShadowMethod for Tinted {
-    fn name(&self) -> &'static str {
-        match self.variant {
-            Variant::Gos04 => "gos04",
-            Variant::Fil09 => "fil09",
-        }
+    fn core(&self) -> &MethodCore {
+        &self.core
     }
 
-    fn generate(
-        &self,
-        ctx: &GpuContext,
-        scene: &GpuScene,
-        light: &ShadowLight,
-        seed: u32,
-        timer: &mut PassTimer,
-    ) -> Result<()> {
-        self.shadow_pass.update(ctx, light, seed);
+    fn passes(&self, ctx: &GpuContext, scene: &GpuScene, timer: &mut PassTimer) -> Result<()> {
         let name = self.name();
         ctx.timed_pass(timer, &format!("{name} opaque depth"), |encoder, ts| {
-            let mut pass = begin_depth_pass(encoder, &self.map.layers[0], ts);
-            draw_opaque(
-                &mut pass,
-                &self.opaque_pipeline,
-                &self.shadow_pass,
+            // The pass ends when the returned pass is dropped.
+            self.opaque.begin(
+                encoder,
+                &self.map.layers[0],
+                ts,
+                &self.core.shadow_pass,
                 scene,
-                scene.opaque(),
             );
         })?;
         ctx.timed_pass(
             timer,
             &format!("{name} transmittance colour"),
             |encoder, ts| {
-                let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-                    label: Some("transmittance colour"),
-                    color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                        view: &self.color_view,
-                        depth_slice: None,
-                        resolve_target: None,
-                        ops: wgpu::Operations {
-                            load: wgpu::LoadOp::Clear(wgpu::Color::WHITE),
-                            store: wgpu::StoreOp::Store,
-                        },
-                    })],
-                    // Fil09 tests against the opaque depth (read-only); Gos04 has no depth at all.
-                    depth_stencil_attachment: (self.variant == Variant::Fil09).then_some(
-                        wgpu::RenderPassDepthStencilAttachment {
-                            view: &self.map.layers[0],
-                            depth_ops: None,
-                            stencil_ops: None,
-                        },
-                    ),
-                    timestamp_writes: ts,
-                    occlusion_query_set: None,
-                    multiview_mask: None,
-                });
-                pass.set_bind_group(0, &self.shadow_pass.bind_group, &[]);
-                self.product.draw(&mut pass, &self.shadow_pass, scene, None);
+                // Fil09 tests against the opaque depth (read-only); Gos04 has no depth at all.
+                let depth = self
+                    .form
+                    .depth_tested
+                    .then(|| DepthTarget::ReadOnly(&self.map.layers[0]));
+                let mut pass = pass::begin(
+                    encoder,
+                    "transmittance colour",
+                    &[ColorTarget::clear(&self.color_view, wgpu::Color::WHITE)],
+                    depth,
+                    ts,
+                );
+                pass.set_bind_group(0, &self.core.shadow_pass.bind_group, &[]);
+                self.product
+                    .draw(&mut pass, &self.core.shadow_pass, scene, None);
             },
         )
-    }
-
-    fn visibility(&self) -> &Visibility {
-        &self.visibility
     }
 
     fn shadow_map_picture(&self, ctx: &GpuContext) -> Result<(u32, u32, Vec<u8>)> {
@@ -199,18 +170,7 @@ impl ShadowMethod for Tinted {
             .chunks_exact(4)
             .map(|c| [c[0], c[1], c[2], c[3]].map(|v| v as f32 / 255.0))
             .collect();
-        Ok((
-            self.map.size,
-            self.map.size,
-            depth_picture(&depths, Some(&colors)),
-        ))
-    }
-
-    fn plan(&self) -> &super::Plan {
-        &self.plan
-    }
-    fn depth_step(&self) -> f32 {
-        super::FLOAT32_DEPTH_STEP
+        Ok(self.map.picture(&depths, Some(&colors)))
     }
 
     fn describe(&self) -> String {
@@ -221,10 +181,7 @@ impl ShadowMethod for Tinted {
             self.map.size,
             SHADOW_DEPTH_FORMAT,
             COLOR_FORMAT,
-            match self.variant {
-                Variant::Gos04 => "all transmitters, no depth test",
-                Variant::Fil09 => "transmitters nearer than the opaque depth",
-            }
+            self.form.about
         )
     }
 }

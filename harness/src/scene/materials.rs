@@ -290,3 +290,52 @@ pub fn summary(materials: &[Material]) -> String {
         .collect();
     format!("{} materials: {}", materials.len(), parts.join(", "))
 }
+
+impl Default for Material {
+    fn default() -> Self {
+        Self {
+            name: "default".into(),
+            albedo: Vec3::splat(0.8),
+            albedo_map: None,
+            albedo_transform: IDENTITY_UV,
+            specular: Vec3::ZERO,
+            shininess: 10.0,
+            transmission: Vec3::ZERO,
+            alpha: 1.0,
+            alpha_map: None,
+            coverage_transform: IDENTITY_UV,
+            clamp: false,
+            spectral_transmission: None,
+        }
+    }
+}
+
+impl Material {
+    /// Opaque casters go to the depth pass; everything that lets any light through is translucent.
+    pub fn is_translucent(&self) -> bool {
+        self.class() != MaterialClass::Opaque
+    }
+
+    pub fn class(&self) -> MaterialClass {
+        use MaterialClass as C;
+        let coverage = self.alpha < 1.0 || self.alpha_map.is_some();
+        let transmits = self.transmission.max_element() > 0.0;
+        match (coverage, transmits) {
+            (false, false) => C::Opaque,
+            (true, false) => C::Coverage,
+            (false, true) => C::Transmissive,
+            (true, true) => C::Both,
+        }
+    }
+
+    /// t at sample `i` of `count` wavelengths (CSSM1, wgsl/cssm1_lookup.wgsl's sampling): the
+    /// spectral samples interpolated linearly at that wavelength (clamped at the ends), or for RGB
+    /// materials the t of the wavelength's band (the box rule).
+    pub fn transmission_at(&self, i: u32, count: u32) -> f32 {
+        let nm = super::spectrum::wavelength_nm(i, count);
+        match &self.spectral_transmission {
+            Some(samples) => super::spectrum::sample(samples, nm),
+            None => self.transmission[super::spectrum::band(nm)],
+        }
+    }
+}

@@ -91,7 +91,7 @@ fn srgb_to_linear(v: u8) -> f32 {
 }
 
 fn linear_to_srgb8(x: f32) -> u8 {
-    (crate::image_io::linear_to_srgb(x) * 255.0 + 0.5) as u8
+    (crate::plot::image_io::linear_to_srgb(x) * 255.0 + 0.5) as u8
 }
 
 /// The next mip level: the mean of each 2x2 block (edge texels repeat for odd sizes), in linear
