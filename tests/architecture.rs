@@ -65,91 +65,153 @@ fn resolve(segments: &[String], known: &BTreeMap<String, PathBuf>) -> Option<Str
         .find(|m| known.contains_key(m))
 }
 
-/// The modules `module` imports (code lines only; comments and strings in doc lines skipped).
-fn imports(module: &str, text: &str, known: &BTreeMap<String, PathBuf>) -> BTreeSet<String> {
-    let own: Vec<String> = module.split("::").map(String::from).collect();
-    // `super` of a file `a::b` (a/b.rs) is `a`; of a folder module `a::b` (a/b/mod.rs) also `a`.
-    let parent: Vec<String> = own[..own.len().saturating_sub(1)].to_vec();
-    let mut out = BTreeSet::new();
-    let ident = |c: char| c.is_alphanumeric() || c == '_';
-    for line in text.lines() {
-        let code = line.split("//").next().unwrap_or("");
-        for (start, anchor) in [("crate::", 0), ("super::", 1)] {
-            let mut rest = code;
-            while let Some(i) = rest.find(start) {
-                let before = rest[..i].chars().last();
-                let after = &rest[i + start.len()..];
-                rest = after;
-                if before.is_some_and(|c| ident(c) || c == '$') {
-                    continue;
+/// Reads a file's imports from its syntax tree: every `use` tree (groups, globs, renames, any
+/// nesting, over any number of lines) and every path in code, anchored at `crate::`, `super::`
+/// (repeated), `self::`, a child module's name, or a module a `use` brought in under a name.
+struct Imports<'a> {
+    /// This module's path (`receivers::camera`; empty for lib.rs).
+    module: Vec<String>,
+    known: &'a BTreeMap<String, PathBuf>,
+    /// Names that `use` bound to modules (`use crate::gpu::scene as gpu_scene`).
+    aliases: BTreeMap<String, Vec<String>>,
+    out: BTreeSet<String>,
+}
+
+impl Imports<'_> {
+    /// The absolute segments of a path written in this module, or None for another crate's.
+    fn absolute(&self, segments: &[String]) -> Option<Vec<String>> {
+        let first = segments.first()?;
+        let mut base: Vec<String>;
+        let mut rest = segments;
+        match first.as_str() {
+            "crate" => {
+                base = Vec::new();
+                rest = &segments[1..];
+            }
+            "self" => {
+                base = self.module.clone();
+                rest = &segments[1..];
+            }
+            "super" => {
+                base = self.module.clone();
+                while rest.first().is_some_and(|s| s == "super") {
+                    base.pop();
+                    rest = &rest[1..];
                 }
-                // Paths, and braces one level deep: `crate::a::{b, c::d}`.
-                let path: String = after
-                    .chars()
-                    .take_while(|&c| {
-                        ident(c) || c == ':' || c == '{' || c == '}' || c == ',' || c == ' '
-                    })
-                    .collect();
-                let head: String = path.chars().take_while(|&c| c != '{').collect();
-                let base: Vec<String> = if anchor == 0 {
-                    Vec::new()
+            }
+            name => {
+                if let Some(module) = self.aliases.get(name) {
+                    base = module.clone();
+                    rest = &segments[1..];
                 } else {
-                    parent.clone()
-                };
-                let mut head_segments = base.clone();
-                head_segments.extend(
-                    head.split("::")
-                        .map(str::trim)
-                        .filter(|s| !s.is_empty())
-                        .map(String::from),
-                );
-                let tails: Vec<String> = match (path.find('{'), path.find('}')) {
-                    (Some(a), Some(b)) if b > a => path[a + 1..b]
-                        .split(',')
-                        .map(|s| s.trim().to_string())
-                        .collect(),
-                    _ => vec![String::new()],
-                };
-                for tail in tails {
-                    let mut segments = head_segments.clone();
-                    segments.extend(
-                        tail.split("::")
-                            .map(str::trim)
-                            .filter(|s| !s.is_empty() && *s != "self")
-                            .map(String::from),
-                    );
-                    if let Some(m) = resolve(&segments, known) {
-                        if m != module && m != "lib" {
-                            out.insert(m);
-                        }
+                    let mut child = self.module.clone();
+                    child.push(name.to_string());
+                    if !self.known.contains_key(&child.join("::")) {
+                        return None;
                     }
+                    base = self.module.clone();
+                }
+            }
+        }
+        base.extend(rest.iter().cloned());
+        Some(base)
+    }
+
+    fn add(&mut self, segments: &[String]) -> Option<Vec<String>> {
+        let absolute = self.absolute(segments)?;
+        let m = resolve(&absolute, self.known)?;
+        if m != self.module.join("::") && m != "lib" && !m.is_empty() {
+            self.out.insert(m.clone());
+        }
+        Some(absolute)
+    }
+
+    fn tree(&mut self, mut prefix: Vec<String>, tree: &syn::UseTree) {
+        match tree {
+            syn::UseTree::Path(p) => {
+                prefix.push(p.ident.to_string());
+                self.tree(prefix, &p.tree);
+            }
+            syn::UseTree::Name(n) => self.bind(prefix, n.ident.to_string(), None),
+            syn::UseTree::Rename(r) => {
+                self.bind(prefix, r.ident.to_string(), Some(r.rename.to_string()))
+            }
+            syn::UseTree::Glob(_) => {
+                self.add(&prefix);
+            }
+            syn::UseTree::Group(g) => {
+                for item in &g.items {
+                    self.tree(prefix.clone(), item);
                 }
             }
         }
     }
-    // A folder module's paths to its own children (`cssm2::FULL` in methods/mod.rs).
-    let prefix = if module == "lib" {
-        String::new()
-    } else {
-        format!("{module}::")
-    };
-    for child in known
-        .keys()
-        .filter(|k| k.starts_with(&prefix) && !k[prefix.len()..].contains("::"))
-    {
-        let name = &child[prefix.len()..];
-        let pattern = format!("{name}::");
-        let used = text.lines().any(|line| {
-            let code = line.split("//").next().unwrap_or("");
-            code.match_indices(&pattern).any(|(i, _)| {
-                !code[..i].ends_with("::") && !code[..i].chars().last().is_some_and(ident)
-            })
+
+    /// `use prefix::name [as alias]`: an import, and an alias where it names a module.
+    fn bind(&mut self, mut prefix: Vec<String>, name: String, alias: Option<String>) {
+        let binding = alias.unwrap_or_else(|| {
+            if name == "self" {
+                prefix.last().cloned().unwrap_or_default()
+            } else {
+                name.clone()
+            }
         });
-        if used && child != module {
-            out.insert(child.clone());
+        if name != "self" {
+            prefix.push(name);
+        }
+        if let Some(absolute) = self.add(&prefix) {
+            if self.known.contains_key(&absolute.join("::")) {
+                self.aliases.insert(binding, absolute);
+            }
         }
     }
-    out
+}
+
+impl<'ast> syn::visit::Visit<'ast> for Imports<'_> {
+    fn visit_item_use(&mut self, item: &'ast syn::ItemUse) {
+        self.tree(Vec::new(), &item.tree);
+    }
+
+    fn visit_path(&mut self, path: &'ast syn::Path) {
+        let segments: Vec<String> = path.segments.iter().map(|s| s.ident.to_string()).collect();
+        if segments.len() > 1 {
+            self.add(&segments);
+        }
+        syn::visit::visit_path(self, path);
+    }
+
+    // An inline module (`mod tests { ... }`) has paths of its own; the harness has none.
+    fn visit_item_mod(&mut self, item: &'ast syn::ItemMod) {
+        assert!(
+            item.content.is_none(),
+            "inline module {} in {}: the reader does not follow it",
+            item.ident,
+            self.module.join("::")
+        );
+    }
+}
+
+/// The modules `module` imports.
+fn imports(module: &str, text: &str, known: &BTreeMap<String, PathBuf>) -> BTreeSet<String> {
+    let file = syn::parse_file(text).unwrap_or_else(|e| panic!("{module}: {e}"));
+    let mut reader = Imports {
+        module: if module == "lib" {
+            Vec::new()
+        } else {
+            module.split("::").map(String::from).collect()
+        },
+        known,
+        aliases: BTreeMap::new(),
+        out: BTreeSet::new(),
+    };
+    // `use` items first, so paths through their aliases resolve wherever they stand.
+    for item in &file.items {
+        if let syn::Item::Use(u) = item {
+            syn::visit::Visit::visit_item_use(&mut reader, u);
+        }
+    }
+    syn::visit::Visit::visit_file(&mut reader, &file);
+    reader.out
 }
 
 fn graph() -> BTreeMap<String, BTreeSet<String>> {
@@ -234,18 +296,33 @@ fn no_import_cycles() {
 
 #[test]
 fn the_import_reader_sees_imports() {
-    // The reader itself: a use list, a super path and a path in code all count; comments do not.
-    let known: BTreeMap<String, PathBuf> = ["a", "a::b", "a::c", "d", "d::e"]
+    let known: BTreeMap<String, PathBuf> = ["a", "a::b", "a::c", "d", "d::e", "d::h", "f", "f::g"]
         .iter()
         .map(|m| (m.to_string(), PathBuf::new()))
         .collect();
-    let text = "use crate::a::{b::X, c};\nuse super::e::Y;\nfn f() { crate::d::g(); }\n// crate::a::c::Z\n";
-    let found = imports("d::h", text, &known);
-    let want: BTreeSet<String> = ["a::b", "a::c", "d::e", "d"]
-        .iter()
-        .map(|s| s.to_string())
-        .collect();
-    assert_eq!(found, want);
+    let m = |list: &[&str]| -> BTreeSet<String> { list.iter().map(|s| s.to_string()).collect() };
+    // A use list over lines with nesting, a super path, a path in code; comments and strings
+    // are not imports.
+    let text = "use crate::a::{\n    b::X,\n    c::{self, Y},\n};\nuse super::e::Z;\n\
+                fn f() { crate::d::g(); let s = \"crate::f::g\"; }\n// crate::f::g::W\n";
+    assert_eq!(
+        imports("d::h", text, &known),
+        m(&["a::b", "a::c", "d::e", "d"])
+    );
+    // A folder module naming its child, and `self::`.
+    assert_eq!(
+        imports("a", "const T: u8 = b::X;\nuse self::c::Y;\n", &known),
+        m(&["a::b", "a::c"])
+    );
+    // A path through a module that `use` named, and a rename.
+    assert_eq!(
+        imports(
+            "d::h",
+            "use crate::f;\nuse crate::a as q;\nfn k() { f::g::run(); q::c::go(); }\n",
+            &known
+        ),
+        m(&["f", "f::g", "a", "a::c"])
+    );
 }
 
 #[test]

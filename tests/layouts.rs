@@ -20,7 +20,9 @@ fn repr_c_structs() -> Vec<(String, String)> {
                 let text = std::fs::read_to_string(&p).unwrap();
                 let lines: Vec<&str> = text.lines().collect();
                 for (i, l) in lines.iter().enumerate() {
-                    if l.trim() != "#[repr(C)]" {
+                    // `#[repr(C)]` and `#[repr(C, align(16))]` alike.
+                    let l = l.trim();
+                    if !(l.starts_with("#[repr(C)") || l.starts_with("#[repr(C,")) {
                         continue;
                     }
                     let decl = lines[i + 1..]

@@ -398,7 +398,70 @@ fn the_load_summary_counts_materials_by_class() {
     let line = cssm::scene::materials::summary(&scene.materials);
     // floor, card, and the default material of faces without usemtl.
     assert_eq!(
-        line, "3 materials: 2 opaque, 1 coverage + transmissive",
+        line, "3 materials: 2 opaque, 1 coverage + transmissive; 0 texture(s), 0.0 MiB with mips",
         "{line}"
     );
+}
+
+#[test]
+fn a_texture_file_named_by_many_materials_is_decoded_and_built_once() {
+    let d = dir("shared_atlas");
+    // One 64x64 atlas, alpha in columns: three materials take its colour and its alpha as
+    // coverage, a fourth takes its red channel as a map_d.
+    let atlas: Vec<u8> = (0..64 * 64)
+        .flat_map(|i| [200, 30, 30, if i % 2 == 0 { 0 } else { 255 }])
+        .collect();
+    png(&d, "atlas.png", 64, 64, image::ColorType::Rgba8, &atlas);
+    std::fs::write(
+        d.join("atlas.mtl"),
+        "newmtl a\nmap_Kd atlas.png\n\nnewmtl b\nmap_Kd atlas.png\n\nnewmtl c\nmap_Kd atlas.png\n\n\
+         newmtl red\nmap_d -imfchan r atlas.png\n",
+    )
+    .unwrap();
+    std::fs::write(
+        d.join("atlas.obj"),
+        "mtllib atlas.mtl\nv 0 0 0\nv 1 0 0\nv 1 0 1\nvt 0 0\nvt 1 0\nvt 1 1\n\
+         usemtl a\nf 1/1 2/2 3/3\nusemtl b\nf 1/1 2/2 3/3\nusemtl c\nf 1/1 2/2 3/3\nusemtl red\nf 1/1 2/2 3/3\n",
+    )
+    .unwrap();
+    let scene = cssm::scene::config::load(&d.join("atlas.obj")).unwrap();
+    let (a, b, c, red) = (
+        material(&scene, "a"),
+        material(&scene, "b"),
+        material(&scene, "c"),
+        material(&scene, "red"),
+    );
+    let ptr = |t: &Option<std::sync::Arc<cssm::scene::TextureImage>>| {
+        std::sync::Arc::as_ptr(t.as_ref().expect("a texture"))
+    };
+    assert_eq!(ptr(&a.albedo_map), ptr(&b.albedo_map));
+    assert_eq!(ptr(&a.albedo_map), ptr(&c.albedo_map));
+    assert_eq!(
+        ptr(&a.alpha_map),
+        ptr(&c.alpha_map),
+        "the albedo's alpha, once"
+    );
+    assert_ne!(
+        ptr(&a.alpha_map),
+        ptr(&red.alpha_map),
+        "another use of the file"
+    );
+    // The red channel (200 everywhere) is not the alpha (0 and 255 in columns).
+    assert_eq!(red.alpha_map.as_ref().unwrap().levels[0][0], 200);
+    assert_eq!(a.alpha_map.as_ref().unwrap().levels[0][0], 0);
+    let stage = scene
+        .load_times
+        .iter()
+        .find(|(s, _)| s.starts_with("materials and textures"))
+        .unwrap();
+    assert!(
+        stage.0.contains("1 files decoded, 3 textures built"),
+        "{}",
+        stage.0
+    );
+    let (count, bytes) = cssm::scene::materials::textures(&scene.materials);
+    assert_eq!(count, 3);
+    // 64x64 RGBA8 with its mips: 4 * (4096 + 1024 + ... + 1) bytes, each texture once.
+    let with_mips: usize = (0..=6).map(|k| 4 * (64 >> k) * (64 >> k)).sum();
+    assert_eq!(bytes, 3 * with_mips);
 }

@@ -84,7 +84,7 @@ fn blendable_formats() -> Vec<wgpu::TextureFormat> {
             e.contains("FLOAT32_BLENDABLE") && e.contains("Rgba16Float"),
             "{e}"
         );
-        cssm::testing::skip(&format!(
+        cssm::testing::note(&format!(
             "Rgba32Float on {} (no FLOAT32_BLENDABLE; refused as expected)",
             ctx.adapter_summary()
         ));

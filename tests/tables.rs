@@ -2,6 +2,8 @@
 //! CLI's method values are exactly the rows of `METHODS` (plus `reference` where a command runs
 //! the CPU ray cast), so no second list can drift from them.
 
+mod common;
+
 use clap::CommandFactory as _;
 
 #[test]
@@ -79,6 +81,30 @@ fn unknown_option_values_are_clap_errors_not_fallbacks() {
             ),
             "{args:?}: {:?}: {e}",
             e.kind()
+        );
+    }
+}
+
+#[test]
+fn every_method_is_named_as_its_table_row() {
+    // The rows name the methods and their descriptors name them again for reports: one name.
+    let ctx = common::context();
+    let scene = common::load("scenes/analytic/analytic.toml");
+    let gpu_scene = cssm::gpu::scene::GpuScene::upload(&ctx, &scene).unwrap();
+    let options = cssm::methods::MethodOptions {
+        shadow_map_size: 128,
+        ..Default::default()
+    };
+    for row in cssm::methods::METHODS {
+        if !common::runnable(&ctx, row.name) {
+            continue;
+        }
+        let method = cssm::methods::create(row.name, &ctx, &gpu_scene, &options).unwrap();
+        assert_eq!(method.name(), row.name);
+        assert!(
+            method.plan().summary.starts_with(row.name),
+            "{}",
+            method.plan().summary
         );
     }
 }

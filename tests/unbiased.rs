@@ -212,18 +212,15 @@ fn check_deep(scene: &Scene, name: &str) {
     let gpu_scene = GpuScene::upload(&ctx, &small).unwrap();
     let record = |algo: &str| {
         let method = methods::create(algo, &ctx, &gpu_scene, &options).unwrap();
+        // The opaque population, as this comparison was made (tests/translucent_receivers.rs
+        // measures the translucent one).
         let points = ShadingPoints::find(&ctx, &small, &gpu_scene).unwrap();
         let reference = shading_points::reference_visibility(&Reference::new(&small), &points);
-        accuracy::evaluate(
-            &ctx,
-            &small,
-            &gpu_scene,
-            method.as_ref(),
-            &points,
-            &reference,
-            1,
-        )
-        .unwrap()
+        let populations = accuracy::Populations {
+            opaque: (points, reference),
+            translucent: None,
+        };
+        accuracy::evaluate(&ctx, &small, &gpu_scene, method.as_ref(), &populations, 1).unwrap()
     };
     let (deep, cssm2) = (record("deep"), record("cssm2"));
     eprintln!(

@@ -1,4 +1,4 @@
-//! The kit as a WESL package (`cssm wesl`, harness/src/wesl.rs), linked by the `wesl` crate:
+//! The kit as a WESL package (`cssm wesl`, harness/src/kit/wesl.rs), linked by the `wesl` crate:
 //! every composition the plain-WGSL kit validates also links from the package (receivers pick
 //! the method with its feature flag) into WGSL that naga validates and Tint compiles, and a user's
 //! module can `import cssm::cssm2_lookup::cssm2_shadowed_light_color;`; the same through the `wesl`

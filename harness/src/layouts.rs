@@ -12,7 +12,7 @@ pub fn all() -> Vec<Mirror> {
         crate::methods::cssm1::mirrors(),
         crate::methods::cssm2::mirrors(),
         crate::gpu::scene::mirrors(),
-        crate::receivers::mirrors(),
+        crate::receivers::view::mirrors(),
         crate::receivers::fog::mirrors(),
         crate::receivers::probe::mirrors(),
     ]

@@ -28,9 +28,16 @@ fn octahedron_encode(n: vec3f) -> vec2f {
     return select(p, (1.0 - abs(p.yx)) * sign_p, n.z < 0.0);
 }
 
+// True for the translucent population: a pixel where the surface's coverage is 0 is a hole,
+// not a shading point (the surface behind it is).
+override SURFACE_HOLES_DISCARDED: bool = false;
+
 @fragment
 fn fs_surface_buffers(in: SurfaceVaryings) -> SurfaceBuffers {
     let p = surface_point(in);
+    if (SURFACE_HOLES_DISCARDED && p.coverage <= 0.0) {
+        discard;
+    }
     var out: SurfaceBuffers;
     out.position = vec4f(in.world_position, 1.0);
     let oct = octahedron_encode(p.normal);
@@ -42,5 +49,8 @@ fn fs_surface_buffers(in: SurfaceVaryings) -> SurfaceBuffers {
 @fragment
 fn fs_surface_visibility(in: SurfaceVaryings) -> @location(0) vec4f {
     let p = surface_point(in);
+    if (SURFACE_HOLES_DISCARDED && p.coverage <= 0.0) {
+        discard;
+    }
     return vec4f(shadow_visibility(p.s, p.ds_dx, p.ds_dy, p.depth_gradient, receiver_depth_bias(view)), 1.0);
 }

@@ -36,7 +36,7 @@ pub fn context() -> GpuContext {
 pub fn runnable(ctx: &GpuContext, algo: &str) -> bool {
     let ok = !(algo == "cssm2-msaa" && ctx.info.backend == wgpu::Backend::Gl);
     if !ok {
-        cssm::testing::skip(&format!(
+        cssm::testing::note(&format!(
             "{algo} on {} (wgpu's GL backend cannot run it)",
             ctx.adapter_summary()
         ));

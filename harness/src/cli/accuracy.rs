@@ -6,7 +6,6 @@ use anyhow::Result;
 use super::options::{self, MethodsOnScene};
 use crate::gpu::scene::GpuScene;
 use crate::methods;
-use crate::receivers::shading_points::{self, ShadingPoints};
 use crate::reference::Reference;
 use crate::studies::accuracy;
 
@@ -28,11 +27,10 @@ pub fn run(args: Args) -> Result<()> {
     let (scene, method_options, ctx) = options::open(&args.run.scene, &args.run.options)?;
     let gpu_scene = GpuScene::upload(&ctx, &scene)?;
     let start = std::time::Instant::now();
-    let points = ShadingPoints::find(&ctx, &scene, &gpu_scene)?;
-    let exact = shading_points::reference_visibility(&Reference::new(&scene), &points);
+    let points = accuracy::Populations::find(&ctx, &scene, &gpu_scene, &Reference::new(&scene))?;
+    let (opaque, translucent) = points.counts();
     eprintln!(
-        "cssm: reference at {} shading points in {:.0} ms",
-        points.measured().len(),
+        "cssm: reference at {opaque} opaque and {translucent} translucent shading points in {:.0} ms",
         start.elapsed().as_secs_f64() * 1e3
     );
     let mut records = Vec::new();
@@ -45,7 +43,6 @@ pub fn run(args: Args) -> Result<()> {
             &gpu_scene,
             method.as_ref(),
             &points,
-            &exact,
             args.seeds,
         )?);
     }

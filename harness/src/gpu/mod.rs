@@ -243,12 +243,24 @@ impl GpuContext {
         stages: wgpu::ShaderStages,
     ) -> Result<wgpu::BindGroupLayout> {
         let composed = kit::compose_parts(parts)?;
-        let entries = kit::reflect::group_layout_entries(&composed, group, stages)?;
+        let bindings = kit::reflect::group(&composed, group)?;
         let label = format!("group {group} of {}", kit::display_path(&composed.name));
-        self.checked(&label, || {
+        self.layout_of(&label, &bindings, stages)
+    }
+
+    /// The bind group layout of reflected `bindings`, visible to `stages`.
+    pub fn layout_of(
+        &self,
+        label: &str,
+        bindings: &[kit::reflect::Binding],
+        stages: wgpu::ShaderStages,
+    ) -> Result<wgpu::BindGroupLayout> {
+        let entries: Vec<wgpu::BindGroupLayoutEntry> =
+            bindings.iter().map(|b| b.layout_entry(stages)).collect();
+        self.checked(label, || {
             self.device
                 .create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-                    label: Some(&label),
+                    label: Some(label),
                     entries: &entries,
                 })
         })

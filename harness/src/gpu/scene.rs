@@ -9,7 +9,7 @@ use wgpu::util::DeviceExt as _;
 use crate::gpu::resources::{
     bind_group, sampler_entry, texture_entry, uniform_buffer, uniform_entry,
 };
-pub use crate::gpu::streams::{particle_layout, position_layout, vertex_layout, ParticleInstance};
+use crate::gpu::streams::ParticleInstance;
 use crate::gpu::GpuContext;
 use crate::kit::mirror::Mirror;
 use crate::scene::{Material, ParticleSystem, Scene, TextureImage, Vertex};
@@ -260,6 +260,15 @@ impl GpuScene {
         let (repeat, clamp) = (material_sampler(ctx, false), material_sampler(ctx, true));
         let white_linear = upload_texture(ctx, &white(false));
         let white_srgb = upload_texture(ctx, &white(true));
+        // One GPU texture per shared texture, however many materials name it.
+        let mut uploaded: std::collections::HashMap<*const TextureImage, wgpu::TextureView> =
+            std::collections::HashMap::new();
+        let mut view_of = |t: &std::sync::Arc<TextureImage>| {
+            uploaded
+                .entry(std::sync::Arc::as_ptr(t))
+                .or_insert_with(|| upload_texture(ctx, t))
+                .clone()
+        };
         let material_views: Vec<_> = scene
             .materials
             .iter()
@@ -267,12 +276,12 @@ impl GpuScene {
                 let alpha = m
                     .alpha_map
                     .as_ref()
-                    .map(|t| upload_texture(ctx, t))
+                    .map(&mut view_of)
                     .unwrap_or_else(|| white_linear.clone());
                 let albedo = m
                     .albedo_map
                     .as_ref()
-                    .map(|t| upload_texture(ctx, t))
+                    .map(&mut view_of)
                     .unwrap_or_else(|| white_srgb.clone());
                 let sampler = if m.clamp { &clamp } else { &repeat };
                 (alpha, albedo, sampler.clone())

@@ -1,6 +1,8 @@
-//! Rust structs that mirror WGSL structs (uniform blocks, instance streams), and the list the
-//! layout test checks against naga's layout of the WGSL side (size and every member's offset), so
-//! a changed struct on either side fails a test instead of corrupting a uniform buffer.
+//! A Rust struct that mirrors a WGSL struct (a uniform block, instance data): its size and
+//! member offsets and where its WGSL twin lives, declared beside the type with `mirror!`. The
+//! list of them is `crate::layouts::all()`, which the layout test checks against naga's layout
+//! of the WGSL side, so a changed struct on either side fails a test instead of corrupting a
+//! buffer.
 
 /// One mirrored struct: the Rust type's size and member offsets, and where its WGSL twin lives.
 #[derive(Debug, Clone)]

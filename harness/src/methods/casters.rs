@@ -198,7 +198,7 @@ impl<'a> CasterPass<'a> {
                     Some(&scene.draw_layout),
                     Some(&scene.material_layout),
                 ],
-                gpu_scene::vertex_layout(),
+                crate::gpu::streams::vertex_layout(),
             )?)
         } else {
             None
@@ -215,7 +215,7 @@ impl<'a> CasterPass<'a> {
                     None,
                     Some(&scene.particle_layout),
                 ],
-                gpu_scene::particle_layout(),
+                crate::gpu::streams::particle_layout(),
             )?)
         };
         Ok(CasterPipelines { mesh, particles })
@@ -315,8 +315,6 @@ impl CasterPipelines {
 /// PARTICLE_VERTEX_COUNT of particle_billboard.wgsl.
 pub const PARTICLE_VERTICES: u32 = 6;
 
-/// The depth-only pipeline of opaque meshes (caster_mesh.wgsl vs_caster_mesh_position: positions
-/// only, no fragment stage), shared by every method's depth pass.
 /// The opaque casters into a depth map (Williams, End10, Gos04/Fil09, CSSM1, deep): the
 /// position-only pipeline, and the pass that clears the map and draws them.
 pub struct OpaqueDepth {
@@ -352,6 +350,8 @@ impl OpaqueDepth {
     }
 }
 
+/// The depth-only pipeline of opaque meshes (caster_mesh.wgsl vs_caster_mesh_position: positions
+/// only, no fragment stage), shared by every method's depth pass.
 pub fn opaque_depth_pipeline(
     ctx: &GpuContext,
     shadow_pass: &ShadowPass,
@@ -400,7 +400,7 @@ pub fn opaque_pipeline(
                     module: &shader,
                     entry_point: Some("vs_caster_mesh_position"),
                     compilation_options: Default::default(),
-                    buffers: &[Some(gpu_scene::position_layout())],
+                    buffers: &[Some(crate::gpu::streams::position_layout())],
                 },
                 primitive: wgpu::PrimitiveState {
                     cull_mode: None,

@@ -27,6 +27,8 @@ const PASSES: &[&str] = &["depth (opaque, then translucent casters)"];
 pub struct Form {
     /// The `--algo` name.
     pub name: &'static str,
+    /// The translucent casters' pipeline, in wgpu errors.
+    pub label: &'static str,
     /// The translucent casters' pass module and its fragment entry point.
     pub module: &'static str,
     pub entry: &'static str,
@@ -39,6 +41,7 @@ pub struct Form {
 /// Williams 1978: translucent casters are opaque wherever they have any coverage.
 pub const WIL78: Form = Form {
     name: "wil78",
+    label: "wil78 translucent as opaque",
     module: "shadow_depth_cutout.wgsl",
     entry: "fs_shadow_depth_cutout",
     stochastic: false,
@@ -48,6 +51,7 @@ pub const WIL78: Form = Form {
 /// Enderton et al. 2010: stochastic depth with rho = (1 - mean(t)) alpha.
 pub const END10: Form = Form {
     name: "end10",
+    label: "end10 stochastic depth",
     module: "stochastic_depth.wgsl",
     entry: "fs_stochastic_depth",
     stochastic: true,
@@ -88,7 +92,7 @@ impl PcfDepth {
             });
             let pipelines = CasterPass {
                 pass_layout: stochastic.as_ref().map(|(layout, _)| layout),
-                ..CasterPass::depth(form.about, form.module, form.entry)
+                ..CasterPass::depth(form.label, form.module, form.entry)
             }
             .build(ctx, &shadow_pass, scene)?;
             Some((pipelines, stochastic.map(|(_, group)| group)))

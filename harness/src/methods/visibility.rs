@@ -81,8 +81,8 @@ pub fn reflected_group(
             resources.len()
         );
     }
-    let layout = ctx.reflected_layout(parts, group, stages)?;
     let label = format!("group {group} of {}", composed.name);
+    let layout = ctx.layout_of(&label, &bindings, stages)?;
     let group = ctx.checked(&label, || {
         resources::bind_group(&ctx.device, &label, &layout, &resources)
     })?;

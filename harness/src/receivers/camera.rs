@@ -11,7 +11,8 @@ use anyhow::Result;
 
 use super::camera_receiver::{CameraReceiver, CameraSetup, Groups, ReceiverFrame};
 use super::pipeline::{CAMERA_DEPTH_FORMAT, HDR_FORMAT};
-use super::{fog, ReceiverView, RECEIVERS};
+use super::view::ReceiverView;
+use super::{fog, RECEIVERS};
 use crate::gpu::pass::{self, ColorTarget, DepthTarget};
 use crate::gpu::resources;
 use crate::gpu::scene::GpuScene;
@@ -85,7 +86,9 @@ impl LitPipelines {
             || -> Result<()> {
                 for spec in RECEIVERS {
                     if let Some(make) = spec.camera {
-                        receivers.extend(make(&setup)?);
+                        let built = make(&setup)
+                            .map_err(|e| e.context(format!("camera receiver {}", spec.name)))?;
+                        receivers.extend(built);
                     }
                 }
                 Ok(())

@@ -13,6 +13,10 @@ use crate::gpu::GpuContext;
 use crate::kit::mirror::Mirror;
 use crate::scene::{Fog, FogMethod, Scene};
 
+/// The fog's receiver modules: Mitchell's planes, and the ray march.
+pub const PLANES_MODULE: &str = "fog_planes.wgsl";
+pub const RAYMARCH_MODULE: &str = "fog_raymarch.wgsl";
+
 /// `FogUniforms` of wgsl/fog_scattering.wgsl.
 #[repr(C)]
 #[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
@@ -179,14 +183,14 @@ impl FogReceiver {
         };
         let (module, vertex, fragment, buffers, depth_write) = match fog.method {
             FogMethod::Planes => (
-                "fog_planes.wgsl",
+                PLANES_MODULE,
                 "vs_fog_plane",
                 "fs_fog_plane",
                 vec![plane_layout()],
                 Some(false),
             ),
             FogMethod::Raymarch => (
-                "fog_raymarch.wgsl",
+                RAYMARCH_MODULE,
                 "vs_fog_raymarch",
                 "fs_fog_raymarch",
                 vec![],

@@ -7,9 +7,12 @@ use super::camera_receiver::{
     view_depth, BuiltReceiver, CameraReceiver, CameraSetup, Groups, ReceiverFrame,
 };
 use super::pipeline::{add, multiply, ReceiverPipelines};
-use crate::gpu::scene::{self as gpu_scene, GpuScene};
+use crate::gpu::scene::GpuScene;
 use crate::gpu::GpuContext;
 use crate::scene::Scene;
+
+/// The receiver module (after a method's visibility module).
+pub const MODULE: &str = "harness/lit_surface.wgsl";
 
 pub struct Meshes {
     opaque: wgpu::RenderPipeline,
@@ -22,14 +25,14 @@ impl Meshes {
         let gpu_scene = setup.gpu_scene;
         let p = ReceiverPipelines::new(
             setup,
-            "harness/lit_surface.wgsl",
+            MODULE,
             [
                 Some(setup.view_layout),
                 Some(&gpu_scene.draw_layout),
                 Some(&gpu_scene.material_layout),
             ],
             "vs_lit",
-            vec![gpu_scene::vertex_layout()],
+            vec![crate::gpu::streams::vertex_layout()],
         )?;
         Ok(Some(Box::new(Self {
             opaque: p.build("camera opaque", "fs_lit_reflect", None, Some(true)),

@@ -8,10 +8,13 @@ use super::camera_receiver::{
     view_depth, BuiltReceiver, CameraReceiver, CameraSetup, Groups, ReceiverFrame,
 };
 use super::pipeline::{add, multiply, ReceiverPipelines};
-use crate::gpu::scene::{self as gpu_scene, GpuScene};
+use crate::gpu::scene::GpuScene;
 use crate::gpu::GpuContext;
 use crate::methods::casters::PARTICLE_VERTICES;
 use crate::scene::{ParticleLighting, Scene};
+
+/// The receiver module (after a method's visibility module).
+pub const MODULE: &str = "particle_camera.wgsl";
 
 pub struct Particles {
     transmit: wgpu::RenderPipeline,
@@ -31,14 +34,14 @@ impl Particles {
         };
         let p = ReceiverPipelines::new(
             setup,
-            "particle_camera.wgsl",
+            MODULE,
             [
                 Some(setup.scene_layout),
                 None,
                 Some(&setup.gpu_scene.particle_layout),
             ],
             vertex,
-            vec![gpu_scene::particle_layout()],
+            vec![crate::gpu::streams::particle_layout()],
         )?;
         Ok(Some(Box::new(Self {
             transmit: p.build(

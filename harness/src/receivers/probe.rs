@@ -11,6 +11,9 @@ use crate::kit::mirror::Mirror;
 use crate::methods::{self, ShadowMethod};
 use crate::scene::Scene;
 
+/// The receiver module (after a method's visibility module).
+pub const MODULE: &str = "harness/probe_points.wgsl";
+
 /// `ProbeParams` of harness/wgsl/probe_points.wgsl.
 #[repr(C)]
 #[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
@@ -161,7 +164,7 @@ pub fn probe(
     }
     let visibility = method.visibility();
     let module = format!("{}+harness/wgsl/probe_points.wgsl", visibility.module);
-    let parts = [visibility.module, "harness/probe_points.wgsl"];
+    let parts = [visibility.module, MODULE];
     let shader = ctx.shader(&parts)?;
     let layout = ctx.reflected_layout(&parts, 0, wgpu::ShaderStages::COMPUTE)?;
 

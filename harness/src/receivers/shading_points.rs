@@ -1,28 +1,44 @@
 //! The camera's shading points, a receiver of its own (harness/wgsl/surface_buffers.wgsl): per
-//! pixel the nearest opaque surface, its normal and the light it would receive unshadowed
-//! (found once, composed with `visibility_none.wgsl`), then any method's visibility there,
-//! computed exactly as the lit camera pass does (same derivatives and bias). `cssm accuracy`,
-//! `bench`, `plot` and the studies measure methods against the reference at these points.
+//! pixel a surface, its normal and the light it would receive unshadowed (found once, composed
+//! with `visibility_none.wgsl`), then any method's visibility there, computed exactly as the lit
+//! camera pass does (same derivatives and bias). Two populations: the nearest opaque surface of
+//! each pixel, and the nearest translucent surface in front of it (lit transmitter faces,
+//! translucent receivers under other transmitters: where CSSM differs from colour-only maps).
+//! `cssm accuracy`, `bench`, `plot` and the studies measure methods against the reference here.
 
 use anyhow::Result;
 use glam::Vec3;
 
 use crate::gpu::pass::{self, ColorTarget, DepthTarget};
 use crate::gpu::resources;
-use crate::gpu::scene::{self as gpu_scene, GpuScene};
+use crate::gpu::scene::GpuScene;
 use crate::gpu::{GpuContext, PassTimer};
 use crate::methods::{self, ShadowMethod, Visibility};
 use crate::plot::image_io;
-use crate::receivers::ReceiverView;
+use crate::receivers::view::ReceiverView;
 use crate::reference::Reference;
 use crate::scene::Scene;
 
-/// The camera's shading points: per pixel, where the nearest opaque surface is and the light
-/// it would receive unshadowed.
+/// The receiver module (after a method's visibility module).
+pub const MODULE: &str = "harness/surface_buffers.wgsl";
+
+/// Which surfaces of a pixel are its shading point.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Population {
+    /// The nearest opaque surface.
+    Opaque,
+    /// The nearest translucent surface nearer than it, where its coverage is not 0.
+    Translucent,
+}
+
+/// The camera's shading points: per pixel, where the population's surface is and the light it
+/// would receive unshadowed.
 pub struct ShadingPoints {
+    pub population: Population,
     pub width: u32,
     pub height: u32,
-    /// World position per pixel; None where no opaque surface is.
+    /// World position per pixel; None where the pixel has no surface of the population.
     pub positions: Vec<Option<Vec3>>,
     /// Unit normal per pixel, the side facing the camera (zero where no surface is).
     pub normals: Vec<Vec3>,
@@ -52,11 +68,20 @@ const POSITION_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Float;
 const LIGHT_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
 const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 
+/// One entry point of surface_buffers.wgsl for both populations: the opaque surfaces, the
+/// translucent ones (holes discarded, `SURFACE_HOLES_DISCARDED`), and the opaque surfaces as
+/// depth only (the translucent population's occluders).
+struct PopulationPipelines {
+    opaque: wgpu::RenderPipeline,
+    translucent: wgpu::RenderPipeline,
+    depth_only: wgpu::RenderPipeline,
+}
+
 /// The pipelines of harness/wgsl/surface_buffers.wgsl for one method.
 pub struct BufferPipelines {
     view_layout: wgpu::BindGroupLayout,
-    buffers: wgpu::RenderPipeline,
-    visibility: wgpu::RenderPipeline,
+    buffers: PopulationPipelines,
+    visibility: PopulationPipelines,
 }
 
 impl BufferPipelines {
@@ -67,7 +92,7 @@ impl BufferPipelines {
 
     /// The pipelines composed with visibility module `v`.
     pub fn with_visibility(ctx: &GpuContext, gpu_scene: &GpuScene, v: &Visibility) -> Result<Self> {
-        let shader = ctx.shader(&[v.module, "harness/surface_buffers.wgsl"])?;
+        let shader = ctx.shader(&[v.module, MODULE])?;
         ctx.checked(&format!("accuracy pipelines ({})", v.module), || {
             let view_layout =
                 ctx.device
@@ -94,17 +119,27 @@ impl BufferPipelines {
                         immediate_size: 0,
                     })
             };
-            let pipeline = |entry: &str, formats: &[wgpu::TextureFormat], with_visibility: bool| {
+            let pipeline = |entry: &str,
+                            formats: &[wgpu::TextureFormat],
+                            with_visibility: bool,
+                            holes: bool,
+                            write: wgpu::ColorWrites| {
                 let targets: Vec<Option<wgpu::ColorTargetState>> = formats
                     .iter()
                     .map(|&format| {
                         Some(wgpu::ColorTargetState {
                             format,
                             blend: None,
-                            write_mask: wgpu::ColorWrites::ALL,
+                            write_mask: write,
                         })
                     })
                     .collect();
+                let mut constants = v.constants.clone();
+                constants.push(("SURFACE_HOLES_DISCARDED", f64::from(u8::from(holes))));
+                let options = wgpu::PipelineCompilationOptions {
+                    constants: &constants,
+                    ..Default::default()
+                };
                 ctx.device
                     .create_render_pipeline(&wgpu::RenderPipelineDescriptor {
                         label: Some(entry),
@@ -112,8 +147,8 @@ impl BufferPipelines {
                         vertex: wgpu::VertexState {
                             module: &shader,
                             entry_point: Some("vs_lit"),
-                            compilation_options: v.compilation_options(),
-                            buffers: &[Some(gpu_scene::vertex_layout())],
+                            compilation_options: options.clone(),
+                            buffers: &[Some(crate::gpu::streams::vertex_layout())],
                         },
                         primitive: Default::default(),
                         depth_stencil: Some(wgpu::DepthStencilState {
@@ -127,20 +162,34 @@ impl BufferPipelines {
                         fragment: Some(wgpu::FragmentState {
                             module: &shader,
                             entry_point: Some(entry),
-                            compilation_options: v.compilation_options(),
+                            compilation_options: options.clone(),
                             targets: &targets,
                         }),
                         multiview_mask: None,
                         cache: None,
                     })
             };
+            let populations = |entry: &str, formats: &[wgpu::TextureFormat], with_visibility| {
+                let all = wgpu::ColorWrites::ALL;
+                PopulationPipelines {
+                    opaque: pipeline(entry, formats, with_visibility, false, all),
+                    translucent: pipeline(entry, formats, with_visibility, true, all),
+                    depth_only: pipeline(
+                        entry,
+                        formats,
+                        with_visibility,
+                        false,
+                        wgpu::ColorWrites::empty(),
+                    ),
+                }
+            };
             Self {
-                buffers: pipeline(
+                buffers: populations(
                     "fs_surface_buffers",
                     &[POSITION_FORMAT, LIGHT_FORMAT, LIGHT_FORMAT],
                     false,
                 ),
-                visibility: pipeline("fs_surface_visibility", &[LIGHT_FORMAT], true),
+                visibility: populations("fs_surface_visibility", &[LIGHT_FORMAT], true),
                 view_layout,
             }
         })
@@ -172,18 +221,21 @@ fn target(
     })
 }
 
-/// One pass of the buffers: which pipeline, the visibility group it reads, its targets.
+/// One pass of the buffers: which pipelines, the population, the visibility group it reads,
+/// its targets.
 struct BufferPass<'a> {
     name: &'a str,
-    pipeline: &'a wgpu::RenderPipeline,
+    pipelines: &'a PopulationPipelines,
+    population: Population,
     visibility: Option<&'a wgpu::BindGroup>,
     /// The receivers' constant depth bias (unused without a visibility group).
     depth_bias: f32,
     targets: &'a [&'a wgpu::Texture],
 }
 
-/// Draws the scene's opaque meshes into the pass's targets (one render pass).
-fn draw_opaque(
+/// Draws the population's surfaces into the pass's targets (one render pass): the opaque
+/// meshes; or the opaque meshes as depth only, then the translucent ones, nearest kept.
+fn draw_population(
     ctx: &GpuContext,
     scene: &Scene,
     gpu_scene: &GpuScene,
@@ -193,7 +245,8 @@ fn draw_opaque(
 ) -> Result<()> {
     let BufferPass {
         name,
-        pipeline,
+        pipelines: population_pipelines,
+        population,
         visibility,
         depth_bias,
         targets,
@@ -230,14 +283,23 @@ fn draw_opaque(
             }),
             ts,
         );
-        pass.set_pipeline(pipeline);
         pass.set_bind_group(0, &view_group, &[]);
         if let Some(v) = visibility {
             pass.set_bind_group(3, v, &[]);
         }
         gpu_scene.bind_geometry(&mut pass, 1);
+        pass.set_pipeline(match population {
+            Population::Opaque => &population_pipelines.opaque,
+            Population::Translucent => &population_pipelines.depth_only,
+        });
         for d in gpu_scene.opaque() {
             gpu_scene.draw(&mut pass, d, Some(2));
+        }
+        if population == Population::Translucent {
+            pass.set_pipeline(&population_pipelines.translucent);
+            for d in gpu_scene.translucent() {
+                gpu_scene.draw(&mut pass, d, Some(2));
+            }
         }
     })
 }
@@ -264,15 +326,22 @@ fn octahedron_decode(x: f32, y: f32) -> Vec3 {
 }
 
 impl ShadingPoints {
-    /// The camera's shading points of `scene` (method-independent: composed with no shadow).
+    /// The camera's opaque shading points of `scene` (method-independent: composed with no
+    /// shadow).
     pub fn find(ctx: &GpuContext, scene: &Scene, gpu_scene: &GpuScene) -> Result<Self> {
+        Self::find_population(ctx, scene, gpu_scene, Population::Opaque)
+    }
+
+    /// The camera's shading points of `population`.
+    pub fn find_population(
+        ctx: &GpuContext,
+        scene: &Scene,
+        gpu_scene: &GpuScene,
+        population: Population,
+    ) -> Result<Self> {
         let none = Visibility::new(ctx, "harness/visibility_none.wgsl", Vec::new())?;
-        find(
-            ctx,
-            scene,
-            gpu_scene,
-            &BufferPipelines::with_visibility(ctx, gpu_scene, &none)?,
-        )
+        let pipelines = BufferPipelines::with_visibility(ctx, gpu_scene, &none)?;
+        find(ctx, scene, gpu_scene, &pipelines, population)
     }
 }
 
@@ -281,18 +350,20 @@ fn find(
     scene: &Scene,
     gpu_scene: &GpuScene,
     pipelines: &BufferPipelines,
+    population: Population,
 ) -> Result<ShadingPoints> {
     let position = target(ctx, scene, "accuracy positions", POSITION_FORMAT)?;
     let direct = target(ctx, scene, "accuracy direct light", LIGHT_FORMAT)?;
     let ambient = target(ctx, scene, "accuracy ambient light", LIGHT_FORMAT)?;
-    draw_opaque(
+    draw_population(
         ctx,
         scene,
         gpu_scene,
         pipelines,
         BufferPass {
             name: "shading points",
-            pipeline: &pipelines.buffers,
+            pipelines: &pipelines.buffers,
+            population,
             visibility: None,
             depth_bias: 0.0,
             targets: &[&position, &direct, &ambient],
@@ -304,6 +375,7 @@ fn find(
     let a = read_rgba(ctx, &ambient, LIGHT_FORMAT)?;
     let rgb = |t: &[f32; 4]| Vec3::new(t[0], t[1], t[2]);
     Ok(ShadingPoints {
+        population,
         width: scene.image_size.0,
         height: scene.image_size.1,
         positions: p.iter().map(|t| (t[3] > 0.5).then(|| rgb(t))).collect(),
@@ -317,26 +389,28 @@ fn find(
     })
 }
 
-/// The method's visibility at every pixel for the scene's seed, and the GPU time of its shadow
-/// passes plus the lookup pass (ms).
+/// The method's visibility at every pixel of `population` for the scene's seed, and the GPU
+/// time of its shadow passes plus the lookup pass (ms).
 pub fn method_visibility(
     ctx: &GpuContext,
     scene: &Scene,
     gpu_scene: &GpuScene,
     method: &dyn ShadowMethod,
     pipelines: &BufferPipelines,
+    population: Population,
 ) -> Result<(Vec<Vec3>, f64)> {
     let mut timer = PassTimer::new(ctx, 40);
     method.generate_for(ctx, scene, gpu_scene, &mut timer)?;
     let image = target(ctx, scene, "accuracy visibility", LIGHT_FORMAT)?;
-    draw_opaque(
+    draw_population(
         ctx,
         scene,
         gpu_scene,
         pipelines,
         BufferPass {
             name: "visibility lookup",
-            pipeline: &pipelines.visibility,
+            pipelines: &pipelines.visibility,
+            population,
             visibility: Some(&method.visibility().group),
             depth_bias: scene.depth_bias(methods::default_depth_bias(method)),
             targets: &[&image],

@@ -20,7 +20,7 @@ struct Caster {
     transmission: Vec3,
     alpha: f32,
     /// Coverage texture (.r), its uv transform and clamping.
-    coverage: Option<(TextureImage, [f32; 4], bool)>,
+    coverage: Option<(std::sync::Arc<TextureImage>, [f32; 4], bool)>,
 }
 
 pub struct Reference {
@@ -85,7 +85,11 @@ impl Reference {
                 casters.push(Caster {
                     transmission: p.transmission,
                     alpha: p.alpha,
-                    coverage: Some((system.texture.clone(), [1.0, 1.0, 0.0, 0.0], true)),
+                    coverage: Some((
+                        std::sync::Arc::new(system.texture.clone()),
+                        [1.0, 1.0, 0.0, 0.0],
+                        true,
+                    )),
                 });
                 // The light-facing quad of particle_billboard.wgsl (particle_basis).
                 let to_light = match scene.light.kind {

@@ -17,8 +17,8 @@ use anyhow::Result;
 use glam::Vec3;
 
 use super::mtl::{MtlRecord, TextureRef};
-use super::texture::{self, Decoded};
-use super::{Material, TextureImage};
+use super::texture_cache::{TextureCache, TextureUse};
+use super::Material;
 
 /// `illum` models that transmit light (MTL spec: 4, 6, 7, 9 are the glass / refraction models).
 pub const TRANSMITTING_ILLUM: [u32; 4] = [4, 6, 7, 9];
@@ -113,8 +113,12 @@ pub fn uv_transform(t: &TextureRef) -> [f32; 4] {
 
 pub const IDENTITY_UV: [f32; 4] = [1.0, 1.0, 0.0, 0.0];
 
-/// Builds the material of one MTL record: conventions, then textures decoded with their coverage.
-pub fn resolve(m: &MtlRecord, warnings: &mut Vec<String>) -> Result<Material> {
+/// Builds the material of one MTL record: conventions, then its textures from `textures`.
+pub fn resolve(
+    m: &MtlRecord,
+    textures: &TextureCache,
+    warnings: &mut Vec<String>,
+) -> Result<Material> {
     let t = match &m.tf_spectral {
         Some(samples) => Vec3::from(super::spectrum::band_means(samples)),
         None => transmission(m, warnings),
@@ -125,42 +129,22 @@ pub fn resolve(m: &MtlRecord, warnings: &mut Vec<String>) -> Result<Material> {
             warnings.push(format!("material {:?}: {note}", m.name));
         }
     }
-    let at = |t: &TextureRef| format!("{}:{}", m.file.display(), t.line);
-    let albedo_file = m
-        .map_kd
-        .as_ref()
-        .map(|t| Decoded::open(&t.path, &at(t)))
-        .transpose()?;
-    let (alpha_map, coverage_transform) = match (&m.map_d, &albedo_file) {
-        (Some(t), _) => {
-            let decoded = Decoded::open(&t.path, &at(t))?;
-            let coverage = decoded.mask_coverage(t.channel);
-            (
-                Some(texture::coverage_texture(
-                    &t.path,
-                    decoded.size(),
-                    &coverage,
-                )),
-                uv_transform(t),
-            )
-        }
+    let (alpha_map, coverage_transform) = match (&m.map_d, &m.map_kd) {
+        (Some(t), _) => (
+            Some(textures.texture(&t.path, TextureUse::Mask(t.channel))),
+            uv_transform(t),
+        ),
         // No map_d: an albedo whose alpha varies is the cut-out (foliage cards, glTF exports).
-        (None, Some(decoded)) if decoded.has_varying_alpha() => {
-            let t = m.map_kd.as_ref().unwrap();
-            (
-                Some(texture::coverage_texture(
-                    &t.path,
-                    decoded.size(),
-                    &decoded.alpha_coverage(),
-                )),
-                uv_transform(t),
-            )
-        }
+        (None, Some(t)) if textures.file(&t.path).has_varying_alpha() => (
+            Some(textures.texture(&t.path, TextureUse::AlbedoAlpha)),
+            uv_transform(t),
+        ),
         _ => (None, IDENTITY_UV),
     };
-    let albedo_map: Option<TextureImage> = albedo_file
+    let albedo_map = m
+        .map_kd
         .as_ref()
-        .map(|d| texture::color_texture(&m.map_kd.as_ref().unwrap().path, d));
+        .map(|t| textures.texture(&t.path, TextureUse::Color));
     let clamps: Vec<bool> = [&m.map_kd, &m.map_d]
         .into_iter()
         .flatten()
@@ -189,41 +173,32 @@ pub fn resolve(m: &MtlRecord, warnings: &mut Vec<String>) -> Result<Material> {
     })
 }
 
-/// Resolves every record, decoding textures on all cores (texture decoding dominates loads of
-/// real models). Warnings come back in file order.
-pub fn resolve_all(records: &[MtlRecord]) -> Result<(Vec<Material>, Vec<String>)> {
-    let threads = std::thread::available_parallelism()
-        .map(|n| n.get())
-        .unwrap_or(2)
-        .clamp(1, 16);
-    let chunk = records.len().div_ceil(threads).max(1);
-    let results: Vec<Result<(Vec<Material>, Vec<String>)>> = std::thread::scope(|scope| {
-        let handles: Vec<_> = records
-            .chunks(chunk)
-            .map(|part| {
-                scope.spawn(move || {
-                    let mut warnings = Vec::new();
-                    let materials = part
-                        .iter()
-                        .map(|r| resolve(r, &mut warnings))
-                        .collect::<Result<Vec<_>>>()?;
-                    Ok((materials, warnings))
-                })
-            })
-            .collect();
-        handles
-            .into_iter()
-            .map(|h| h.join().expect("material thread"))
-            .collect()
-    });
-    let mut materials = Vec::new();
+/// What `resolve_all` makes of a file's records.
+pub struct Resolved {
+    pub materials: Vec<Material>,
+    /// In file order.
+    pub warnings: Vec<String>,
+    pub files_decoded: usize,
+    pub textures_built: usize,
+}
+
+/// Resolves every record, each texture file decoded once and each texture built once on all
+/// cores (`TextureCache`; decoding dominates loads of real models), shared by the materials
+/// that name it.
+pub fn resolve_all(records: &[MtlRecord]) -> Result<Resolved> {
+    let textures = TextureCache::build(records)?;
     let mut warnings = Vec::new();
-    for r in results {
-        let (m, w) = r?;
-        materials.extend(m);
-        warnings.extend(w);
-    }
-    Ok((materials, warnings))
+    let materials = records
+        .iter()
+        .map(|r| resolve(r, &textures, &mut warnings))
+        .collect::<Result<Vec<_>>>()?;
+    let (files_decoded, textures_built) = textures.counts();
+    Ok(Resolved {
+        materials,
+        warnings,
+        files_decoded,
+        textures_built,
+    })
 }
 
 /// A scene file's `[materials."name"]` correction.
@@ -288,7 +263,30 @@ pub fn summary(materials: &[Material]) -> String {
         .iter()
         .map(|(class, n)| format!("{n} {}", class.label()))
         .collect();
-    format!("{} materials: {}", materials.len(), parts.join(", "))
+    let (textures, bytes) = textures(materials);
+    format!(
+        "{} materials: {}; {textures} texture(s), {:.1} MiB with mips",
+        materials.len(),
+        parts.join(", "),
+        bytes as f64 / (1024.0 * 1024.0)
+    )
+}
+
+/// The distinct textures the materials share (each counted once however many name it) and
+/// their bytes with every mip level: what the GPU holds for them.
+pub fn textures(materials: &[Material]) -> (usize, usize) {
+    let mut seen = std::collections::HashSet::new();
+    let mut bytes = 0;
+    for t in materials
+        .iter()
+        .flat_map(|m| [&m.albedo_map, &m.alpha_map])
+        .flatten()
+    {
+        if seen.insert(std::sync::Arc::as_ptr(t)) {
+            bytes += t.levels.iter().map(Vec::len).sum::<usize>();
+        }
+    }
+    (seen.len(), bytes)
 }
 
 impl Default for Material {

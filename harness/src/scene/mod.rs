@@ -12,6 +12,7 @@ pub mod obj;
 pub mod particles;
 pub mod spectrum;
 pub mod texture;
+pub mod texture_cache;
 
 use glam::Vec3;
 
@@ -43,7 +44,7 @@ pub struct Material {
     pub name: String,
     /// Diffuse albedo (MTL Kd), linear.
     pub albedo: Vec3,
-    pub albedo_map: Option<TextureImage>,
+    pub albedo_map: Option<std::sync::Arc<TextureImage>>,
     /// uv scale (xy) and offset (zw) of the albedo map (`map_Kd -s / -o`), kit texture space.
     pub albedo_transform: [f32; 4],
     /// Specular colour (MTL Ks) and exponent (Ns), for the camera pass's highlights.
@@ -54,7 +55,7 @@ pub struct Material {
     /// Coverage alpha (MTL d, or 1 - Tr), in [0, 1].
     pub alpha: f32,
     /// Coverage texture (map_d, or the albedo's alpha), multiplied with alpha; coverage in .r.
-    pub alpha_map: Option<TextureImage>,
+    pub alpha_map: Option<std::sync::Arc<TextureImage>>,
     pub coverage_transform: [f32; 4],
     /// Textures clamp to the edge (`-clamp on`) instead of repeating.
     pub clamp: bool,

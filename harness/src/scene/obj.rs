@@ -94,7 +94,12 @@ pub fn load_obj(path: &Path) -> Result<ObjContents> {
             .with_context(|| format!("{}: cannot read the MTL file", mtl_path.display()))?;
         records.extend(mtl::parse(mtl_path, &mtl_text)?);
     }
-    let (mut out_materials, warnings) = materials::resolve_all(&records)?;
+    let materials::Resolved {
+        materials: mut out_materials,
+        warnings,
+        files_decoded: files,
+        textures_built: textures,
+    } = materials::resolve_all(&records)?;
     let by_name: HashMap<&str, usize> = records
         .iter()
         .enumerate()
@@ -190,7 +195,12 @@ pub fn load_obj(path: &Path) -> Result<ObjContents> {
         warnings,
         load_times: vec![
             ("parse OBJ (lint + tobj, 2 threads)".into(), parse_ms),
-            ("materials and textures (all cores)".into(), materials_ms),
+            (
+                format!(
+                    "materials and textures (all cores; {files} files decoded, {textures} textures built)"
+                ),
+                materials_ms,
+            ),
             ("meshes (degenerates, normals)".into(), meshes_ms),
         ],
     })

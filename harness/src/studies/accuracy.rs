@@ -1,5 +1,7 @@
 //! `cssm accuracy`: each method's error against the exact reference at the camera's shading
-//! points (the nearest opaque surface of every pixel that faces the light): RMSE and mean bias
+//! points that face the light, of both populations (the nearest opaque surface of each pixel,
+//! and the nearest translucent surface in front of it: lit transmitter faces and translucent
+//! receivers, where colour-only maps are wrong). RMSE over both, and per population; mean bias
 //! of the visibility per channel, noise (per-pixel standard deviation over seeds), the error's
 //! chroma part (the paper's main artifact is hue variation), FLIP between the lit images, and
 //! the method's GPU time. The lit image here is ambient + direct x visibility per pixel
@@ -11,7 +13,10 @@ use glam::Vec3;
 use crate::gpu::scene::GpuScene;
 use crate::gpu::GpuContext;
 use crate::methods::ShadowMethod;
-use crate::receivers::shading_points::{method_visibility, BufferPipelines, ShadingPoints};
+use crate::receivers::shading_points::{
+    method_visibility, reference_visibility, BufferPipelines, Population, ShadingPoints,
+};
+use crate::reference::Reference;
 use crate::scene::Scene;
 
 /// One row of `cssm accuracy` (and its `--json` record).
@@ -19,8 +24,16 @@ use crate::scene::Scene;
 pub struct AccuracyRecord {
     pub scene: String,
     pub algo: String,
-    /// Root mean square error of the visibility over measured pixels, channels and seeds.
+    /// Root mean square error of the visibility over the measured points of both populations,
+    /// channels and seeds.
     pub rmse: f64,
+    /// The same over the opaque population alone (every other statistic below is of it).
+    pub rmse_opaque: f64,
+    /// The same over the translucent population alone; None where the view has none.
+    pub rmse_translucent: Option<f64>,
+    /// Measured points of each population.
+    pub opaque_points: usize,
+    pub translucent_points: usize,
     pub rmse_r: f64,
     pub rmse_g: f64,
     pub rmse_b: f64,
@@ -116,26 +129,94 @@ impl Accumulator {
     }
 }
 
-/// Measures `method` over `seeds` seeds (scene.seed, +1, ...) at the measured pixels.
+/// The shading points of both populations, each with the reference's visibility there; the
+/// translucent population only where the view has measured points of it.
+pub struct Populations {
+    pub opaque: (ShadingPoints, Vec<Vec3>),
+    pub translucent: Option<(ShadingPoints, Vec<Vec3>)>,
+}
+
+impl Populations {
+    pub fn find(
+        ctx: &GpuContext,
+        scene: &Scene,
+        gpu_scene: &GpuScene,
+        reference: &Reference,
+    ) -> Result<Self> {
+        let with_reference = |population| -> Result<(ShadingPoints, Vec<Vec3>)> {
+            let p = ShadingPoints::find_population(ctx, scene, gpu_scene, population)?;
+            let exact = reference_visibility(reference, &p);
+            Ok((p, exact))
+        };
+        let translucent = with_reference(Population::Translucent)?;
+        Ok(Self {
+            opaque: with_reference(Population::Opaque)?,
+            translucent: (!translucent.0.measured().is_empty()).then_some(translucent),
+        })
+    }
+
+    /// Measured points: (opaque, translucent).
+    pub fn counts(&self) -> (usize, usize) {
+        let n = |p: &(ShadingPoints, Vec<Vec3>)| p.0.measured().len();
+        (n(&self.opaque), self.translucent.as_ref().map_or(0, n))
+    }
+}
+
+/// The RMSE over both populations: the root of the point-weighted mean of their squared errors.
+pub fn combined_rmse(opaque: (usize, f64), translucent: Option<(usize, f64)>) -> f64 {
+    let (n, e) = translucent.map_or((0, 0.0), |t| t);
+    let total = (opaque.0 + n).max(1) as f64;
+    ((opaque.0 as f64 * opaque.1.powi(2) + n as f64 * e.powi(2)) / total).sqrt()
+}
+
+/// `accumulate_frames` over both populations: (RMSE over both, opaque run, translucent RMSE).
 #[allow(clippy::too_many_arguments)]
+pub fn accumulate_populations(
+    ctx: &GpuContext,
+    scene: &Scene,
+    gpu_scene: &GpuScene,
+    method: &dyn ShadowMethod,
+    pipelines: &BufferPipelines,
+    points: &Populations,
+    samples: u32,
+    frames: u32,
+) -> Result<(f64, Accumulated, Option<f64>)> {
+    let run = |(p, exact): &(ShadingPoints, Vec<Vec3>)| {
+        accumulate_frames(
+            ctx, scene, gpu_scene, method, pipelines, p, exact, samples, frames,
+        )
+    };
+    let opaque = run(&points.opaque)?;
+    let translucent = match &points.translucent {
+        Some(t) => Some(run(t)?.accumulator.rmse()),
+        None => None,
+    };
+    let (n_opaque, n_translucent) = points.counts();
+    let rmse = combined_rmse(
+        (n_opaque, opaque.accumulator.rmse()),
+        translucent.map(|e| (n_translucent, e)),
+    );
+    Ok((rmse, opaque, translucent))
+}
+
+/// Measures `method` over `seeds` seeds (scene.seed, +1, ...) at the measured points of both
+/// populations.
 pub fn evaluate(
     ctx: &GpuContext,
     scene: &Scene,
     gpu_scene: &GpuScene,
     method: &dyn ShadowMethod,
-    points: &ShadingPoints,
-    reference: &[Vec3],
+    points: &Populations,
     seeds: u32,
 ) -> Result<AccuracyRecord> {
     let pipelines = BufferPipelines::new(ctx, gpu_scene, method)?;
-    let run = accumulate_frames(
+    let (rmse, run, rmse_translucent) = accumulate_populations(
         ctx,
         scene,
         gpu_scene,
         method,
         &pipelines,
         points,
-        reference,
         seeds.max(1),
         1,
     )?;
@@ -145,17 +226,22 @@ pub fn evaluate(
         acc.channel_rmse(1),
         acc.channel_rmse(2),
     );
+    let (opaque_points, translucent_points) = points.counts();
     Ok(AccuracyRecord {
         scene: scene.source.display().to_string(),
         algo: method.name().to_string(),
-        rmse: ((r * r + g * g + b * b) / 3.0).sqrt(),
+        rmse,
+        rmse_opaque: acc.rmse(),
+        rmse_translucent,
+        opaque_points,
+        translucent_points,
         rmse_r: r,
         rmse_g: g,
         rmse_b: b,
         bias: acc.bias(&run.reference),
         noise: acc.noise(),
         chroma_rmse: run.chroma_rmse,
-        flip: flip_error(points, &run.first, reference) as f64,
+        flip: flip_error(&points.opaque.0, &run.first, &points.opaque.1) as f64,
         ms: run.ms,
     })
 }
@@ -191,8 +277,9 @@ pub fn accumulate_frames(
     let measured = points.measured();
     if measured.is_empty() {
         anyhow::bail!(
-            "{}: no pixel of the camera view shows a lit opaque surface",
-            scene.source.display()
+            "{}: no pixel of the camera view shows a lit {:?} surface",
+            scene.source.display(),
+            points.population
         );
     }
     let reference_m: Vec<Vec3> = measured.iter().map(|&i| reference[i]).collect();
@@ -203,7 +290,8 @@ pub fn accumulate_frames(
         let mut sum = vec![Vec3::ZERO; reference.len()];
         for f in 0..frames {
             s.seed = scene.seed.wrapping_add(k * frames + f);
-            let (v, ms) = method_visibility(ctx, &s, gpu_scene, method, pipelines)?;
+            let (v, ms) =
+                method_visibility(ctx, &s, gpu_scene, method, pipelines, points.population)?;
             times.push(ms);
             for (a, b) in sum.iter_mut().zip(&v) {
                 *a += *b / frames as f32;
@@ -240,15 +328,24 @@ pub fn flip_error(points: &ShadingPoints, visibility: &[Vec3], reference: &[Vec3
 
 /// The records as a markdown table.
 pub fn table(records: &[AccuracyRecord], seeds: u32) -> String {
+    let (n_opaque, n_translucent) = records
+        .first()
+        .map_or((0, 0), |r| (r.opaque_points, r.translucent_points));
     let mut out = format!(
-        "Visibility error against the exact reference at the camera's lit shading points, {seeds} seed(s)\n\n\
-         | method | RMSE | RMSE r, g, b | bias | noise | chroma RMSE | FLIP | ms |\n|---|---|---|---|---|---|---|---|\n"
+        "Visibility error against the exact reference at the camera's lit shading points, {seeds} seed(s): \
+         {n_opaque} on opaque surfaces, {n_translucent} on translucent ones; the columns after the \
+         RMSEs are of the opaque points\n\n\
+         | method | RMSE | RMSE opaque | RMSE translucent | RMSE r, g, b | bias | noise | chroma RMSE | FLIP | ms |\n\
+         |---|---|---|---|---|---|---|---|---|---|\n"
     );
     for r in records {
         out.push_str(&format!(
-            "| {} | {:.4} | {:.4}, {:.4}, {:.4} | {:+.4} | {:.4} | {:.4} | {:.4} | {:.1} |\n",
+            "| {} | {:.4} | {:.4} | {} | {:.4}, {:.4}, {:.4} | {:+.4} | {:.4} | {:.4} | {:.4} | {:.1} |\n",
             r.algo,
             r.rmse,
+            r.rmse_opaque,
+            r.rmse_translucent
+                .map_or_else(|| "-".to_string(), |e| format!("{e:.4}")),
             r.rmse_r,
             r.rmse_g,
             r.rmse_b,

@@ -12,7 +12,7 @@ use crate::gpu::scene::GpuScene;
 use crate::gpu::GpuContext;
 use crate::methods::{self, MethodOptions};
 use crate::receivers::camera::{self, LitPipelines};
-use crate::receivers::shading_points::{self, BufferPipelines, ShadingPoints};
+use crate::receivers::shading_points::BufferPipelines;
 use crate::scene::Scene;
 use crate::studies::accuracy;
 
@@ -26,8 +26,11 @@ pub struct BenchRecord {
     pub apply_ms: f64,
     pub total_ms: f64,
     pub wall_ms: f64,
-    /// RMSE of the visibility against the reference (None when not measured).
+    /// RMSE of the visibility against the reference over both populations of shading points
+    /// (None when not measured), and over each (`accuracy::AccuracyRecord`).
     pub rmse: Option<f64>,
+    pub rmse_opaque: Option<f64>,
+    pub rmse_translucent: Option<f64>,
     /// Every pass of the frame (generation, then camera) with its median milliseconds.
     pub passes: Vec<(String, f64)>,
     /// Equal run time: the frames of CSSM2 this method's total time buys (its total over
@@ -80,7 +83,7 @@ pub fn bench_scene(
             shadow_map_size: resolution,
             ..base.clone()
         };
-        let mut points: Option<(ShadingPoints, Vec<glam::Vec3>)> = None;
+        let mut points: Option<accuracy::Populations> = None;
         for algo in algos {
             progress.set_message(format!("{} {algo} {resolution}^2", short(scene)));
             let method = methods::create(algo, ctx, &gpu_scene, &method_options)?;
@@ -118,23 +121,23 @@ pub fn bench_scene(
             let rmse = match &reference {
                 Some(reference) => {
                     if points.is_none() {
-                        let p = ShadingPoints::find(ctx, &s, &gpu_scene)?;
-                        let exact = shading_points::reference_visibility(reference, &p);
-                        points = Some((p, exact));
+                        points = Some(accuracy::Populations::find(ctx, &s, &gpu_scene, reference)?);
                     }
-                    let (p, exact) = points.as_ref().unwrap();
                     let record = accuracy::evaluate(
                         ctx,
                         &s,
                         &gpu_scene,
                         method.as_ref(),
-                        p,
-                        exact,
+                        points.as_ref().unwrap(),
                         options.rmse_seeds,
                     )?;
-                    Some(record.rmse)
+                    Some(record)
                 }
                 None => None,
+            };
+            let (rmse, rmse_opaque, rmse_translucent) = match &rmse {
+                Some(r) => (Some(r.rmse), Some(r.rmse_opaque), r.rmse_translucent),
+                None => (None, None, None),
             };
             out.push(BenchRecord {
                 scene: scene.source.display().to_string(),
@@ -145,19 +148,21 @@ pub fn bench_scene(
                 total_ms: median(total),
                 wall_ms: median(wall),
                 rmse,
+                rmse_opaque,
+                rmse_translucent,
                 passes: per_pass.into_iter().map(|(n, v)| (n, median(v))).collect(),
                 cssm2_equal_time_frames: None,
                 cssm2_equal_time_rmse: None,
             });
         }
-        if let (Some((points, exact)), Some(_)) = (&points, &reference) {
+        if let (Some(points), Some(_)) = (&points, &reference) {
             let rows = out.len() - algos.len()..out.len();
             equal_time(
                 ctx,
                 &s,
                 &gpu_scene,
                 &method_options,
-                (points, exact),
+                points,
                 options.rmse_seeds,
                 &mut out[rows],
             )?;
@@ -174,7 +179,7 @@ fn equal_time(
     scene: &Scene,
     gpu_scene: &GpuScene,
     options: &MethodOptions,
-    (points, exact): (&ShadingPoints, &[glam::Vec3]),
+    points: &accuracy::Populations,
     samples: u32,
     rows: &mut [BenchRecord],
 ) -> Result<()> {
@@ -188,18 +193,17 @@ fn equal_time(
         let rmse = if frames == 1 {
             cssm2.rmse
         } else {
-            let run = accuracy::accumulate_frames(
+            let (rmse, _, _) = accuracy::accumulate_populations(
                 ctx,
                 scene,
                 gpu_scene,
                 method.as_ref(),
                 &pipelines,
                 points,
-                exact,
                 samples,
                 frames,
             )?;
-            Some(run.accumulator.rmse())
+            Some(rmse)
         };
         r.cssm2_equal_time_frames = Some(frames);
         r.cssm2_equal_time_rmse = rmse;

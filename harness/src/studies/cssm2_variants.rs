@@ -17,7 +17,7 @@ use crate::gpu::scene::GpuScene;
 use crate::gpu::GpuContext;
 use crate::methods::{self, Cssm2Filter, JitterReading, MethodOptions, XiMode};
 use crate::plot::{Axis, Chart, Series, Style, PALETTE};
-use crate::receivers::shading_points::{self, BufferPipelines, ShadingPoints};
+use crate::receivers::shading_points::{self, BufferPipelines, Population, ShadingPoints};
 use crate::reference::Reference;
 use crate::scene::Scene;
 use crate::studies::accuracy;
@@ -86,7 +86,14 @@ fn estimate(
     let method = methods::create("cssm2", ctx, &setup.gpu_scene, options)?;
     let pipelines = BufferPipelines::new(ctx, &setup.gpu_scene, method.as_ref())?;
     // One untimed frame first: lavapipe compiles pipelines on first use.
-    shading_points::method_visibility(ctx, scene, &setup.gpu_scene, method.as_ref(), &pipelines)?;
+    shading_points::method_visibility(
+        ctx,
+        scene,
+        &setup.gpu_scene,
+        method.as_ref(),
+        &pipelines,
+        Population::Opaque,
+    )?;
     accuracy::accumulate_frames(
         ctx,
         scene,
@@ -299,6 +306,7 @@ pub fn temporal(ctx: &GpuContext, scene: &Scene, frames: u32) -> Result<Vec<Temp
                 &setup.gpu_scene,
                 method.as_ref(),
                 &pipelines,
+                Population::Opaque,
             )?;
             let v: Vec<Vec3> = setup.measured.iter().map(|&i| v[i]).collect();
             for i in 0..n {

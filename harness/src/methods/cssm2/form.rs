@@ -88,6 +88,15 @@ pub fn passes(scene: &GpuScene, copy: Cssm2Copy, full: bool) -> Vec<Pass> {
 }
 
 impl Pass {
+    /// The pass in the plan's line (the translucent pass says how it blends).
+    pub fn plan_label(self, copy: Cssm2Copy) -> &'static str {
+        match self {
+            Pass::Translucent => "translucent (MIN blend)",
+            other => other.label(copy),
+        }
+    }
+
+    /// The pass's timer label.
     pub fn label(self, copy: Cssm2Copy) -> &'static str {
         match (self, copy) {
             (Pass::Opaque, Cssm2Copy::Direct) => "opaque depth + colour",

@@ -248,7 +248,10 @@ impl Cssm2 {
             format,
         ));
         let passes = passes(scene, options.cssm2_copy, full);
-        let labels: Vec<&str> = passes.iter().map(|p| p.label(options.cssm2_copy)).collect();
+        let labels: Vec<&str> = passes
+            .iter()
+            .map(|p| p.plan_label(options.cssm2_copy))
+            .collect();
         Ok(Self {
             form,
             passes,

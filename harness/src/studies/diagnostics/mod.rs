@@ -1,5 +1,5 @@
 //! `cssm plot`: the diagnostic plots of noise and filters (docs/accuracy.md), all drawn with
-//! plot.rs:
+//! `crate::plot`:
 //! 1. noise against filter: the standard deviation over seeds of filters of the CSSM2 map
 //!    (single and bilinear taps, 5 to 49 of them) at receivers of uniform exact visibility,
 //!    against the binomial prediction sqrt(p (1 - p) sum w^2) for independent texels;
@@ -46,15 +46,21 @@ pub fn plot_all(
         shadow_map_size: scene.shadow_map_size,
         ..Default::default()
     };
+    // The opaque population: the plots are of shadows on surfaces (docs/accuracy.md).
     let points = ShadingPoints::find(ctx, scene, &gpu_scene)?;
     let exact = shading_points::reference_visibility(&reference, &points);
+    let populations = accuracy::Populations {
+        opaque: (points, exact),
+        translucent: None,
+    };
+    let (points, exact) = (&populations.opaque.0, &populations.opaque.1);
 
     let write = |chart: Chart, name: &str| -> Result<PathBuf> {
         let path = out.join(name);
         chart.write(&path)?;
         Ok(path)
     };
-    let receivers = uniform_partial_points(scene, &reference, &points, 24);
+    let receivers = uniform_partial_points(scene, &reference, points, 24);
     if receivers.is_empty() {
         eprintln!("cssm: plot: no receiver of uniform partial visibility in view: no noise plot");
     } else {
@@ -75,8 +81,14 @@ pub fn plot_all(
     for (k, algo) in algos.iter().enumerate() {
         let method = methods::create(algo, ctx, &gpu_scene, &options)?;
         let pipelines = BufferPipelines::new(ctx, &gpu_scene, method.as_ref())?;
-        let (v, _) =
-            shading_points::method_visibility(ctx, scene, &gpu_scene, method.as_ref(), &pipelines)?;
+        let (v, _) = shading_points::method_visibility(
+            ctx,
+            scene,
+            &gpu_scene,
+            method.as_ref(),
+            &pipelines,
+            shading_points::Population::Opaque,
+        )?;
         let mut map = vec![f32::NAN; v.len()];
         let mut signed = Vec::new();
         for &i in &measured {
@@ -132,8 +144,7 @@ pub fn plot_all(
                 &s,
                 &gpu_scene,
                 method.as_ref(),
-                &points,
-                &exact,
+                &populations,
                 seeds.min(8),
             )?;
             rmse.push((size as f64, r.rmse));
