@@ -1,6 +1,6 @@
 //! The tables are the lists: every receiver module of the kit is a row of `RECEIVERS`, and the
-//! CLI's method values are exactly the rows of `METHODS` (plus `reference` where a command runs
-//! the CPU ray cast), so no second list can drift from them.
+//! CLI's method values are exactly the rows of `METHODS` (plus `auto`, which picks one of them,
+//! and `reference` where a command runs the CPU ray cast), so no second list can drift from them.
 
 mod common;
 
@@ -46,10 +46,11 @@ fn values(subcommand: &str, arg: &str) -> Vec<String> {
 
 #[test]
 fn the_clis_method_values_are_the_method_table() {
-    let table: Vec<String> = cssm::methods::METHODS
+    let mut table: Vec<String> = cssm::methods::METHODS
         .iter()
         .map(|m| m.name.to_string())
         .collect();
+    table.push(cssm::methods::auto::AUTO.into());
     let mut with_reference = table.clone();
     with_reference.push("reference".into());
     assert_eq!(values("render", "algo"), with_reference);

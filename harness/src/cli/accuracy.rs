@@ -35,7 +35,10 @@ pub fn run(args: Args) -> Result<()> {
     );
     let mut records = Vec::new();
     for algo in &args.run.algos.algos {
-        let method = methods::create(algo, &ctx, &gpu_scene, &method_options)?;
+        let method = methods::create_for(algo, &ctx, &scene, &gpu_scene, &method_options)?;
+        if let Some(c) = method.choice() {
+            eprintln!("cssm: auto chose {}: {}", c.chosen, c.reason);
+        }
         eprintln!("cssm: accuracy of {algo} over {} seed(s)", args.seeds);
         records.push(accuracy::evaluate(
             &ctx,

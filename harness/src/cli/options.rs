@@ -23,13 +23,19 @@ pub fn method_parser(with_reference: bool) -> PossibleValuesParser {
         .iter()
         .map(|m| PossibleValue::new(m.name).help(m.label))
         .collect();
+    values.push(PossibleValue::new(methods::auto::AUTO).help(
+        "the method the scene needs: Williams 78 without translucent casters in the light's \
+         frustum, else the exact deep map where it fits --memory-budget with short lists, else \
+         CSSM2 (docs/algorithms.md)",
+    ));
     if with_reference {
         values.push(PossibleValue::new(REFERENCE).help("the exact CPU ray cast (BVH)"));
     }
     PossibleValuesParser::new(values)
 }
 
-/// Every method of the table, the default of `compare` and `accuracy`.
+/// Every method of the table, the default of `compare` and `accuracy` (not `auto`, which is
+/// one of them).
 pub fn every_method() -> Vec<String> {
     methods::names().into_iter().map(String::from).collect()
 }
@@ -134,6 +140,10 @@ pub struct SceneArgs {
     /// translucent casters (the planner's shortcuts give the same images; this is to compare).
     #[arg(long)]
     pub no_plan: bool,
+    /// `--algo auto`: the most memory the deep map may take, in MiB (default: half of the
+    /// device's storage-binding limit); a scene whose translucent fragments need more gets CSSM2.
+    #[arg(long, value_name = "MIB", value_parser = clap::value_parser!(u64).range(1..))]
+    pub memory_budget: Option<u64>,
 }
 
 impl SceneArgs {
@@ -198,6 +208,7 @@ impl SceneArgs {
             filter: self.filter,
             xi: self.xi,
             jitter: self.jitter,
+            memory_budget: self.memory_budget.map(|mib| mib * 1024 * 1024),
             plan: !self.no_plan,
         })
     }

@@ -59,7 +59,10 @@ pub fn run(args: Args) -> Result<()> {
         );
     }
     let gpu_scene = GpuScene::upload(&ctx, &scene)?;
-    let method = methods::create(&args.method.algo, &ctx, &gpu_scene, &method_options)?;
+    let method = methods::create_for(&args.method.algo, &ctx, &scene, &gpu_scene, &method_options)?;
+    if let Some(c) = method.choice() {
+        eprintln!("cssm: auto chose {}: {}", c.chosen, c.reason);
+    }
     eprintln!(
         "cssm: probing {} points over {} seed(s) with {}",
         points.len(),

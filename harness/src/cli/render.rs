@@ -60,7 +60,7 @@ pub fn run(args: Args) -> Result<()> {
     let gpu_scene = GpuScene::upload(&ctx, &scene)?;
     ctx.wait("scene upload")?;
     let upload_ms = start.elapsed().as_secs_f64() * 1e3;
-    let method = methods::create(&args.method.algo, &ctx, &gpu_scene, &method_options)?;
+    let method = methods::create_for(&args.method.algo, &ctx, &scene, &gpu_scene, &method_options)?;
     eprintln!(
         "cssm: rendering {} triangles, {}x{} shadow map, {}x{} image with {}",
         scene.triangle_count(),
@@ -70,6 +70,9 @@ pub fn run(args: Args) -> Result<()> {
         scene.image_size.1,
         method.name()
     );
+    if let Some(c) = method.choice() {
+        eprintln!("cssm: auto chose {}: {}", c.chosen, c.reason);
+    }
     eprintln!("cssm: plan: {}", method.plan().summary);
     let start = std::time::Instant::now();
     let output = camera::render(&ctx, &scene, &gpu_scene, method.as_ref())?;
@@ -127,6 +130,9 @@ fn report(
     );
     let _ = writeln!(r, "- adapter: {}", ctx.adapter_summary());
     let _ = writeln!(r, "- method: {}", method.describe());
+    if let Some(c) = method.choice() {
+        let _ = writeln!(r, "- chosen by auto: {} ({})", c.chosen, c.reason);
+    }
     let _ = writeln!(r, "- plan: {}", method.plan().summary);
     let _ = writeln!(
         r,

@@ -23,6 +23,7 @@ use crate::gpu::{GpuContext, PassTimer};
 use crate::methods::casters::{
     CasterPass, CasterPipelines, OpaqueDepth, ShadowPass, SHADOW_DEPTH_FORMAT,
 };
+use crate::scene::light::ShadowLight;
 
 /// The passes it runs, for the plan.
 const PASSES: &[&str] = &["opaque depth", "translucent fragments into per-texel lists"];
@@ -148,12 +149,10 @@ impl Deep {
     }
 }
 
-impl ShadowMethod for Deep {
-    fn core(&self) -> &MethodCore {
-        &self.core
-    }
-
-    fn passes(&self, ctx: &GpuContext, scene: &GpuScene, timer: &mut PassTimer) -> Result<()> {
+impl Deep {
+    /// Records both passes and reads back how many translucent fragments asked for a node
+    /// (all of them, stored or not).
+    fn record(&self, ctx: &GpuContext, scene: &GpuScene, timer: &mut PassTimer) -> Result<u64> {
         ctx.timed_pass(timer, "deep opaque depth", |encoder, ts| {
             // The lists start empty (head 0, counter 0) every frame.
             encoder.clear_buffer(&self.heads, 0, None);
@@ -182,7 +181,48 @@ impl ShadowMethod for Deep {
                 .draw(&mut pass, &self.core.shadow_pass, scene, None);
         })?;
         let bytes = ctx.read_buffer(&self.counter, 4)?;
-        let asked = u64::from(u32::from_le_bytes([bytes[0], bytes[1], bytes[2], bytes[3]]));
+        Ok(u64::from(u32::from_le_bytes([
+            bytes[0], bytes[1], bytes[2], bytes[3],
+        ])))
+    }
+
+    /// For `--algo auto`: the translucent fragments `scene` puts into this map under `light`,
+    /// and, where they fit the budget, how many texels their lists cover.
+    pub fn count(
+        &self,
+        ctx: &GpuContext,
+        scene: &GpuScene,
+        light: &ShadowLight,
+        seed: u32,
+    ) -> Result<(u64, Option<u64>)> {
+        self.core.shadow_pass.update(ctx, light, seed);
+        let asked = self.record(ctx, scene, &mut PassTimer::disabled())?;
+        if asked > self.budget {
+            return Ok((asked, None));
+        }
+        let texels = u64::from(self.map.size).pow(2);
+        let heads = ctx.read_buffer(&self.heads, texels * 4)?;
+        let covered = bytemuck::cast_slice::<u8, u32>(&heads)
+            .iter()
+            .filter(|&&h| h != 0)
+            .count() as u64;
+        Ok((asked, Some(covered)))
+    }
+
+    /// Bytes this map holds for `nodes` list nodes at `size`^2: heads, nodes, links, depth.
+    pub fn bytes_for(size: u32, nodes: u64) -> u64 {
+        let texels = u64::from(size).pow(2);
+        texels * 4 + (nodes + 1) * NODE_BYTES + texels * 4
+    }
+}
+
+impl ShadowMethod for Deep {
+    fn core(&self) -> &MethodCore {
+        &self.core
+    }
+
+    fn passes(&self, ctx: &GpuContext, scene: &GpuScene, timer: &mut PassTimer) -> Result<()> {
+        let asked = self.record(ctx, scene, timer)?;
         if asked > self.budget {
             let remedy = if asked <= self.max_nodes {
                 format!(

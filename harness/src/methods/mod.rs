@@ -5,6 +5,7 @@
 //! methods: the CLI (names, help), `compare`, `stress` and the tests read it. Adding a method is
 //! its file, its WGSL and one row.
 
+pub mod auto;
 pub mod bias;
 pub mod casters;
 pub mod cssm1;
@@ -32,7 +33,7 @@ pub use shadow_method::{default_depth_bias, MethodCore, ShadowMethod};
 pub use visibility::{reflected_group, Visibility, RECEIVER_STAGES, SHADOW_GROUP};
 
 /// The method the planner falls back to on scenes without translucent casters.
-pub const WILLIAMS: &str = "wil78";
+pub const WILLIAMS: &str = pcf_depth::WIL78.name;
 
 /// One row of the method table.
 pub struct MethodSpec {
@@ -107,6 +108,23 @@ pub const METHODS: &[MethodSpec] = &[
         create: |c, s, o| boxed(deep::Deep::new(c, s, o)),
     },
 ];
+
+/// `create`, and for `auto` (`auto::AUTO`) the method `auto::choose` picks for `scene`, under
+/// the name `auto` with its choice.
+pub fn create_for(
+    algo: &str,
+    ctx: &GpuContext,
+    scene: &crate::scene::Scene,
+    gpu_scene: &GpuScene,
+    options: &MethodOptions,
+) -> Result<Box<dyn ShadowMethod>> {
+    if algo != auto::AUTO {
+        return create(algo, ctx, gpu_scene, options);
+    }
+    let choice = auto::choose(ctx, scene, gpu_scene, options)?;
+    let inner = create(choice.chosen, ctx, gpu_scene, options)?;
+    Ok(Box::new(auto::Chosen { inner, choice }))
+}
 
 /// A method's constructor as the table's `create` returns it.
 fn boxed<M: ShadowMethod + 'static>(method: Result<M>) -> Result<Box<dyn ShadowMethod>> {

@@ -23,6 +23,9 @@ pub struct MethodOptions {
     /// The deep shadow map's fragment budget in list nodes (`--deep-budget`); None: 4 per texel
     /// within the device's storage-binding limit.
     pub deep_budget: Option<u64>,
+    /// `--algo auto`'s memory budget for the deep map in bytes (`--memory-budget`); None: half
+    /// of the device's storage-binding limit.
+    pub memory_budget: Option<u64>,
     /// Run the planner's shortcuts (`plan`): passes the scene does not need are skipped, casters
     /// outside the light's frustum are not drawn, a scene without translucent casters takes the
     /// Williams path. False (`--no-plan`): the full pipeline, for comparison.
@@ -100,6 +103,7 @@ impl Default for MethodOptions {
             xi: XiMode::Shared,
             jitter: JitterReading::Texels,
             deep_budget: None,
+            memory_budget: None,
             plan: true,
         }
     }

@@ -15,6 +15,13 @@ use crate::gpu::{GpuContext, PassTimer};
 use crate::scene::light::ShadowLight;
 use crate::scene::Scene;
 
+/// What `--algo auto` chose and why (`auto::choose`).
+#[derive(Clone, Debug, PartialEq, Eq, serde::Serialize)]
+pub struct Choice {
+    pub chosen: &'static str,
+    pub reason: String,
+}
+
 /// What every method holds.
 pub struct MethodCore {
     /// The `--algo` name.
@@ -89,6 +96,10 @@ pub trait ShadowMethod {
     /// What the planner decided for this scene.
     fn plan(&self) -> &Plan {
         &self.core().plan
+    }
+    /// What `--algo auto` chose, when this is its method.
+    fn choice(&self) -> Option<&Choice> {
+        None
     }
     /// The largest rounding of a stored depth in [0.5, 1] (light-depth units): what the constant
     /// depth bias must cover (`bias::default_depth_bias`). Depth32Float unless a method says.

@@ -47,6 +47,9 @@ pub struct AccuracyRecord {
     pub flip: f64,
     /// Median GPU milliseconds of the shadow passes plus the lookup pass.
     pub ms: f64,
+    /// `--algo auto`: the method it chose, and why (None for the other methods).
+    pub chosen: Option<String>,
+    pub reason: Option<String>,
 }
 
 fn luminance(v: Vec3) -> f32 {
@@ -243,6 +246,8 @@ pub fn evaluate(
         chroma_rmse: run.chroma_rmse,
         flip: flip_error(&points.opaque.0, &run.first, &points.opaque.1) as f64,
         ms: run.ms,
+        chosen: method.choice().map(|c| c.chosen.to_string()),
+        reason: method.choice().map(|c| c.reason.clone()),
     })
 }
 
@@ -341,7 +346,10 @@ pub fn table(records: &[AccuracyRecord], seeds: u32) -> String {
     for r in records {
         out.push_str(&format!(
             "| {} | {:.4} | {:.4} | {} | {:.4}, {:.4}, {:.4} | {:+.4} | {:.4} | {:.4} | {:.4} | {:.1} |\n",
-            r.algo,
+            match &r.chosen {
+                Some(c) => format!("auto: {c}"),
+                None => r.algo.clone(),
+            },
             r.rmse,
             r.rmse_opaque,
             r.rmse_translucent

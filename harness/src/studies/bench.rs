@@ -38,6 +38,9 @@ pub struct BenchRecord {
     /// buffer's accumulation). None without CSSM2 or the RMSE in the run.
     pub cssm2_equal_time_frames: Option<u32>,
     pub cssm2_equal_time_rmse: Option<f64>,
+    /// `--algo auto`: the method it chose, and why (None for the other methods).
+    pub chosen: Option<String>,
+    pub reason: Option<String>,
 }
 
 /// At most this many accumulated CSSM2 frames stand in for a slower method.
@@ -86,7 +89,7 @@ pub fn bench_scene(
         let mut points: Option<accuracy::Populations> = None;
         for algo in algos {
             progress.set_message(format!("{} {algo} {resolution}^2", short(scene)));
-            let method = methods::create(algo, ctx, &gpu_scene, &method_options)?;
+            let method = methods::create_for(algo, ctx, &s, &gpu_scene, &method_options)?;
             let pipelines = LitPipelines::new(ctx, &s, &gpu_scene, method.as_ref())?;
             let (mut generate, mut apply, mut total, mut wall) =
                 (Vec::new(), Vec::new(), Vec::new(), Vec::new());
@@ -153,6 +156,8 @@ pub fn bench_scene(
                 passes: per_pass.into_iter().map(|(n, v)| (n, median(v))).collect(),
                 cssm2_equal_time_frames: None,
                 cssm2_equal_time_rmse: None,
+                chosen: method.choice().map(|c| c.chosen.to_string()),
+                reason: method.choice().map(|c| c.reason.clone()),
             });
         }
         if let (Some(points), Some(_)) = (&points, &reference) {
@@ -252,7 +257,10 @@ pub fn table(records: &[BenchRecord]) -> String {
         out.push_str(&format!(
             "| {scene} | {}^2 | {} | {:.2} | {:.2} | {:.2} | {vs_wil} | {vs_cssm2} | {:.1} | {} | {equal_time} |\n",
             r.resolution,
-            r.algo,
+            match &r.chosen {
+                Some(c) => format!("auto: {c}"),
+                None => r.algo.clone(),
+            },
             r.generate_ms,
             r.apply_ms,
             r.total_ms,

@@ -56,7 +56,7 @@ pub fn compare(
     let mut columns_of_table: Vec<Vec<Vec3>> = Vec::new();
     for (k, algo) in algos.iter().enumerate() {
         eprintln!("cssm: compare: rendering {algo}");
-        let method = methods::create(algo, ctx, &gpu_scene, options)?;
+        let method = methods::create_for(algo, ctx, scene, &gpu_scene, options)?;
         let output = camera::render(ctx, scene, &gpu_scene, method.as_ref())?;
         let (x0, y0) = ((k % COLUMNS) as u32 * w, (k / COLUMNS) as u32 * (h + LABEL));
         let mut panel = tiny_skia::Pixmap::new(w, h).expect("non-empty panel");

@@ -79,7 +79,7 @@ pub fn plot_all(
     let measured = points.measured();
     let mut hist = Vec::new();
     for (k, algo) in algos.iter().enumerate() {
-        let method = methods::create(algo, ctx, &gpu_scene, &options)?;
+        let method = methods::create_for(algo, ctx, scene, &gpu_scene, &options)?;
         let pipelines = BufferPipelines::new(ctx, &gpu_scene, method.as_ref())?;
         let (v, _) = shading_points::method_visibility(
             ctx,
@@ -138,7 +138,7 @@ pub fn plot_all(
                 shadow_map_size: size,
                 ..Default::default()
             };
-            let method = methods::create(algo, ctx, &gpu_scene, &options)?;
+            let method = methods::create_for(algo, ctx, scene, &gpu_scene, &options)?;
             let r = accuracy::evaluate(
                 ctx,
                 &s,
