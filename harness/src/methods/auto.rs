@@ -12,10 +12,9 @@ use anyhow::Result;
 use super::casters::ShadowPass;
 use super::deep::Deep;
 use super::options::MethodOptions;
-use super::plan::Plan;
-use super::shadow_method::{Choice, MethodCore, ShadowMethod};
+use super::shadow_method::Choice;
 use crate::gpu::scene::GpuScene;
-use crate::gpu::{GpuContext, PassTimer};
+use crate::gpu::GpuContext;
 use crate::scene::Scene;
 
 /// The `--algo` value that chooses.
@@ -105,42 +104,4 @@ pub fn choose(
             ),
         }
     })
-}
-
-/// The chosen method under the name `auto`, with its choice for reports.
-pub struct Chosen {
-    pub inner: Box<dyn ShadowMethod>,
-    pub choice: Choice,
-}
-
-impl ShadowMethod for Chosen {
-    fn core(&self) -> &MethodCore {
-        self.inner.core()
-    }
-    fn passes(&self, ctx: &GpuContext, scene: &GpuScene, timer: &mut PassTimer) -> Result<()> {
-        self.inner.passes(ctx, scene, timer)
-    }
-    fn shadow_map_picture(&self, ctx: &GpuContext) -> Result<(u32, u32, Vec<u8>)> {
-        self.inner.shadow_map_picture(ctx)
-    }
-    fn describe(&self) -> String {
-        format!(
-            "auto: {} ({}); {}",
-            self.choice.chosen,
-            self.choice.reason,
-            self.inner.describe()
-        )
-    }
-    fn name(&self) -> &'static str {
-        AUTO
-    }
-    fn plan(&self) -> &Plan {
-        self.inner.plan()
-    }
-    fn depth_step(&self) -> f32 {
-        self.inner.depth_step()
-    }
-    fn choice(&self) -> Option<&Choice> {
-        Some(&self.choice)
-    }
 }

@@ -14,6 +14,7 @@ pub mod deep;
 pub mod options;
 pub mod pcf_depth;
 pub mod plan;
+pub mod renamed;
 pub mod resources;
 pub mod shadow_method;
 pub mod tinted;
@@ -122,8 +123,13 @@ pub fn create_for(
         return create(algo, ctx, gpu_scene, options);
     }
     let choice = auto::choose(ctx, scene, gpu_scene, options)?;
-    let inner = create(choice.chosen, ctx, gpu_scene, options)?;
-    Ok(Box::new(auto::Chosen { inner, choice }))
+    Ok(Box::new(renamed::Renamed {
+        name: auto::AUTO,
+        inner: create(choice.chosen, ctx, gpu_scene, options)?,
+        why: format!("chose {}: {}", choice.chosen, choice.reason),
+        plan: None,
+        choice: Some(choice),
+    }))
 }
 
 /// A method's constructor as the table's `create` returns it.
