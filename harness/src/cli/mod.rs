@@ -11,6 +11,7 @@ pub mod plot;
 pub mod probe;
 pub mod render;
 pub mod stress;
+pub mod temporal;
 pub mod validate;
 pub mod wesl;
 
@@ -43,6 +44,7 @@ pub enum Command {
     Measure(measure::Args),
     Plot(plot::Args),
     Stress(stress::Args),
+    Temporal(temporal::Args),
     Validate(validate::Args),
     Wesl(wesl::Args),
     Generate(generate::Args),
@@ -60,6 +62,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Some(Command::Measure(a)) => measure::run(a),
         Some(Command::Plot(a)) => plot::run(a),
         Some(Command::Stress(a)) => stress::run(a),
+        Some(Command::Temporal(a)) => temporal::run(a),
         Some(Command::Validate(a)) => validate::run(a),
         Some(Command::Wesl(a)) => wesl::run(a),
         Some(Command::Generate(a)) => generate::run(a),

@@ -8,3 +8,4 @@ pub mod cssm2_variants;
 pub mod diagnostics;
 pub mod particles_fog;
 pub mod stress;
+pub mod temporal;

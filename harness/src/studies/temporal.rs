@@ -1,0 +1,229 @@
+//! `cssm temporal`: what still frames cannot show. The light turns (`orbit_axis`) by
+//! `orbit_deg` over `frames` frames, a new seed each frame, and each method's visibility at the
+//! camera's shading points is compared with the exact reference of each frame:
+//! - `flicker`: the mean over points, channels and consecutive frames of |v(f) - v(f-1)|, minus
+//!   the reference's own mean change: the temporal noise a viewer sees as crawling;
+//! - `rmse`: the mean over frames of each frame's RMSE;
+//! - `lag`: the RMSE over the points and frames where the reference changed by more than
+//!   `LAG_CHANGE` (a history would show ghosting there);
+//! - `ms`: the median frame time (shadow passes and the lookup).
+//!
+//! The points are those lit in every frame (the camera does not move). Only the history `none`
+//! (each frame on its own) is measured: the temporal module of issue 19 is not built yet.
+
+use anyhow::{bail, Result};
+use glam::{Quat, Vec3};
+
+use crate::gpu::scene::GpuScene;
+use crate::gpu::GpuContext;
+use crate::methods;
+use crate::receivers::shading_points::{self, BufferPipelines, Population, ShadingPoints};
+use crate::reference::Reference;
+use crate::scene::{LightKind, Scene};
+
+/// A reference change above this (per channel) marks a point and frame for `lag`.
+pub const LAG_CHANGE: f32 = 0.05;
+
+/// One row of `cssm temporal` (and its `--json` record).
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct TemporalRecord {
+    pub scene: String,
+    pub algo: String,
+    /// `none`: each frame on its own.
+    pub history: String,
+    pub frames: u32,
+    pub orbit_deg: f32,
+    /// Points lit in every frame.
+    pub points: usize,
+    pub flicker: f64,
+    /// The reference's own mean change between frames (what `flicker` is net of).
+    pub reference_change: f64,
+    pub rmse: f64,
+    /// None where the reference changed nowhere by more than `LAG_CHANGE`.
+    pub lag: Option<f64>,
+    pub ms: f64,
+}
+
+/// The axis a light orbits about: the world's up axis, or, for a light within 10 degrees of
+/// straight up or down (which turning about up would not move), the x axis.
+pub fn orbit_axis(scene: &Scene) -> Vec3 {
+    let direction = match scene.light.kind {
+        LightKind::Directional { direction } | LightKind::Spot { direction, .. } => direction,
+    };
+    if direction.normalize_or_zero().y.abs() > 10f32.to_radians().cos() {
+        Vec3::X
+    } else {
+        Vec3::Y
+    }
+}
+
+/// `scene` with its light turned by `deg` about `orbit_axis` (a spot light about that axis
+/// through the scene's centre).
+pub fn orbited(scene: &Scene, deg: f32) -> Scene {
+    let mut s = scene.clone();
+    let q = Quat::from_axis_angle(orbit_axis(scene), deg.to_radians());
+    s.light.kind = match scene.light.kind {
+        LightKind::Directional { direction } => LightKind::Directional {
+            direction: q * direction,
+        },
+        LightKind::Spot {
+            position,
+            direction,
+            cone_angle_deg,
+        } => {
+            let (lo, hi) = scene.bounds();
+            let centre = (lo + hi) * 0.5;
+            LightKind::Spot {
+                position: centre + q * (position - centre),
+                direction: q * direction,
+                cone_angle_deg,
+            }
+        }
+    };
+    s
+}
+
+/// Measures every method of `algos` over `frames` frames of an `orbit_deg` light orbit.
+pub fn measure(
+    ctx: &GpuContext,
+    scene: &Scene,
+    algos: &[String],
+    options: &methods::MethodOptions,
+    frames: u32,
+    orbit_deg: f32,
+    progress: &dyn Fn(&str),
+) -> Result<Vec<TemporalRecord>> {
+    if frames < 2 {
+        bail!("--frames {frames}: flicker needs at least 2 frames");
+    }
+    if !orbit_deg.is_finite() {
+        bail!("--orbit-deg {orbit_deg}: not a finite angle");
+    }
+    let gpu_scene = GpuScene::upload(ctx, scene)?;
+    let frame_scene = |f: u32| {
+        let mut s = orbited(scene, orbit_deg * f as f32 / (frames - 1) as f32);
+        s.seed = scene.seed.wrapping_add(f);
+        s
+    };
+    // The points lit in every frame, and the reference at them, frame by frame.
+    let mut lit: Option<Vec<bool>> = None;
+    let mut positions = Vec::new();
+    for f in 0..frames {
+        let s = frame_scene(f);
+        let p = ShadingPoints::find_population(ctx, &s, &gpu_scene, Population::Opaque)?;
+        let measured: std::collections::HashSet<usize> = p.measured().into_iter().collect();
+        let now: Vec<bool> = (0..p.positions.len())
+            .map(|i| measured.contains(&i))
+            .collect();
+        lit = Some(match lit {
+            None => now,
+            Some(before) => before.iter().zip(&now).map(|(a, b)| *a && *b).collect(),
+        });
+        if f == 0 {
+            positions = p.positions.clone();
+        }
+    }
+    let keep: Vec<usize> = lit
+        .unwrap_or_default()
+        .iter()
+        .enumerate()
+        .filter_map(|(i, &l)| l.then_some(i))
+        .collect();
+    if keep.is_empty() {
+        bail!(
+            "{}: no shading point is lit in every frame of the orbit",
+            scene.source.display()
+        );
+    }
+    let at: Vec<Vec3> = keep.iter().map(|&i| positions[i].unwrap()).collect();
+    let mut reference = Vec::new();
+    for f in 0..frames {
+        progress(&format!("reference, frame {}/{frames}", f + 1));
+        reference.push(Reference::new(&frame_scene(f)).visibility_many(&at));
+    }
+    let mut out = Vec::new();
+    for algo in algos {
+        let method = methods::create_for(algo, ctx, scene, &gpu_scene, options)?;
+        let pipelines = BufferPipelines::new(ctx, &gpu_scene, method.as_ref())?;
+        let mut previous: Option<Vec<Vec3>> = None;
+        let (mut change, mut ref_change, mut changes) = (0.0f64, 0.0f64, 0usize);
+        let (mut rmse_sum, mut lag_sq, mut lag_n) = (0.0f64, 0.0f64, 0usize);
+        let mut times = Vec::new();
+        for f in 0..frames {
+            progress(&format!("{algo}, frame {}/{frames}", f + 1));
+            let s = frame_scene(f);
+            let (v, ms) = shading_points::method_visibility(
+                ctx,
+                &s,
+                &gpu_scene,
+                method.as_ref(),
+                &pipelines,
+                Population::Opaque,
+            )?;
+            times.push(ms);
+            let v: Vec<Vec3> = keep.iter().map(|&i| v[i]).collect();
+            let r = &reference[f as usize];
+            let sq: f64 = v
+                .iter()
+                .zip(r)
+                .map(|(a, b)| (*a - *b).length_squared() as f64 / 3.0)
+                .sum();
+            rmse_sum += (sq / v.len() as f64).sqrt();
+            if let Some(prev) = &previous {
+                let r_prev = &reference[f as usize - 1];
+                for k in 0..v.len() {
+                    let dv = (v[k] - prev[k]).abs();
+                    let dr = (r[k] - r_prev[k]).abs();
+                    change += (dv.x + dv.y + dv.z) as f64 / 3.0;
+                    ref_change += (dr.x + dr.y + dr.z) as f64 / 3.0;
+                    changes += 1;
+                    if dr.max_element() > LAG_CHANGE {
+                        lag_sq += (v[k] - r[k]).length_squared() as f64 / 3.0;
+                        lag_n += 1;
+                    }
+                }
+            }
+            previous = Some(v);
+        }
+        times.sort_by(f64::total_cmp);
+        let n = changes.max(1) as f64;
+        out.push(TemporalRecord {
+            scene: scene.source.display().to_string(),
+            algo: method.name().to_string(),
+            history: "none".into(),
+            frames,
+            orbit_deg,
+            points: keep.len(),
+            flicker: change / n - ref_change / n,
+            reference_change: ref_change / n,
+            rmse: rmse_sum / frames as f64,
+            lag: (lag_n > 0).then(|| (lag_sq / lag_n as f64).sqrt()),
+            ms: times[times.len() / 2],
+        });
+    }
+    Ok(out)
+}
+
+/// The markdown table of `records`.
+pub fn table(records: &[TemporalRecord]) -> String {
+    let mut out = String::from(
+        "| method | history | frames | orbit (deg) | points | flicker | reference change | RMSE | lag | ms |\n\
+         |---|---|---|---|---|---|---|---|---|---|\n",
+    );
+    for r in records {
+        out.push_str(&format!(
+            "| {} | {} | {} | {} | {} | {:.4} | {:.4} | {:.4} | {} | {:.1} |\n",
+            r.algo,
+            r.history,
+            r.frames,
+            r.orbit_deg,
+            r.points,
+            r.flicker,
+            r.reference_change,
+            r.rmse,
+            r.lag.map_or_else(|| "-".into(), |e| format!("{e:.4}")),
+            r.ms
+        ));
+    }
+    out
+}
