@@ -4,7 +4,7 @@
 
 mod common;
 
-use cssm::studies::temporal::{self, TemporalRecord};
+use cssm::studies::temporal::{self, History, TemporalRecord};
 
 fn run(frames: u32, orbit_deg: f32) -> anyhow::Result<Vec<TemporalRecord>> {
     let ctx = common::context();
@@ -15,7 +15,19 @@ fn run(frames: u32, orbit_deg: f32) -> anyhow::Result<Vec<TemporalRecord>> {
         ..Default::default()
     };
     let algos = ["cssm2".to_string(), "deep".to_string()];
-    temporal::measure(&ctx, &scene, &algos, &options, frames, orbit_deg, &|_| {})
+    temporal::measure(
+        &ctx,
+        &scene,
+        &algos,
+        &options,
+        &temporal::Motion {
+            frames,
+            orbit_deg,
+            histories: &[History::None],
+            blend: 0.1,
+        },
+        &|_| {},
+    )
 }
 
 #[test]
@@ -53,4 +65,62 @@ fn too_few_frames_and_angles_that_are_not_numbers_are_refused() {
     assert!(e.contains("--frames 1") && e.contains("at least 2"), "{e}");
     let e = run(4, f32::NAN).unwrap_err().to_string();
     assert!(e.contains("--orbit-deg") && e.contains("finite"), "{e}");
+    let ctx = common::context();
+    let scene = common::load("scenes/analytic/analytic.toml");
+    for blend in [0.0, 1.5, f32::NAN] {
+        let e = temporal::measure(
+            &ctx,
+            &scene,
+            &["cssm2".to_string()],
+            &Default::default(),
+            &temporal::Motion {
+                frames: 4,
+                orbit_deg: 0.0,
+                histories: &[History::Reproject],
+                blend,
+            },
+            &|_| {},
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("--blend"), "{e}");
+    }
+}
+
+#[test]
+fn the_kits_history_lowers_a_still_lights_flicker_and_error() {
+    let ctx = common::context();
+    let mut scene = common::load("scenes/analytic/analytic.toml");
+    scene.image_size = (240, 135);
+    let options = cssm::methods::MethodOptions {
+        shadow_map_size: scene.shadow_map_size,
+        ..Default::default()
+    };
+    let r = temporal::measure(
+        &ctx,
+        &scene,
+        &["cssm2".to_string()],
+        &options,
+        &temporal::Motion {
+            frames: 16,
+            orbit_deg: 0.0,
+            histories: &[History::None, History::Reproject],
+            blend: 0.1,
+        },
+        &|_| {},
+    )
+    .unwrap();
+    let (none, history) = (&r[0], &r[1]);
+    assert_eq!(
+        (none.history, history.history),
+        (History::None, History::Reproject)
+    );
+    // An exponential average of weight 0.1 keeps about a tenth of a frame's noise per frame:
+    // issue 19's target is at most 0.3 of the flicker without history.
+    assert!(
+        history.flicker < 0.3 * none.flicker,
+        "{history:?} against {none:?}"
+    );
+    // The error falls less: most of CSSM2's is its filter's blur, which no history removes.
+    assert!(history.rmse < none.rmse, "{history:?} against {none:?}");
 }

@@ -15,6 +15,7 @@ pub fn all() -> Vec<Mirror> {
         crate::receivers::view::mirrors(),
         crate::receivers::fog::mirrors(),
         crate::receivers::probe::mirrors(),
+        crate::receivers::temporal_history::mirrors(),
     ]
     .concat()
 }

@@ -5,13 +5,14 @@ use std::path::PathBuf;
 use anyhow::Result;
 
 use super::options::{self, AlgosArgs, SceneArgs};
-use crate::studies::temporal;
+use crate::studies::temporal::{self, History};
 
 /// Render frames while the light turns about the world's up axis (a light near vertical about
 /// x), a new seed each frame, and
 /// report per method, against the reference of each frame: flicker (temporal noise, net of the
 /// reference's own change), RMSE, lag (error where the reference changed) and frame time.
-/// Each frame stands alone (history `none`; a temporal filter is not built yet).
+/// Histories: `none` (each frame alone) and `reproject` (the kit's temporal accumulation,
+/// wgsl/temporal_visibility.wgsl), over the same frames.
 #[derive(clap::Args)]
 pub struct Args {
     /// A scene file (.toml) or a bare .obj.
@@ -26,7 +27,13 @@ pub struct Args {
     /// Degrees the light turns over the frames (0: a still light, only the seed changes).
     #[arg(long, default_value_t = 10.0, allow_negative_numbers = true)]
     pub orbit_deg: f32,
-    /// Print one JSON record per method instead of the table.
+    /// Comma-separated histories.
+    #[arg(long, value_enum, value_delimiter = ',', default_values_t = [History::None, History::Reproject])]
+    pub history: Vec<History>,
+    /// `reproject`: the current frame's weight in the exponential blend, in (0, 1].
+    #[arg(long, default_value_t = 0.1)]
+    pub blend: f32,
+    /// Print one JSON record per method and history instead of the table.
     #[arg(long)]
     pub json: bool,
 }
@@ -38,8 +45,12 @@ pub fn run(args: Args) -> Result<()> {
         &scene,
         &args.algos.algos,
         &method_options,
-        args.frames,
-        args.orbit_deg,
+        &temporal::Motion {
+            frames: args.frames,
+            orbit_deg: args.orbit_deg,
+            histories: &args.history,
+            blend: args.blend,
+        },
         &|what| eprintln!("cssm: temporal: {what}"),
     )?;
     if args.json {

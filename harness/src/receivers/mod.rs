@@ -12,6 +12,7 @@ pub mod particles;
 pub mod pipeline;
 pub mod probe;
 pub mod shading_points;
+pub mod temporal_history;
 pub mod view;
 
 use camera_receiver::{BuiltReceiver, CameraSetup};

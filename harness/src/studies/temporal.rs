@@ -8,8 +8,10 @@
 //!   `LAG_CHANGE` (a history would show ghosting there);
 //! - `ms`: the median frame time (shadow passes and the lookup).
 //!
-//! The points are those lit in every frame (the camera does not move). Only the history `none`
-//! (each frame on its own) is measured: the temporal module of issue 19 is not built yet.
+//! The points are those lit in every frame (the camera does not move). Histories: `none` (each
+//! frame on its own) and `reproject`, the kit's temporal accumulation
+//! (wgsl/temporal_visibility.wgsl: reprojection by world position, depth rejection, 3x3
+//! neighbourhood clamp, exponential blend of weight `blend`), both over the same frames.
 
 use anyhow::{bail, Result};
 use glam::{Quat, Vec3};
@@ -18,8 +20,19 @@ use crate::gpu::scene::GpuScene;
 use crate::gpu::GpuContext;
 use crate::methods;
 use crate::receivers::shading_points::{self, BufferPipelines, Population, ShadingPoints};
+use crate::receivers::temporal_history::TemporalHistory;
 use crate::reference::Reference;
 use crate::scene::{LightKind, Scene};
+
+/// How a frame's visibility is used.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum History {
+    /// Each frame on its own.
+    None,
+    /// Accumulated by wgsl/temporal_visibility.wgsl.
+    Reproject,
+}
 
 /// A reference change above this (per channel) marks a point and frame for `lag`.
 pub const LAG_CHANGE: f32 = 0.05;
@@ -29,8 +42,7 @@ pub const LAG_CHANGE: f32 = 0.05;
 pub struct TemporalRecord {
     pub scene: String,
     pub algo: String,
-    /// `none`: each frame on its own.
-    pub history: String,
+    pub history: History,
     pub frames: u32,
     pub orbit_deg: f32,
     /// Points lit in every frame.
@@ -83,16 +95,34 @@ pub fn orbited(scene: &Scene, deg: f32) -> Scene {
     s
 }
 
-/// Measures every method of `algos` over `frames` frames of an `orbit_deg` light orbit.
+/// What `measure` runs.
+pub struct Motion<'a> {
+    pub frames: u32,
+    /// Degrees the light turns over the frames.
+    pub orbit_deg: f32,
+    pub histories: &'a [History],
+    /// `reproject`: the current frame's weight.
+    pub blend: f32,
+}
+
+/// Measures every method of `algos` over the frames of `motion`.
 pub fn measure(
     ctx: &GpuContext,
     scene: &Scene,
     algos: &[String],
     options: &methods::MethodOptions,
-    frames: u32,
-    orbit_deg: f32,
+    motion: &Motion<'_>,
     progress: &dyn Fn(&str),
 ) -> Result<Vec<TemporalRecord>> {
+    let Motion {
+        frames,
+        orbit_deg,
+        histories,
+        blend,
+    } = *motion;
+    if !(blend > 0.0 && blend <= 1.0) {
+        bail!("--blend {blend}: the current frame's weight must be in (0, 1]");
+    }
     if frames < 2 {
         bail!("--frames {frames}: flicker needs at least 2 frames");
     }
@@ -141,13 +171,14 @@ pub fn measure(
         progress(&format!("reference, frame {}/{frames}", f + 1));
         reference.push(Reference::new(&frame_scene(f)).visibility_many(&at));
     }
+    let clip = scene.clip_from_world();
+    let (width, height) = scene.image_size;
     let mut out = Vec::new();
     for algo in algos {
         let method = methods::create_for(algo, ctx, scene, &gpu_scene, options)?;
         let pipelines = BufferPipelines::new(ctx, &gpu_scene, method.as_ref())?;
-        let mut previous: Option<Vec<Vec3>> = None;
-        let (mut change, mut ref_change, mut changes) = (0.0f64, 0.0f64, 0usize);
-        let (mut rmse_sum, mut lag_sq, mut lag_n) = (0.0f64, 0.0f64, 0usize);
+        let history = TemporalHistory::new(ctx, width, height, &positions)?;
+        let mut runs: Vec<Run> = histories.iter().map(|&h| Run::new(h)).collect();
         let mut times = Vec::new();
         for f in 0..frames {
             progress(&format!("{algo}, frame {}/{frames}", f + 1));
@@ -161,45 +192,31 @@ pub fn measure(
                 Population::Opaque,
             )?;
             times.push(ms);
-            let v: Vec<Vec3> = keep.iter().map(|&i| v[i]).collect();
-            let r = &reference[f as usize];
-            let sq: f64 = v
-                .iter()
-                .zip(r)
-                .map(|(a, b)| (*a - *b).length_squared() as f64 / 3.0)
-                .sum();
-            rmse_sum += (sq / v.len() as f64).sqrt();
-            if let Some(prev) = &previous {
-                let r_prev = &reference[f as usize - 1];
-                for k in 0..v.len() {
-                    let dv = (v[k] - prev[k]).abs();
-                    let dr = (r[k] - r_prev[k]).abs();
-                    change += (dv.x + dv.y + dv.z) as f64 / 3.0;
-                    ref_change += (dr.x + dr.y + dr.z) as f64 / 3.0;
-                    changes += 1;
-                    if dr.max_element() > LAG_CHANGE {
-                        lag_sq += (v[k] - r[k]).length_squared() as f64 / 3.0;
-                        lag_n += 1;
-                    }
-                }
+            let filtered = if histories.contains(&History::Reproject) {
+                Some(history.accumulate(ctx, &v, clip, clip, blend)?)
+            } else {
+                None
+            };
+            for run in &mut runs {
+                let frame = match run.history {
+                    History::None => &v,
+                    History::Reproject => filtered.as_ref().unwrap(),
+                };
+                let at: Vec<Vec3> = keep.iter().map(|&i| frame[i]).collect();
+                run.add(&at, &reference, f as usize);
             }
-            previous = Some(v);
         }
         times.sort_by(f64::total_cmp);
-        let n = changes.max(1) as f64;
-        out.push(TemporalRecord {
-            scene: scene.source.display().to_string(),
-            algo: method.name().to_string(),
-            history: "none".into(),
-            frames,
-            orbit_deg,
-            points: keep.len(),
-            flicker: change / n - ref_change / n,
-            reference_change: ref_change / n,
-            rmse: rmse_sum / frames as f64,
-            lag: (lag_n > 0).then(|| (lag_sq / lag_n as f64).sqrt()),
-            ms: times[times.len() / 2],
-        });
+        for run in runs {
+            out.push(run.record(
+                scene,
+                method.name(),
+                frames,
+                orbit_deg,
+                keep.len(),
+                times[times.len() / 2],
+            ));
+        }
     }
     Ok(out)
 }
@@ -212,7 +229,7 @@ pub fn table(records: &[TemporalRecord]) -> String {
     );
     for r in records {
         out.push_str(&format!(
-            "| {} | {} | {} | {} | {} | {:.4} | {:.4} | {:.4} | {} | {:.1} |\n",
+            "| {} | {:?} | {} | {} | {} | {:.4} | {:.4} | {:.4} | {} | {:.1} |\n",
             r.algo,
             r.history,
             r.frames,
@@ -226,4 +243,85 @@ pub fn table(records: &[TemporalRecord]) -> String {
         ));
     }
     out
+}
+
+/// One history's sums over the frames of one method.
+struct Run {
+    history: History,
+    previous: Option<Vec<Vec3>>,
+    change: f64,
+    reference_change: f64,
+    changes: usize,
+    rmse_sum: f64,
+    frames: usize,
+    lag_sq: f64,
+    lag_n: usize,
+}
+
+impl Run {
+    fn new(history: History) -> Self {
+        Self {
+            history,
+            previous: None,
+            change: 0.0,
+            reference_change: 0.0,
+            changes: 0,
+            rmse_sum: 0.0,
+            frames: 0,
+            lag_sq: 0.0,
+            lag_n: 0,
+        }
+    }
+
+    /// Frame `f`'s visibility `v` at the kept points, against `reference[f]`.
+    fn add(&mut self, v: &[Vec3], reference: &[Vec<Vec3>], f: usize) {
+        let r = &reference[f];
+        let sq: f64 = v
+            .iter()
+            .zip(r)
+            .map(|(a, b)| (*a - *b).length_squared() as f64 / 3.0)
+            .sum();
+        self.rmse_sum += (sq / v.len() as f64).sqrt();
+        self.frames += 1;
+        if let Some(prev) = &self.previous {
+            let r_prev = &reference[f - 1];
+            for k in 0..v.len() {
+                let dv = (v[k] - prev[k]).abs();
+                let dr = (r[k] - r_prev[k]).abs();
+                self.change += (dv.x + dv.y + dv.z) as f64 / 3.0;
+                self.reference_change += (dr.x + dr.y + dr.z) as f64 / 3.0;
+                self.changes += 1;
+                if dr.max_element() > LAG_CHANGE {
+                    self.lag_sq += (v[k] - r[k]).length_squared() as f64 / 3.0;
+                    self.lag_n += 1;
+                }
+            }
+        }
+        self.previous = Some(v.to_vec());
+    }
+
+    fn record(
+        self,
+        scene: &Scene,
+        algo: &str,
+        frames: u32,
+        orbit_deg: f32,
+        points: usize,
+        ms: f64,
+    ) -> TemporalRecord {
+        let n = self.changes.max(1) as f64;
+        TemporalRecord {
+            scene: scene.source.display().to_string(),
+            algo: algo.to_string(),
+            history: self.history,
+            frames,
+            orbit_deg,
+            points,
+            flicker: self.change / n - self.reference_change / n,
+            reference_change: self.reference_change / n,
+            rmse: self.rmse_sum / self.frames.max(1) as f64,
+            lag: (self.lag_n > 0).then(|| (self.lag_sq / self.lag_n as f64).sqrt()),
+            ms,
+        }
+    }
 }
