@@ -86,3 +86,32 @@ pub fn uniform_buffer(ctx: &GpuContext, label: &str, bytes: &[u8]) -> wgpu::Buff
             usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
         })
 }
+
+/// A 2-D texture of one mip level, `width` x `height` x `layers`, `samples` per texel; wgpu
+/// errors name `label`.
+pub fn texture_2d(
+    ctx: &GpuContext,
+    label: &str,
+    (width, height): (u32, u32),
+    layers: u32,
+    samples: u32,
+    format: wgpu::TextureFormat,
+    usage: wgpu::TextureUsages,
+) -> anyhow::Result<wgpu::Texture> {
+    ctx.checked(label, || {
+        ctx.device.create_texture(&wgpu::TextureDescriptor {
+            label: Some(label),
+            size: wgpu::Extent3d {
+                width,
+                height,
+                depth_or_array_layers: layers,
+            },
+            mip_level_count: 1,
+            sample_count: samples,
+            dimension: wgpu::TextureDimension::D2,
+            format,
+            usage,
+            view_formats: &[],
+        })
+    })
+}

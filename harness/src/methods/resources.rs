@@ -31,22 +31,7 @@ pub fn shadow_texture(
     format: wgpu::TextureFormat,
     usage: wgpu::TextureUsages,
 ) -> Result<wgpu::Texture> {
-    ctx.checked(label, || {
-        ctx.device.create_texture(&wgpu::TextureDescriptor {
-            label: Some(label),
-            size: wgpu::Extent3d {
-                width: size,
-                height: size,
-                depth_or_array_layers: layers,
-            },
-            mip_level_count: 1,
-            sample_count: samples,
-            dimension: wgpu::TextureDimension::D2,
-            format,
-            usage,
-            view_formats: &[],
-        })
-    })
+    crate::gpu::resources::texture_2d(ctx, label, (size, size), layers, samples, format, usage)
 }
 
 /// Bilinear, clamp to edge: the colour maps of Gos04 / Fil09.

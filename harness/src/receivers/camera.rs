@@ -180,18 +180,7 @@ pub fn render_with(
     };
     use wgpu::TextureUsages as U;
     let texture = |label: &str, format, usage| {
-        ctx.checked(label, || {
-            ctx.device.create_texture(&wgpu::TextureDescriptor {
-                label: Some(label),
-                size: extent,
-                mip_level_count: 1,
-                sample_count: 1,
-                dimension: wgpu::TextureDimension::D2,
-                format,
-                usage,
-                view_formats: &[],
-            })
-        })
+        resources::texture_2d(ctx, label, (width, height), 1, 1, format, usage)
     };
     let target = texture("camera HDR", HDR_FORMAT, U::RENDER_ATTACHMENT | U::COPY_SRC)?;
     let depth = texture(

@@ -202,23 +202,9 @@ fn target(
     label: &str,
     format: wgpu::TextureFormat,
 ) -> Result<wgpu::Texture> {
-    let (width, height) = scene.image_size;
-    ctx.checked(label, || {
-        ctx.device.create_texture(&wgpu::TextureDescriptor {
-            label: Some(label),
-            size: wgpu::Extent3d {
-                width,
-                height,
-                depth_or_array_layers: 1,
-            },
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format,
-            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
-            view_formats: &[],
-        })
-    })
+    use wgpu::TextureUsages as U;
+    let usage = U::RENDER_ATTACHMENT | U::COPY_SRC;
+    resources::texture_2d(ctx, label, scene.image_size, 1, 1, format, usage)
 }
 
 /// One pass of the buffers: which pipelines, the population, the visibility group it reads,

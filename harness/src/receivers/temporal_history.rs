@@ -55,26 +55,11 @@ pub struct TemporalHistory {
 fn texture(
     ctx: &GpuContext,
     label: &str,
-    (width, height): (u32, u32),
+    size: (u32, u32),
     format: wgpu::TextureFormat,
     usage: wgpu::TextureUsages,
 ) -> Result<wgpu::Texture> {
-    ctx.checked(label, || {
-        ctx.device.create_texture(&wgpu::TextureDescriptor {
-            label: Some(label),
-            size: wgpu::Extent3d {
-                width,
-                height,
-                depth_or_array_layers: 1,
-            },
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format,
-            usage,
-            view_formats: &[],
-        })
-    })
+    resources::texture_2d(ctx, label, size, 1, 1, format, usage)
 }
 
 fn write_rgba32(ctx: &GpuContext, texture: &wgpu::Texture, width: u32, texels: &[[f32; 4]]) {
