@@ -8,8 +8,8 @@
 // at /wesl/ (DIR: out/wesl by default) and the wesl-js linker at /node_modules/wesl/dist/ (the
 // only part of node_modules served).
 import { createServer } from 'node:http';
-import { readFile, stat } from 'node:fs/promises';
-import { extname, join, normalize, resolve } from 'node:path';
+import { readFile, realpath, stat } from 'node:fs/promises';
+import { extname, join, resolve, sep } from 'node:path';
 import { fileURLToPath } from 'node:url';
 
 const root = resolve(fileURLToPath(new URL('..', import.meta.url)));
@@ -27,25 +27,61 @@ const types = {
 
 const linker = join(root, 'node_modules', 'wesl', 'dist');
 
-/** The file a request path names, or null where it is outside what is served. */
-function resolvePath(path, wesl) {
-  if (path.startsWith('/wesl/')) {
-    const file = normalize(join(wesl, path.slice('/wesl/'.length)));
-    return file.startsWith(wesl + '/') ? file : null;
+/** Longest request path served (a longer one is refused before it reaches the file system). */
+const MAX_PATH = 1024;
+
+/** Whether `file` is `dir` or inside it (a separator after the prefix: `/repo-secret` is not in
+ * `/repo`). */
+function inside(file, dir) {
+  return file === dir || file.startsWith(dir.endsWith(sep) ? dir : dir + sep);
+}
+
+/** The segments of a request's raw pathname, or null where it is not a plain path: encoded
+ * separators (`%2f`, `%5c`), backslashes, NUL or other control characters, `.` or `..`
+ * segments, malformed escapes, or more than MAX_PATH characters. The URL parser resolves dot
+ * segments before decoding, so they are checked again on the decoded segments. */
+function segments(rawPath) {
+  if (rawPath.length > MAX_PATH || /%(2f|5c|00)/i.test(rawPath) || rawPath.includes('\\')) return null;
+  let parts;
+  try {
+    parts = rawPath.split('/').filter((p) => p !== '').map(decodeURIComponent);
+  } catch {
+    return null;
   }
-  const file = normalize(join(root, path));
-  if (file.startsWith(linker + '/')) return file;
-  if (!file.startsWith(root) || file.split(/[\\/]/).some((p) => p === 'node_modules' || p === 'target' || p.startsWith('.'))) return null;
-  return file;
+  if (parts.some((p) => p === '.' || p === '..' || /[\x00-\x1f\\/]/.test(p))) return null;
+  return parts;
+}
+
+/** The file a request path names, or null where it is outside what is served: the repository
+ * without node_modules (but the wesl-js linker), target or dot folders, and the WESL package at
+ * /wesl/. Symbolic links are followed and the target checked again (see `serve`). */
+function resolvePath(parts, wesl) {
+  if (parts[0] === 'wesl') {
+    const file = join(wesl, ...parts.slice(1));
+    return inside(file, wesl) && file !== wesl ? { file, within: wesl } : null;
+  }
+  const file = join(root, ...parts);
+  if (inside(file, linker)) return { file, within: linker };
+  if (!inside(file, root) || parts.some((p) => p === 'node_modules' || p === 'target' || p.startsWith('.'))) return null;
+  return { file, within: root };
 }
 
 export function serve(port = 0, { wesl = join(root, 'out', 'wesl') } = {}) {
   const weslDir = resolve(wesl);
   const server = createServer(async (req, res) => {
     try {
-      const path = decodeURIComponent(new URL(req.url, 'http://x').pathname);
-      const file = resolvePath(path, weslDir);
-      if (!file) {
+      // The raw path, before the URL parser resolves `..` or decodes anything.
+      const raw = (req.url ?? '').split(/[?#]/)[0];
+      const parts = raw.startsWith('/') ? segments(raw) : null;
+      const target = parts && resolvePath(parts, weslDir);
+      if (!target) {
+        res.writeHead(403).end('forbidden');
+        return;
+      }
+      // A symbolic link may lead out of the served folder: check where it really is.
+      const file = await realpath(target.file);
+      const within = await realpath(target.within).catch(() => target.within);
+      if (!inside(file, within)) {
         res.writeHead(403).end('forbidden');
         return;
       }

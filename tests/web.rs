@@ -51,3 +51,23 @@ fn the_web_example_runs_in_headless_chromium() {
     );
     assert!(stdout.contains("every check passed"), "{stdout}");
 }
+
+/// The page's server (scripts/serve_web.mjs) against hostile paths (tests/web/serve_paths.mjs):
+/// encoded slashes and backslashes, dot segments, NUL, a symbolic link leading out, a sibling
+/// folder whose name starts with the repository's, very long paths: 403 or 404, never a byte
+/// from outside what it serves. Needs only node.
+#[test]
+fn the_page_server_serves_nothing_outside_what_it_should() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let output = Command::new("node")
+        .arg(root.join("tests/web/serve_paths.mjs"))
+        .current_dir(root)
+        .output()
+        .expect("node runs (the README's fresh machine has it)");
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(
+        output.status.success() && stdout.contains("hostile paths refused"),
+        "the page server leaked or misanswered:\n{stdout}{stderr}"
+    );
+}
