@@ -57,3 +57,40 @@ fn a_deep_stack_of_sheets_gets_cssm2_for_its_long_lists() {
     assert_eq!(c.chosen, "cssm2", "{c:?}");
     assert!(c.reason.contains("per covered texel"), "{}", c.reason);
 }
+
+/// Cut-outs are opaque casters under the per-material plan: a scene of opaque and cut-out
+/// casters only needs no stochastic map, and the atlas's leaves stay out of the deep map's lists.
+#[test]
+fn cut_outs_alone_get_williams_and_do_not_count_as_fragments() {
+    let mut scene = common::load("scenes/atlas/atlas.toml");
+    let c = choose(&scene, None);
+    assert_eq!(c.chosen, "deep", "{c:?}");
+    // Without its water and glass, the atlas has only opaque and cut-out casters.
+    let stochastic: Vec<usize> = (0..scene.materials.len())
+        .filter(|&i| {
+            scene.materials[i].caster_class() == cssm::scene::caster_class::CasterClass::Stochastic
+        })
+        .collect();
+    scene.meshes.retain(|m| !stochastic.contains(&m.material));
+    let c = choose(&scene, None);
+    assert_eq!(c.chosen, "wil78", "{c:?}");
+    assert!(c.reason.contains("cut-out"), "{}", c.reason);
+}
+
+/// Auto's choice on every committed sample scene, as docs/results.md's Table 1 reports it.
+#[test]
+fn auto_chooses_as_documented_on_every_sample_scene() {
+    for (path, expected) in [
+        ("scenes/analytic/analytic.toml", "deep"),
+        ("scenes/atlas/atlas.toml", "deep"),
+        ("scenes/bottles/bottles.toml", "deep"),
+        ("scenes/bottles_opaque.toml", "wil78"),
+        ("scenes/building/building.toml", "deep"),
+        ("scenes/hall/hall.toml", "deep"),
+        ("scenes/scarf_gel/scarf_gel.toml", "deep"),
+        ("scenes/smoke_pipes/smoke_pipes.toml", "cssm2"),
+    ] {
+        let c = choose(&common::load(path), None);
+        assert_eq!(c.chosen, expected, "{path}: {c:?}");
+    }
+}

@@ -35,12 +35,13 @@ fn kit_has_the_modules_the_issues_name() {
             "{required} is missing; kit has {names:?}"
         );
     }
-    // wgsl/ is exactly what engines copy: the harness's own modules live in harness/wgsl/.
+    // wgsl/ is exactly what engines copy, the kit's VERSION with it: the harness's own modules
+    // live in harness/wgsl/.
     let kit_dir = validate::repo_root().join("wgsl");
     for entry in std::fs::read_dir(&kit_dir).unwrap() {
         let path = entry.unwrap().path();
         assert!(
-            path.extension().is_some_and(|e| e == "wgsl"),
+            path.extension().is_some_and(|e| e == "wgsl") || path.ends_with("VERSION"),
             "wgsl/ holds only kit modules, found {}",
             path.display()
         );

@@ -232,7 +232,10 @@ fn map_kd_alpha_is_coverage_only_when_it_varies_and_there_is_no_map_d() {
         image::ColorType::Rgba8,
         &[200, 30, 30, 255].repeat(4),
     );
-    let (_, scene) = card("kd_alpha", "map_Kd leaf.png", "");
+    // The columns are binary, a cut-out; finer than the map, their coverage is partial, which the
+    // stochastic class keeps (a level-0 alpha test point-samples them: docs/materials.md).
+    let stochastic = "[materials.card]\nclass = \"stochastic\"\n";
+    let (_, scene) = card("kd_alpha", "map_Kd leaf.png", stochastic);
     let m = material(&scene, "card");
     assert_eq!(m.class(), MaterialClass::Coverage);
     assert!(m.albedo_map.is_some());
@@ -344,7 +347,12 @@ fn coverage_mipmaps_keep_the_mean_so_distant_foliage_keeps_its_shadow() {
     // shadow pass samples small mips, and the shadow is still the mean coverage.
     let d = dir("needles");
     png(&d, "needles.png", w, h, image::ColorType::L8, &needles);
-    let (_, scene) = card("needles", "map_d needles.png", "");
+    // Through the stochastic pass: the cut-out path's level-0 test would point-sample the lines.
+    let (_, scene) = card(
+        "needles",
+        "map_d needles.png",
+        "[materials.card]\nclass = \"stochastic\"\n",
+    );
     assert_shadow(&scene, Vec3::splat(0.75), "minified needles");
 }
 
@@ -398,7 +406,8 @@ fn the_load_summary_counts_materials_by_class() {
     let line = cssm::scene::materials::summary(&scene.materials);
     // floor, card, and the default material of faces without usemtl.
     assert_eq!(
-        line, "3 materials: 2 opaque, 1 coverage + transmissive; 0 texture(s), 0.0 MiB with mips",
+        line,
+        "3 materials: 2 opaque, 1 coverage + transmissive; casters: 2 opaque, 1 stochastic (card); 0 texture(s), 0.0 MiB with mips",
         "{line}"
     );
 }

@@ -1,7 +1,9 @@
-//! The planner's shortcuts change no pixel: for each sample scene, the planned pipeline (skipped
-//! passes, culled casters, the single camera pass, direct depth-to-colour) gives the same image as
-//! the full one (`--no-plan`) for the same seed; a scene without translucent casters takes the
-//! Williams path and gives Williams's image; frustum culling drops what lies outside the light.
+//! The planner's shortcuts change no pixel: for each sample scene without cut-outs, the planned
+//! pipeline (skipped passes, culled casters, the single camera pass, direct depth-to-colour)
+//! gives the same image as the full one (`--no-plan`) for the same seed; a scene without
+//! translucent casters takes the Williams path and gives Williams's image; frustum culling drops
+//! what lies outside the light. Cut-outs (the per-material plan) change the image within noise
+//! only: tests/caster_classes.rs.
 
 mod common;
 
@@ -44,7 +46,14 @@ fn planned_and_full_pipelines_give_identical_images_on_every_sample_scene() {
         "scenes/hall/hall_fog.toml",
         "scenes/smoke_pipes/smoke_pipes.toml",
     ] {
-        let scene = small(path);
+        let mut scene = small(path);
+        // The scarf's threads are a cut-out: through the translucent pass as in the full
+        // pipeline, the shortcuts alone must change no pixel.
+        for m in &mut scene.materials {
+            if m.caster_class() == cssm::scene::caster_class::CasterClass::Cutout {
+                m.forced_class = Some(cssm::scene::caster_class::CasterClass::Stochastic);
+            }
+        }
         let (planned, passes) = render(&scene, "cssm2", true, Cssm2Copy::Direct);
         let (full, full_passes) = render(&scene, "cssm2", false, Cssm2Copy::Direct);
         assert!(

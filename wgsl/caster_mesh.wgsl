@@ -39,10 +39,27 @@ fn vs_caster_mesh_position(@location(0) position: vec3f) -> @builtin(position) v
     return shadow_caster_clip(shadow_pass, world.xyz / world.w);
 }
 
+fn caster_coverage_uv(in: CasterVaryings) -> vec2f {
+    return in.uv * caster_material.coverage_transform.xy + caster_material.coverage_transform.zw;
+}
+
 fn caster_translucency(in: CasterVaryings) -> CasterSample {
-    let uv = in.uv * caster_material.coverage_transform.xy + caster_material.coverage_transform.zw;
-    let coverage = caster_material.alpha * textureSample(alpha_map, material_sampler, uv).r;
+    let coverage = caster_material.alpha * textureSample(alpha_map, material_sampler, caster_coverage_uv(in)).r;
     return CasterSample(caster_material.transmission, coverage);
+}
+
+// log2 of the coverage texture's texels per shadow-map texel (the mip level the sampler reads,
+// before clamping): <= 0 where the map is finer than the texture. Screen derivatives: call in
+// uniform control flow.
+fn caster_coverage_lod(in: CasterVaryings) -> f32 {
+    let texels = caster_coverage_uv(in) * vec2f(textureDimensions(alpha_map));
+    let footprint = max(length(dpdx(texels)), length(dpdy(texels)));
+    return log2(max(footprint, 1e-8));
+}
+
+// Coverage at one mip level (cutout_depth.wgsl tests level 0): valid in any control flow.
+fn caster_coverage_at_level(in: CasterVaryings, level: f32) -> f32 {
+    return caster_material.alpha * textureSampleLevel(alpha_map, material_sampler, caster_coverage_uv(in), level).r;
 }
 
 fn caster_depth(in: CasterVaryings) -> f32 {

@@ -39,15 +39,14 @@ fn cssm2_surface_key(world_position: vec3f) -> vec3u {
     return bitcast<vec3u>(vec3i(vec2i(round(n.xy * 256.0)), i32(clamp(round(offset * 1024.0), -2e9, 2e9))));
 }
 
-@fragment
-fn fs_cssm2_translucent(in: CasterVaryings) -> @location(0) vec4f {
+// Steps 7-8 for one fragment: its colour, or vec4f(1.0) for a hole (coverage 0: it
+// lets everything through, which MIN blending ignores; callers discard it to save the blend).
+fn cssm2_translucent_color(in: CasterVaryings) -> vec4f {
     let caster = caster_translucency(in);
     // Derivatives before anything branches (uniform control flow).
     let surface = cssm2_surface_key(in.world_position);
-    // A hole lets everything through: it would write 1 in every channel, which MIN blending
-    // ignores, so skipping it changes nothing (and saves the hash and the blend).
     if (caster.coverage <= 0.0) {
-        discard;
+        return vec4f(1.0);
     }
     let rho = cssm_rho(caster.coverage, caster.transmission);
     var xi = cssm_xi(in.world_position, shadow_pass.seed);
@@ -59,4 +58,13 @@ fn fs_cssm2_translucent(in: CasterVaryings) -> @location(0) vec4f {
     let transmitted = select(vec3f(0.0), vec3f(1.0), xi >= rho);
     let z = caster_depth(in);
     return vec4f(max(vec3f(z), transmitted), z);
+}
+
+@fragment
+fn fs_cssm2_translucent(in: CasterVaryings) -> @location(0) vec4f {
+    let color = cssm2_translucent_color(in);
+    if (all(color == vec4f(1.0))) {
+        discard;
+    }
+    return color;
 }

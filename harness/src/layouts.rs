@@ -11,6 +11,7 @@ pub fn all() -> Vec<Mirror> {
         crate::methods::casters::mirrors(),
         crate::methods::cssm1::mirrors(),
         crate::methods::cssm2::mirrors(),
+        crate::methods::cssm2::tiles::mirrors(),
         crate::gpu::scene::mirrors(),
         crate::receivers::view::mirrors(),
         crate::receivers::fog::mirrors(),

@@ -9,7 +9,7 @@ use clap::Args;
 
 use crate::gpu::GpuContext;
 use crate::methods::{
-    self, ColorFormat, Cssm2Copy, Cssm2Filter, JitterReading, MethodOptions, XiMode,
+    self, ColorFormat, Cssm2Copy, Cssm2Filter, CutoutTest, JitterReading, MethodOptions, XiMode,
 };
 use crate::scene::{self, FogMethod, ParticleLighting};
 
@@ -144,6 +144,18 @@ pub struct SceneArgs {
     /// device's storage-binding limit); a scene whose translucent fragments need more gets CSSM2.
     #[arg(long, value_name = "MIB", value_parser = clap::value_parser!(u64).range(1..))]
     pub memory_budget: Option<u64>,
+    /// Cut-out casters' alpha test (binary coverage where sampled, drawn in the opaque pass):
+    /// `level0` of the coverage texture against 0.5 (the default: no noise, the lowest error
+    /// measured; regular patterns finer than the map alias), the sampler's `mip` level against
+    /// 0.5 (leaves vanish at distance), `hashed` (the mip's coverage against a hash: unbiased,
+    /// noisy), or by `footprint` (level 0 where the map is as fine as the texture, hashed where
+    /// it is coarser); docs/materials.md.
+    #[arg(long, value_enum, default_value_t = CutoutTest::Level0)]
+    pub cutout_test: CutoutTest,
+    /// CSSM2's lookups that skip: tiles of this many texels per side that no stochastic caster
+    /// reaches take 9-tap PCF of the opaque depth (32, 64 or 128; 0: always 13 taps).
+    #[arg(long, value_name = "TEXELS", default_value_t = crate::methods::options::DEFAULT_TILE_TEXELS)]
+    pub tiles: u32,
 }
 
 impl SceneArgs {
@@ -210,6 +222,8 @@ impl SceneArgs {
             jitter: self.jitter,
             memory_budget: self.memory_budget.map(|mib| mib * 1024 * 1024),
             plan: !self.no_plan,
+            cutout_test: self.cutout_test,
+            tile_texels: self.tiles,
         })
     }
 }

@@ -2,6 +2,7 @@
 //! deterministically, so the small ones are committed under scenes/ (a test regenerates them and
 //! compares) and the large one (the million-triangle game scene) is generated on demand.
 
+pub mod atlas;
 pub mod bottles;
 pub mod building;
 pub mod game;
@@ -53,6 +54,12 @@ pub const GENERATORS: &[Generator] = &[
         about: "Figure 6: white, orange (transmissive) and cyan pipes in particle smoke that casts and receives",
         committed: true,
         write: smoke_pipes::write,
+    },
+    Generator {
+        name: "atlas",
+        about: "Game-style content: a block world on one texture atlas (cut-out leaves and fences, water, stained glass)",
+        committed: true,
+        write: atlas::write,
     },
     Generator {
         name: "game",

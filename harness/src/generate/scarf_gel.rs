@@ -93,4 +93,9 @@ normal = [0.0, 1.0, 0.0]
 name = "gel's shadow (red)"
 point = [0.525, 0.0, -0.175]
 normal = [0.0, 1.0, 0.0]
+
+# The weave's texels are 0 or 1, but its threads are finer than the shadow map's texels: the
+# partial coverage the figure is about, not a cut-out to alpha-test (docs/materials.md).
+[materials."scarf"]
+class = "stochastic"
 "#;

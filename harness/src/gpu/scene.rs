@@ -2,6 +2,7 @@
 //! translucent meshes and one material bind group per material, plus one instance buffer and bind
 //! group per particle system. Every method and the camera pass draw from this same upload.
 
+use crate::scene::caster_class::CasterClass;
 use anyhow::Result;
 use glam::Vec3;
 use wgpu::util::DeviceExt as _;
@@ -21,7 +22,11 @@ pub struct Draw {
     pub index_count: u32,
     pub base_vertex: i32,
     pub material: usize,
+    /// Lets light through where sampled (the camera's translucent receivers): any class but
+    /// opaque.
     pub translucent: bool,
+    /// Which shadow pass casts it under the plan (scene/caster_class.rs).
+    pub caster: CasterClass,
     pub centroid: Vec3,
     /// Axis-aligned bounds of the mesh (for culling against the light's frustum).
     pub bounds: (Vec3, Vec3),
@@ -210,7 +215,8 @@ impl GpuScene {
                 index_count: mesh.indices.len() as u32,
                 base_vertex: vertices.len() as i32,
                 material: mesh.material,
-                translucent: scene.materials[mesh.material].is_translucent(),
+                translucent: scene.materials[mesh.material].caster_class() != CasterClass::Opaque,
+                caster: scene.materials[mesh.material].caster_class(),
                 centroid,
             });
             vertices.extend_from_slice(&mesh.vertices);
@@ -363,21 +369,38 @@ impl GpuScene {
         )
     }
 
+    /// Opaque surfaces (the camera's opaque receivers).
     pub fn opaque(&self) -> impl Iterator<Item = &Draw> {
         self.draws.iter().filter(|d| !d.translucent)
     }
 
+    /// Surfaces that let light through (the camera's translucent receivers).
     pub fn translucent(&self) -> impl Iterator<Item = &Draw> {
         self.draws.iter().filter(|d| d.translucent)
     }
 
-    pub fn has_opaque(&self) -> bool {
-        self.opaque().next().is_some()
+    /// The mesh draws a shadow pass casts as `class`: the per-material plan, or with `plan`
+    /// false the full pipeline (cut-outs go through the translucent passes as stochastic).
+    pub fn casters(&self, class: CasterClass, plan: bool) -> impl Iterator<Item = &Draw> {
+        self.draws.iter().filter(move |d| {
+            let cast = match d.caster {
+                CasterClass::Cutout if !plan => CasterClass::Stochastic,
+                c => c,
+            };
+            cast == class
+        })
     }
 
-    /// Translucent meshes or any particles: casters that the stochastic passes draw.
-    pub fn has_translucent(&self) -> bool {
-        self.translucent().next().is_some() || !self.particles.is_empty()
+    /// Casters of the opaque pass under the plan (opaque and cut-out meshes).
+    pub fn has_opaque(&self) -> bool {
+        self.draws
+            .iter()
+            .any(|d| d.caster != CasterClass::Stochastic)
+    }
+
+    /// Stochastic meshes under the plan, or any particles: casters the stochastic passes draw.
+    pub fn has_stochastic(&self) -> bool {
+        self.casters(CasterClass::Stochastic, true).next().is_some() || !self.particles.is_empty()
     }
 
     /// Binds the shared buffers (and the draw uniforms at `draw_group`) on a render pass.

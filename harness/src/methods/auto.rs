@@ -7,6 +7,7 @@
 //!    each before it reads more than CSSM2's 13 taps;
 //! 3. else CSSM2: bounded memory (one colour target), no overflow, whatever the scene.
 
+use crate::scene::caster_class::CasterClass;
 use anyhow::Result;
 
 use super::casters::ShadowPass;
@@ -38,11 +39,14 @@ pub fn choose(
     let light = scene.shadow_light();
     let frustum = ShadowPass::new(ctx);
     frustum.update(ctx, &light, scene.seed);
-    let translucent = gpu_scene.translucent().filter(|d| frustum.casts(d)).count();
-    if translucent == 0 && scene.particles.is_empty() {
+    let stochastic = gpu_scene
+        .casters(CasterClass::Stochastic, true)
+        .filter(|d| frustum.casts(d))
+        .count();
+    if stochastic == 0 && scene.particles.is_empty() {
         return Ok(Choice {
             chosen: super::pcf_depth::WIL78.name,
-            reason: "no translucent caster in the light's frustum: a depth map is exact".into(),
+            reason: "no stochastic caster in the light's frustum (opaque and cut-out only): a depth map is exact".into(),
         });
     }
     let budget = options

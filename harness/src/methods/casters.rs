@@ -1,7 +1,7 @@
 //! Caster passes: a pass module of the kit (the fragment stage: CSSM2's min-blended decision,
 //! stochastic depth, the transmittance product, the cut-out depth) built once per caster source
 //! (caster_mesh.wgsl, caster_particles.wgsl), and the draws that feed every translucent caster of
-//! the scene through them. Opaque meshes take the position-only depth pipeline.
+//! the scene through them. The opaque pass's casters are opaque_casters.rs.
 
 use anyhow::Result;
 use glam::Vec3;
@@ -12,6 +12,7 @@ use crate::gpu::resources;
 use crate::gpu::scene::{self as gpu_scene, GpuScene};
 use crate::gpu::GpuContext;
 use crate::kit::mirror::Mirror;
+use crate::scene::caster_class::CasterClass;
 use crate::scene::light::ShadowLight;
 
 /// `ShadowPassUniforms` of shadow_caster.wgsl.
@@ -40,7 +41,8 @@ pub struct ShadowPass {
     /// The light frustum's planes (a x + b y + c z + d >= 0 inside) while culling is on: draws
     /// wholly outside are not drawn (the planner's culling; None: draw everything).
     frustum: std::cell::Cell<Option<[glam::Vec4; 6]>>,
-    cull: bool,
+    /// The planner's culling and per-material classes (false: `--no-plan`).
+    plan: bool,
 }
 
 impl ShadowPass {
@@ -70,19 +72,31 @@ impl ShadowPass {
             buffer,
             bind_group,
             frustum: std::cell::Cell::new(None),
-            cull: true,
+            plan: true,
         }
     }
 
-    /// The caster group for a method with `options`: culling unless `--no-plan`.
+    /// The caster group for a method with `options`: the plan unless `--no-plan`.
     pub fn for_options(ctx: &GpuContext, options: &MethodOptions) -> Self {
-        Self::new(ctx).with_culling(options.plan)
+        Self::new(ctx).with_plan(options.plan)
     }
 
-    /// With `cull` false every draw is drawn (`--no-plan`: the full pipeline).
-    pub fn with_culling(mut self, cull: bool) -> Self {
-        self.cull = cull;
+    /// With `plan` false every draw is drawn and cut-outs go to the translucent passes
+    /// (`--no-plan`: the full pipeline).
+    pub fn with_plan(mut self, plan: bool) -> Self {
+        self.plan = plan;
         self
+    }
+
+    /// The mesh draws this pass casts as `class` that can reach the light's map.
+    pub fn draws<'s>(
+        &'s self,
+        scene: &'s GpuScene,
+        class: CasterClass,
+    ) -> impl Iterator<Item = &'s gpu_scene::Draw> + 's {
+        scene
+            .casters(class, self.plan)
+            .filter(move |d| self.casts(d))
     }
 
     /// Whether draw `d` can cast into this light's map (inside or crossing its frustum).
@@ -103,7 +117,7 @@ impl ShadowPass {
     }
 
     pub fn update(&self, ctx: &GpuContext, light: &ShadowLight, seed: u32) {
-        if self.cull {
+        if self.plan {
             // Gribb and Hartmann: the planes from the rows of the clip transform (z in [0, 1]).
             let m = light.light_from_world;
             let r = |i: usize| m.row(i);
@@ -134,7 +148,9 @@ use bytemuck::Zeroable as _;
 /// The light-space depth format of every method's depth pass.
 pub const SHADOW_DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 
-fn depth_state(depth: Option<(bool, wgpu::CompareFunction)>) -> Option<wgpu::DepthStencilState> {
+pub(super) fn depth_state(
+    depth: Option<(bool, wgpu::CompareFunction)>,
+) -> Option<wgpu::DepthStencilState> {
     depth.map(|(write, compare)| wgpu::DepthStencilState {
         format: SHADOW_DEPTH_FORMAT,
         depth_write_enabled: Some(write),
@@ -188,18 +204,12 @@ impl<'a> CasterPass<'a> {
         shadow_pass: &ShadowPass,
         scene: &GpuScene,
     ) -> Result<CasterPipelines> {
-        let mesh = if scene.translucent().next().is_some() {
-            Some(self.build_for(
-                ctx,
-                "caster_mesh.wgsl",
-                "vs_caster_mesh",
-                [
-                    Some(&shadow_pass.layout),
-                    Some(&scene.draw_layout),
-                    Some(&scene.material_layout),
-                ],
-                crate::gpu::streams::vertex_layout(),
-            )?)
+        let mesh = if shadow_pass
+            .draws(scene, CasterClass::Stochastic)
+            .next()
+            .is_some()
+        {
+            Some(self.build_mesh(ctx, shadow_pass, scene)?)
         } else {
             None
         };
@@ -219,6 +229,26 @@ impl<'a> CasterPass<'a> {
             )?)
         };
         Ok(CasterPipelines { mesh, particles })
+    }
+
+    /// The pipeline of the mesh caster source (caster_mesh.wgsl).
+    pub fn build_mesh(
+        &self,
+        ctx: &GpuContext,
+        shadow_pass: &ShadowPass,
+        scene: &GpuScene,
+    ) -> Result<wgpu::RenderPipeline> {
+        self.build_for(
+            ctx,
+            "caster_mesh.wgsl",
+            "vs_caster_mesh",
+            [
+                Some(&shadow_pass.layout),
+                Some(&scene.draw_layout),
+                Some(&scene.material_layout),
+            ],
+            crate::gpu::streams::vertex_layout(),
+        )
     }
 
     fn build_for(
@@ -279,7 +309,7 @@ impl<'a> CasterPass<'a> {
 }
 
 impl CasterPipelines {
-    /// Draws every translucent caster of the scene: meshes with their material group (or, when
+    /// Draws every stochastic caster of the scene (cut-outs too under `--no-plan`): meshes with their material group (or, when
     /// given, `mesh_groups[material]`), then every particle system. The caller has bound group 0
     /// and the pass's own group 3.
     pub fn draw(
@@ -292,7 +322,7 @@ impl CasterPipelines {
         if let Some(pipeline) = &self.mesh {
             pass.set_pipeline(pipeline);
             scene.bind_geometry(pass, 1);
-            for d in scene.translucent().filter(|d| shadow_pass.casts(d)) {
+            for d in shadow_pass.draws(scene, CasterClass::Stochastic) {
                 let group = match mesh_groups {
                     Some(groups) => &groups[d.material],
                     None => &scene.material_bind_groups[d.material],
@@ -314,130 +344,6 @@ impl CasterPipelines {
 
 /// PARTICLE_VERTEX_COUNT of particle_billboard.wgsl.
 pub const PARTICLE_VERTICES: u32 = 6;
-
-/// The opaque casters into a depth map (Williams, End10, Gos04/Fil09, CSSM1, deep): the
-/// position-only pipeline, and the pass that clears the map and draws them.
-pub struct OpaqueDepth {
-    pipeline: wgpu::RenderPipeline,
-}
-
-impl OpaqueDepth {
-    pub fn new(ctx: &GpuContext, shadow_pass: &ShadowPass, scene: &GpuScene) -> Result<Self> {
-        Ok(Self {
-            pipeline: opaque_depth_pipeline(ctx, shadow_pass, scene, 1)?,
-        })
-    }
-
-    /// Begins a depth pass into `view` (cleared to 1.0) with the opaque casters drawn; the
-    /// caller draws the translucent ones after them in the same pass.
-    pub fn begin<'e>(
-        &self,
-        encoder: &'e mut wgpu::CommandEncoder,
-        view: &wgpu::TextureView,
-        timestamps: Option<wgpu::RenderPassTimestampWrites<'_>>,
-        shadow_pass: &ShadowPass,
-        scene: &GpuScene,
-    ) -> wgpu::RenderPass<'e> {
-        let mut pass = begin_depth_pass(encoder, view, timestamps);
-        draw_opaque(
-            &mut pass,
-            &self.pipeline,
-            shadow_pass,
-            scene,
-            scene.opaque(),
-        );
-        pass
-    }
-}
-
-/// The depth-only pipeline of opaque meshes (caster_mesh.wgsl vs_caster_mesh_position: positions
-/// only, no fragment stage), shared by every method's depth pass.
-pub fn opaque_depth_pipeline(
-    ctx: &GpuContext,
-    shadow_pass: &ShadowPass,
-    scene: &GpuScene,
-    samples: u32,
-) -> Result<wgpu::RenderPipeline> {
-    opaque_pipeline(ctx, shadow_pass, scene, samples, None)
-}
-
-/// The opaque meshes' pipeline, depth only or, with `color` = (pass module, fragment entry,
-/// target format), also writing a colour target (CSSM2's direct mode, cssm2_opaque_color.wgsl).
-pub fn opaque_pipeline(
-    ctx: &GpuContext,
-    shadow_pass: &ShadowPass,
-    scene: &GpuScene,
-    samples: u32,
-    color: Option<(&str, &str, wgpu::TextureFormat)>,
-) -> Result<wgpu::RenderPipeline> {
-    let shader = match color {
-        Some((module, _, _)) => ctx.shader(&["caster_mesh.wgsl", module])?,
-        None => ctx.shader(&["caster_mesh.wgsl"])?,
-    };
-    let targets: Vec<Option<wgpu::ColorTargetState>> = color
-        .iter()
-        .map(|&(_, _, format)| {
-            Some(wgpu::ColorTargetState {
-                format,
-                blend: None,
-                write_mask: wgpu::ColorWrites::ALL,
-            })
-        })
-        .collect();
-    ctx.checked("pipeline opaque depth (caster_mesh.wgsl)", || {
-        let layout = ctx
-            .device
-            .create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-                label: Some("opaque depth"),
-                bind_group_layouts: &[Some(&shadow_pass.layout), Some(&scene.draw_layout)],
-                immediate_size: 0,
-            });
-        ctx.device
-            .create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-                label: Some("opaque depth"),
-                layout: Some(&layout),
-                vertex: wgpu::VertexState {
-                    module: &shader,
-                    entry_point: Some("vs_caster_mesh_position"),
-                    compilation_options: Default::default(),
-                    buffers: &[Some(crate::gpu::streams::position_layout())],
-                },
-                primitive: wgpu::PrimitiveState {
-                    cull_mode: None,
-                    ..Default::default()
-                },
-                depth_stencil: depth_state(Some((true, wgpu::CompareFunction::Less))),
-                multisample: wgpu::MultisampleState {
-                    count: samples,
-                    ..Default::default()
-                },
-                fragment: color.map(|(_, entry, _)| wgpu::FragmentState {
-                    module: &shader,
-                    entry_point: Some(entry),
-                    compilation_options: Default::default(),
-                    targets: &targets,
-                }),
-                multiview_mask: None,
-                cache: None,
-            })
-    })
-}
-
-/// Draws `draws` with the opaque depth pipeline on `pass` (binds group 0 itself).
-pub fn draw_opaque<'a>(
-    pass: &mut wgpu::RenderPass<'_>,
-    pipeline: &wgpu::RenderPipeline,
-    shadow_pass: &ShadowPass,
-    scene: &GpuScene,
-    draws: impl Iterator<Item = &'a gpu_scene::Draw>,
-) {
-    pass.set_pipeline(pipeline);
-    pass.set_bind_group(0, &shadow_pass.bind_group, &[]);
-    scene.bind_geometry(pass, 1);
-    for d in draws.filter(|d| shadow_pass.casts(d)) {
-        scene.draw(pass, d, None);
-    }
-}
 
 /// A depth-only render pass cleared to 1.0.
 pub fn begin_depth_pass<'e>(

@@ -16,9 +16,8 @@ use crate::gpu::resources::{self, bind_group, uniform_entry};
 use crate::gpu::scene::{GpuScene, MaterialUniforms};
 use crate::gpu::{GpuContext, PassTimer};
 use crate::kit::mirror::Mirror;
-use crate::methods::casters::{
-    CasterPass, CasterPipelines, OpaqueDepth, ShadowPass, SHADOW_DEPTH_FORMAT,
-};
+use crate::methods::casters::{CasterPass, CasterPipelines, ShadowPass, SHADOW_DEPTH_FORMAT};
+use crate::methods::opaque_casters::OpaqueDepth;
 use crate::scene::spectrum;
 
 /// The passes it runs, for the plan.
@@ -171,7 +170,7 @@ impl Cssm1 {
         let visibility = Visibility::new(ctx, "visibility_cssm1.wgsl", entries)?;
         Ok(Self {
             wavelengths: n,
-            opaque: OpaqueDepth::new(ctx, &shadow_pass, scene)?,
+            opaque: OpaqueDepth::new(ctx, &shadow_pass, scene, options)?,
             stochastic,
             map,
             passes,

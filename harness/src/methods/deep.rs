@@ -20,9 +20,8 @@ use super::visibility::{reflected_group, Visibility, SHADOW_GROUP};
 use crate::gpu::pass::{self, DepthTarget};
 use crate::gpu::scene::GpuScene;
 use crate::gpu::{GpuContext, PassTimer};
-use crate::methods::casters::{
-    CasterPass, CasterPipelines, OpaqueDepth, ShadowPass, SHADOW_DEPTH_FORMAT,
-};
+use crate::methods::casters::{CasterPass, CasterPipelines, ShadowPass, SHADOW_DEPTH_FORMAT};
+use crate::methods::opaque_casters::OpaqueDepth;
 use crate::scene::light::ShadowLight;
 
 /// The passes it runs, for the plan.
@@ -133,7 +132,7 @@ impl Deep {
         .build(ctx, &shadow_pass, scene)?;
         let visibility = Visibility::new(ctx, "visibility_deep.wgsl", lists)?;
         Ok(Self {
-            opaque: OpaqueDepth::new(ctx, &shadow_pass, scene)?,
+            opaque: OpaqueDepth::new(ctx, &shadow_pass, scene, options)?,
             map,
             fragments,
             pass_group,

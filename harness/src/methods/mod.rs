@@ -11,6 +11,7 @@ pub mod casters;
 pub mod cssm1;
 pub mod cssm2;
 pub mod deep;
+pub mod opaque_casters;
 pub mod options;
 pub mod pcf_depth;
 pub mod plan;
@@ -27,7 +28,9 @@ use crate::gpu::scene::GpuScene;
 use crate::gpu::GpuContext;
 
 pub use bias::{depth_bias_for_step, FLOAT32_DEPTH_STEP};
-pub use options::{ColorFormat, Cssm2Copy, Cssm2Filter, JitterReading, MethodOptions, XiMode};
+pub use options::{
+    ColorFormat, Cssm2Copy, Cssm2Filter, CutoutTest, JitterReading, MethodOptions, XiMode,
+};
 pub use plan::Plan;
 pub use resources::{depth_picture, linear_sampler, shadow_texture, PcfDepthMap};
 pub use shadow_method::{default_depth_bias, MethodCore, ShadowMethod};
@@ -158,7 +161,7 @@ pub fn create(
 ) -> Result<Box<dyn ShadowMethod>> {
     let row = spec(algo)?;
     check_map_size(ctx, algo, options.shadow_map_size)?;
-    if options.plan && !scene.has_translucent() && algo != WILLIAMS {
+    if options.plan && !scene.has_stochastic() && algo != WILLIAMS {
         return williams_path::planned(row.name, (spec(WILLIAMS)?.create)(ctx, scene, options)?);
     }
     (row.create)(ctx, scene, options)

@@ -30,6 +30,11 @@ pub struct MethodOptions {
     /// outside the light's frustum are not drawn, a scene without translucent casters takes the
     /// Williams path. False (`--no-plan`): the full pipeline, for comparison.
     pub plan: bool,
+    /// The cut-out casters' alpha test (`CUTOUT_TEST` of cutout_depth.wgsl).
+    pub cutout_test: CutoutTest,
+    /// CSSM2's lookup skips to 9-tap PCF where no stochastic caster covers a tile
+    /// (`--tiles`; cssm2_tiles.wgsl); 0: every lookup takes the 13 taps.
+    pub tile_texels: u32,
 }
 
 /// CSSM2's colour-target formats (`--format`): the formats with MIN blending that hold a depth.
@@ -91,6 +96,24 @@ pub enum Cssm2Copy {
     Direct,
 }
 
+/// `--tiles`'s default (0: off until measured).
+pub const DEFAULT_TILE_TEXELS: u32 = 0;
+
+/// What the cut-out casters' alpha test reads (`--cutout-test`; docs/materials.md measures them).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum CutoutTest {
+    /// Level 0 of the coverage texture against 0.5 (the default).
+    #[value(name = "level0")]
+    Level0 = 0,
+    /// The sampler's mip level against 0.5 (engines' usual alpha test).
+    Mip = 1,
+    /// The mip level's coverage against a hash (hashed alpha testing).
+    Hashed = 2,
+    /// Level 0 against 0.5 where the shadow map is at least as fine as the texture, hashed
+    /// where it is coarser.
+    Footprint = 3,
+}
+
 impl Default for MethodOptions {
     fn default() -> Self {
         Self {
@@ -105,6 +128,8 @@ impl Default for MethodOptions {
             deep_budget: None,
             memory_budget: None,
             plan: true,
+            cutout_test: CutoutTest::Level0,
+            tile_texels: DEFAULT_TILE_TEXELS,
         }
     }
 }

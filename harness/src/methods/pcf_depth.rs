@@ -16,9 +16,8 @@ use super::shadow_method::{MethodCore, ShadowMethod};
 use super::visibility::Visibility;
 use crate::gpu::scene::GpuScene;
 use crate::gpu::{GpuContext, PassTimer};
-use crate::methods::casters::{
-    CasterPass, CasterPipelines, OpaqueDepth, ShadowPass, SHADOW_DEPTH_FORMAT,
-};
+use crate::methods::casters::{CasterPass, CasterPipelines, ShadowPass, SHADOW_DEPTH_FORMAT};
+use crate::methods::opaque_casters::OpaqueDepth;
 
 /// The passes it runs, for the plan.
 const PASSES: &[&str] = &["depth (opaque, then translucent casters)"];
@@ -78,7 +77,7 @@ impl PcfDepth {
         let size = options.shadow_map_size;
         let shadow_pass = ShadowPass::for_options(ctx, options);
         let map = PcfDepthMap::new(ctx, "depth shadow map", size, 1)?;
-        let opaque = OpaqueDepth::new(ctx, &shadow_pass, scene)?;
+        let opaque = OpaqueDepth::new(ctx, &shadow_pass, scene, options)?;
         let ignored = !form.stochastic && options.wil78_ignore_translucent;
         let translucent = if ignored {
             None

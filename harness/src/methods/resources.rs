@@ -58,6 +58,18 @@ pub struct PcfDepthMap {
     pub sampler: wgpu::Sampler,
 }
 
+/// The comparison sampler of every 9-tap PCF lookup: compare Less (lit where the receiver is
+/// nearer than the stored depth), bilinear (hardware PCF), clamp to the edge.
+pub fn compare_sampler(ctx: &GpuContext, label: &str) -> wgpu::Sampler {
+    ctx.device.create_sampler(&wgpu::SamplerDescriptor {
+        label: Some(label),
+        mag_filter: wgpu::FilterMode::Linear,
+        min_filter: wgpu::FilterMode::Linear,
+        compare: Some(wgpu::CompareFunction::Less),
+        ..Default::default()
+    })
+}
+
 impl PcfDepthMap {
     pub fn new(ctx: &GpuContext, label: &str, size: u32, layers: u32) -> Result<Self> {
         use wgpu::TextureUsages as U;
@@ -89,14 +101,7 @@ impl PcfDepthMap {
             dimension: Some(dimension),
             ..Default::default()
         });
-        // Compare Less: lit where the receiver is nearer than the stored depth; bilinear PCF.
-        let sampler = ctx.device.create_sampler(&wgpu::SamplerDescriptor {
-            label: Some("shadow compare"),
-            mag_filter: wgpu::FilterMode::Linear,
-            min_filter: wgpu::FilterMode::Linear,
-            compare: Some(wgpu::CompareFunction::Less),
-            ..Default::default()
-        });
+        let sampler = compare_sampler(ctx, "shadow compare");
         Ok(Self {
             size,
             texture,

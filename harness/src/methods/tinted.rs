@@ -18,9 +18,8 @@ use super::visibility::Visibility;
 use crate::gpu::pass::{self, ColorTarget, DepthTarget};
 use crate::gpu::scene::GpuScene;
 use crate::gpu::{GpuContext, PassTimer};
-use crate::methods::casters::{
-    CasterPass, CasterPipelines, OpaqueDepth, ShadowPass, SHADOW_DEPTH_FORMAT,
-};
+use crate::methods::casters::{CasterPass, CasterPipelines, ShadowPass, SHADOW_DEPTH_FORMAT};
+use crate::methods::opaque_casters::OpaqueDepth;
 
 /// The passes it runs, for the plan.
 const PASSES: &[&str] = &["opaque depth", "transmittance colour"];
@@ -116,7 +115,7 @@ impl Tinted {
             map,
             color_view,
             color,
-            opaque: OpaqueDepth::new(ctx, &shadow_pass, scene)?,
+            opaque: OpaqueDepth::new(ctx, &shadow_pass, scene, options)?,
             product,
             core: MethodCore::new(form.name, options, scene, PASSES, shadow_pass, visibility),
         })

@@ -1,4 +1,4 @@
-//! The planner's Williams path: a scene without translucent casters needs no stochastic map,
+//! The planner's Williams path: a scene without stochastic casters needs no stochastic map,
 //! so any method runs as a Williams shadow map under its own name.
 
 use anyhow::Result;
@@ -20,7 +20,7 @@ pub fn planned(name: &'static str, inner: Box<dyn ShadowMethod>) -> Result<Box<d
         plan: Some(Plan {
             enabled: true,
             summary: format!(
-                "{name}: no translucent casters: the Williams path (one depth pass, 9-tap hardware PCF); casters outside the light's frustum culled"
+                "{name}: no stochastic casters (opaque and cut-out only): the Williams path (one depth pass, 9-tap hardware PCF); casters outside the light's frustum culled"
             ),
         }),
         choice: None,

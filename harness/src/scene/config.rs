@@ -188,14 +188,21 @@ pub fn normalize(path: &Path) -> std::path::PathBuf {
 
 /// Loads a scene: a `.toml` scene file, or a bare `.obj` with defaults.
 pub fn load(path: &Path) -> Result<Scene> {
-    match path.extension().and_then(|e| e.to_str()) {
-        Some("obj") => obj::load_bare(path),
-        Some("toml") => load_toml(path),
+    let mut scene = match path.extension().and_then(|e| e.to_str()) {
+        Some("obj") => obj::load_bare(path)?,
+        Some("toml") => load_toml(path)?,
         _ => bail!(
             "{}: a scene is a `.toml` scene file or an `.obj` file",
             path.display()
         ),
-    }
+    };
+    let start = std::time::Instant::now();
+    super::classify::classify(&mut scene);
+    scene.load_times.push((
+        "material classes".into(),
+        start.elapsed().as_secs_f64() * 1e3,
+    ));
+    Ok(scene)
 }
 
 fn load_toml(path: &Path) -> Result<Scene> {

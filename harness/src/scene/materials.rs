@@ -16,6 +16,7 @@ use std::path::Path;
 use anyhow::Result;
 use glam::Vec3;
 
+use super::caster_class::CasterClass;
 use super::mtl::{MtlRecord, TextureRef};
 use super::texture_cache::{TextureCache, TextureUse};
 use super::Material;
@@ -170,6 +171,8 @@ pub fn resolve(
         coverage_transform,
         clamp: !clamps.is_empty() && clamps.iter().all(|&c| c),
         spectral_transmission: m.tf_spectral.clone(),
+        footprint_class: None,
+        forced_class: None,
     })
 }
 
@@ -209,6 +212,8 @@ pub struct MaterialOverride {
     pub alpha: Option<f32>,
     #[serde(default)]
     pub opaque: bool,
+    /// Forces the per-material plan's class (caster_class.rs).
+    pub class: Option<CasterClass>,
 }
 
 /// Applies an override; `scene` names the scene file for errors.
@@ -250,6 +255,16 @@ pub fn apply_override(
     if let Some(a) = o.alpha {
         material.alpha = unit("alpha", a)?;
     }
+    if let Some(class) = o.class {
+        if class == CasterClass::Opaque && (o.transmission.is_some() || o.alpha.is_some()) {
+            anyhow::bail!(
+                "{}: `materials.{:?}`: `class = \"opaque\"` cannot go with `transmission` or `alpha`",
+                scene.display(),
+                material.name
+            );
+        }
+        material.forced_class = Some(class);
+    }
     Ok(())
 }
 
@@ -265,9 +280,10 @@ pub fn summary(materials: &[Material]) -> String {
         .collect();
     let (textures, bytes) = textures(materials);
     format!(
-        "{} materials: {}; {textures} texture(s), {:.1} MiB with mips",
+        "{} materials: {}; casters: {}; {textures} texture(s), {:.1} MiB with mips",
         materials.len(),
         parts.join(", "),
+        super::classify::summary(materials),
         bytes as f64 / (1024.0 * 1024.0)
     )
 }
@@ -304,14 +320,27 @@ impl Default for Material {
             coverage_transform: IDENTITY_UV,
             clamp: false,
             spectral_transmission: None,
+            footprint_class: None,
+            forced_class: None,
         }
     }
 }
 
 impl Material {
-    /// Opaque casters go to the depth pass; everything that lets any light through is translucent.
+    /// Everything that lets any light through is translucent (the camera's translucent
+    /// receivers); which shadow pass casts it is `caster_class`.
     pub fn is_translucent(&self) -> bool {
         self.class() != MaterialClass::Opaque
+    }
+
+    /// The per-material plan (caster_class.rs): a forced class, else opaque, cut-out (binary
+    /// coverage where sampled) or stochastic.
+    pub fn caster_class(&self) -> CasterClass {
+        match self.forced_class {
+            Some(forced) => forced,
+            None if !self.is_translucent() => CasterClass::Opaque,
+            None => self.footprint_class.unwrap_or(CasterClass::Stochastic),
+        }
     }
 
     pub fn class(&self) -> MaterialClass {

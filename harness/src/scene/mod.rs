@@ -2,6 +2,8 @@
 //! shadow-casting light, a camera and the shadow settings. Loaded from an OBJ + MTL (obj.rs),
 //! optionally through a TOML scene file (config.rs).
 
+pub mod caster_class;
+pub mod classify;
 pub mod config;
 pub mod csv;
 pub mod light;
@@ -62,6 +64,11 @@ pub struct Material {
     /// Transmission per wavelength (MTL extension `Tf_spectral v1 ... vK`): K >= 2 samples at the
     /// centres of K equal bins over 400-700 nm. When set, `transmission` holds its RGB band means.
     pub spectral_transmission: Option<Vec<f32>>,
+    /// The class its footprint gives it (caster_class.rs, at load); None: not classified
+    /// (a material built by hand), read from its translucency alone.
+    pub footprint_class: Option<caster_class::CasterClass>,
+    /// The class a scene file forces (`[materials."name"] class`).
+    pub forced_class: Option<caster_class::CasterClass>,
 }
 
 /// One billboard particle: a sphere of `radius` at `center` with eq. 1's inputs.
@@ -234,6 +241,14 @@ impl Scene {
         self.meshes
             .iter()
             .any(|m| !self.materials[m.material].is_translucent())
+    }
+
+    /// Whether the planned shadow passes have any stochastic (translucent-pass) caster.
+    pub fn has_stochastic(&self) -> bool {
+        !self.particles.is_empty()
+            || self.meshes.iter().any(|m| {
+                self.materials[m.material].caster_class() == caster_class::CasterClass::Stochastic
+            })
     }
 
     /// Adds an opaque square floor of half size `half` centred at `centre`, facing up.

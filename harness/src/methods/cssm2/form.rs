@@ -81,7 +81,7 @@ pub fn passes(scene: &GpuScene, copy: Cssm2Copy, full: bool) -> Vec<Pass> {
             out.push(Pass::Copy);
         }
     }
-    if scene.has_translucent() || !opaque || full {
+    if scene.has_stochastic() || !opaque || full {
         out.push(Pass::Translucent);
     }
     out

@@ -18,7 +18,9 @@
 //! places the 13 taps in full-resolution texels and reads, for each, the sample in its quadrant.
 
 mod form;
+mod pipelines;
 mod target;
+pub mod tiles;
 
 pub use form::{Form, FULL, MSAA, MSAA_SAMPLES};
 pub use target::{
@@ -28,15 +30,15 @@ pub use target::{
 use anyhow::{bail, Result};
 
 use form::{passes, Pass};
+use pipelines::{begin_color_pass, begin_opaque_pass, copy_depth_pipeline, min_blend};
 
-use crate::gpu::pass::{self, ColorTarget, DepthTarget};
+use crate::gpu::pass::{self, ColorTarget};
 use crate::gpu::resources::{bind_group, texture_entry, uniform_buffer, uniform_entry};
 use crate::gpu::scene::GpuScene;
 use crate::gpu::{GpuContext, PassTimer};
 use crate::kit::mirror::Mirror;
-use crate::methods::casters::{
-    draw_opaque, opaque_pipeline, CasterPass, CasterPipelines, ShadowPass, SHADOW_DEPTH_FORMAT,
-};
+use crate::methods::casters::{CasterPass, CasterPipelines, ShadowPass, SHADOW_DEPTH_FORMAT};
+use crate::methods::opaque_casters::OpaqueCasters;
 use crate::methods::options::{Cssm2Copy, MethodOptions};
 use crate::methods::resources::shadow_texture;
 use crate::methods::shadow_method::{MethodCore, ShadowMethod};
@@ -60,19 +62,6 @@ pub fn mirrors() -> Vec<Mirror> {
     ]
 }
 
-/// The MIN blend of the translucent pass (paper: glBlendEquation(MIN), glBlendFunc(ONE, ONE)).
-fn min_blend() -> wgpu::BlendState {
-    let min = wgpu::BlendComponent {
-        src_factor: wgpu::BlendFactor::One,
-        dst_factor: wgpu::BlendFactor::One,
-        operation: wgpu::BlendOperation::Min,
-    };
-    wgpu::BlendState {
-        color: min,
-        alpha: min,
-    }
-}
-
 /// The translucent draws: for CSSM2 one pass; for CSSM2-MSAA one per channel (write mask R, G,
 /// B), each with its channel uniform at group 3. Built with a depth test for scenes with opaque
 /// casters and without one otherwise (a pipeline with a depth state needs a depth attachment).
@@ -91,10 +80,12 @@ pub struct Cssm2 {
     color: wgpu::Texture,
     copy_bind_group: wgpu::BindGroup,
     /// Depth only (then the copy pass), or depth and colour at once (`Cssm2Copy::Direct`).
-    opaque_pipeline: wgpu::RenderPipeline,
+    opaque: OpaqueCasters,
     copy: Cssm2Copy,
     copy_pipeline: wgpu::RenderPipeline,
     translucent: Vec<TranslucentDraw>,
+    /// Lookups that skip (`--tiles`, full resolution only).
+    tiles: Option<tiles::Tiles>,
     color_view: wgpu::TextureView,
     core: MethodCore,
 }
@@ -188,6 +179,13 @@ impl Cssm2 {
         } else {
             vec![(wgpu::ColorWrites::ALL, None)]
         };
+        let tiles = (options.tile_texels > 0 && !msaa)
+            .then(|| tiles::Tiles::new(ctx, pixels, options.tile_texels))
+            .transpose()?;
+        let (translucent_module, translucent_entry) = match &tiles {
+            Some(_) => (tiles::TRANSLUCENT_MODULE, tiles::TRANSLUCENT_ENTRY),
+            None => (form.translucent_module, form.translucent_entry),
+        };
         let mut translucent = Vec::new();
         for (write_mask, channel) in draws {
             let pipelines = CasterPass {
@@ -196,20 +194,22 @@ impl Cssm2 {
                     blend: Some(min_blend()),
                     write_mask,
                 })],
-                pass_layout: channel.map(|_| &channel_layout),
+                pass_layout: match &tiles {
+                    Some(t) => Some(&t.pass_layout),
+                    None => channel.map(|_| &channel_layout),
+                },
                 depth: depth_test,
                 sample_count: samples,
                 // The per-channel form decides through the coverage mask, not xi.
                 constants: if form.per_channel {
                     vec![]
                 } else {
-                    vec![("CSSM2_XI", options.xi as u32 as f64)]
+                    [("CSSM2_XI", options.xi as u32 as f64)]
+                        .into_iter()
+                        .chain(tiles.as_ref().map(tiles::Tiles::constant))
+                        .collect()
                 },
-                ..CasterPass::depth(
-                    "cssm2 translucent",
-                    form.translucent_module,
-                    form.translucent_entry,
-                )
+                ..CasterPass::depth("cssm2 translucent", translucent_module, translucent_entry)
             }
             .build(ctx, &shadow_pass, scene)?;
             let channel = channel.map(|c| {
@@ -233,21 +233,46 @@ impl Cssm2 {
         }
 
         let color_view = color.create_view(&Default::default());
-        let mut visibility = Visibility::new(
-            ctx,
-            form.visibility_module,
-            vec![wgpu::BindingResource::TextureView(&color_view)],
-        )?;
+        let depth_sample_view = depth.create_view(&wgpu::TextureViewDescriptor {
+            aspect: wgpu::TextureAspect::DepthOnly,
+            ..Default::default()
+        });
+        let mut visibility = match &tiles {
+            Some(t) => Visibility::new(
+                ctx,
+                tiles::VISIBILITY_MODULE,
+                t.visibility_resources(&color_view, &depth_sample_view),
+            )?,
+            None => Visibility::new(
+                ctx,
+                form.visibility_module,
+                vec![wgpu::BindingResource::TextureView(&color_view)],
+            )?,
+        };
         visibility.constants = vec![
             ("CSSM_JITTER", options.jitter as u32 as f64),
             ("CSSM2_FILTER", options.filter as u32 as f64),
         ];
+        visibility
+            .constants
+            .extend(tiles.as_ref().map(tiles::Tiles::constant));
         let direct = (options.cssm2_copy == Cssm2Copy::Direct).then_some((
             "cssm2_opaque_color.wgsl",
             "fs_cssm2_opaque_color",
             format,
         ));
         let passes = passes(scene, options.cssm2_copy, full);
+        let depth_view = depth.create_view(&Default::default());
+        if tiles.is_some() && !passes.contains(&Pass::Opaque) {
+            // No opaque pass ever writes it: the skipping lookup must read "nothing there".
+            ctx.timed_pass(
+                &mut PassTimer::disabled(),
+                "cssm2 clear depth",
+                |encoder, _| {
+                    crate::methods::casters::begin_depth_pass(encoder, &depth_view, None);
+                },
+            )?;
+        }
         let labels: Vec<&str> = passes
             .iter()
             .map(|p| p.plan_label(options.cssm2_copy))
@@ -257,13 +282,14 @@ impl Cssm2 {
             passes,
             format,
             pixels,
-            opaque_pipeline: opaque_pipeline(ctx, &shadow_pass, scene, samples, direct)?,
+            opaque: OpaqueCasters::new(ctx, &shadow_pass, scene, options, samples, direct)?,
             copy: options.cssm2_copy,
-            depth_view: depth.create_view(&Default::default()),
+            depth_view,
             color,
             copy_bind_group,
             copy_pipeline,
             translucent,
+            tiles,
             color_view,
             core: MethodCore::new(form.name, options, scene, &labels, shadow_pass, visibility),
         })
@@ -287,93 +313,6 @@ impl Cssm2 {
     }
 }
 
-/// The full-screen depth-to-colour copy pipeline of kit module `module` (entry points
-/// vs_<stem>, fs_<stem>).
-fn copy_depth_pipeline(
-    ctx: &GpuContext,
-    module: &str,
-    layout: &wgpu::BindGroupLayout,
-    format: wgpu::TextureFormat,
-    samples: u32,
-) -> Result<wgpu::RenderPipeline> {
-    let shader = ctx.shader(&[module])?;
-    let stem = module.trim_end_matches(".wgsl");
-    let (vs, fs) = (format!("vs_{stem}"), format!("fs_{stem}"));
-    ctx.checked(&format!("pipeline {stem} (wgsl/{module})"), || {
-        let pipeline_layout = ctx
-            .device
-            .create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-                label: Some(stem),
-                bind_group_layouts: &[Some(layout)],
-                immediate_size: 0,
-            });
-        ctx.device
-            .create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-                label: Some(stem),
-                layout: Some(&pipeline_layout),
-                vertex: wgpu::VertexState {
-                    module: &shader,
-                    entry_point: Some(&vs),
-                    compilation_options: Default::default(),
-                    buffers: &[],
-                },
-                primitive: Default::default(),
-                depth_stencil: None,
-                multisample: wgpu::MultisampleState {
-                    count: samples,
-                    ..Default::default()
-                },
-                fragment: Some(wgpu::FragmentState {
-                    module: &shader,
-                    entry_point: Some(&fs),
-                    compilation_options: Default::default(),
-                    targets: &[Some(wgpu::ColorTargetState {
-                        format,
-                        blend: None,
-                        write_mask: wgpu::ColorWrites::ALL,
-                    })],
-                }),
-                multiview_mask: None,
-                cache: None,
-            })
-    })
-}
-
-/// The opaque pass: the depth buffer cleared to 1.0, and (direct mode) the colour target too.
-fn begin_opaque_pass<'e>(
-    encoder: &'e mut wgpu::CommandEncoder,
-    color_view: Option<&wgpu::TextureView>,
-    depth_view: &wgpu::TextureView,
-    timestamps: Option<wgpu::RenderPassTimestampWrites<'_>>,
-) -> wgpu::RenderPass<'e> {
-    let colors: Vec<ColorTarget> = color_view
-        .map(|view| ColorTarget::clear(view, wgpu::Color::WHITE))
-        .into_iter()
-        .collect();
-    let depth = DepthTarget::Clear {
-        view: depth_view,
-        store: true,
-    };
-    pass::begin(encoder, "cssm2 opaque", &colors, Some(depth), timestamps)
-}
-
-/// A render pass into the colour target: the copy (no depth, clears the target to 1.0), or the
-/// translucent casters (`depth` attached read-only, the copy's result loaded; without opaque
-/// casters no depth and the target cleared to 1.0).
-fn begin_color_pass<'e>(
-    encoder: &'e mut wgpu::CommandEncoder,
-    color_view: &wgpu::TextureView,
-    depth: Option<&wgpu::TextureView>,
-    timestamps: Option<wgpu::RenderPassTimestampWrites<'_>>,
-) -> wgpu::RenderPass<'e> {
-    let color = match depth {
-        Some(_) => ColorTarget::load(color_view),
-        None => ColorTarget::clear(color_view, wgpu::Color::WHITE),
-    };
-    let depth = depth.map(DepthTarget::ReadOnly);
-    pass::begin(encoder, "cssm2 colour", &[color], depth, timestamps)
-}
-
 impl ShadowMethod for Cssm2 {
     fn core(&self) -> &MethodCore {
         &self.core
@@ -387,13 +326,7 @@ impl ShadowMethod for Cssm2 {
                 Pass::Opaque => {
                     let color = (self.copy == Cssm2Copy::Direct).then_some(&self.color_view);
                     let mut pass = begin_opaque_pass(encoder, color, &self.depth_view, ts);
-                    draw_opaque(
-                        &mut pass,
-                        &self.opaque_pipeline,
-                        &self.core.shadow_pass,
-                        scene,
-                        scene.opaque(),
-                    );
+                    self.opaque.draw(&mut pass, &self.core.shadow_pass, scene);
                 }
                 Pass::Copy => {
                     let mut pass = begin_color_pass(encoder, &self.color_view, None, ts);
@@ -405,8 +338,14 @@ impl ShadowMethod for Cssm2 {
                     // Read-only over the opaque depth; without opaque casters no depth
                     // attachment, and the colour target is cleared to 1.0 (no occluder) here.
                     let depth = opaque.then_some(&self.depth_view);
+                    if let Some(tiles) = &self.tiles {
+                        tiles.clear(encoder);
+                    }
                     let mut pass = begin_color_pass(encoder, &self.color_view, depth, ts);
                     pass.set_bind_group(0, &self.core.shadow_pass.bind_group, &[]);
+                    if let Some(tiles) = &self.tiles {
+                        tiles.bind(&mut pass);
+                    }
                     for draw in &self.translucent {
                         if let Some(channel) = &draw.channel {
                             pass.set_bind_group(3, channel, &[]);
