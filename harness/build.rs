@@ -1,6 +1,6 @@
-//! Embeds every WGSL file of the kit (`wgsl/`) and of the harness (`harness/wgsl/`, named
-//! `harness/<file>`) into the binary, so the CLI runs from any directory and the validation tests
-//! see exactly the files that ship.
+//! Embeds the harness's own WGSL files (`harness/wgsl/`, named `harness/<file>`) into the binary;
+//! the kit's (`wgsl/`) come embedded from the `cssm-kit` crate, so the CLI runs from any directory
+//! and the validation tests see exactly the files that ship.
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -21,16 +21,14 @@ fn collect(dir: &Path, prefix: &str, out: &mut Vec<(String, PathBuf)>) {
 fn main() {
     let root = PathBuf::from(std::env::var("CARGO_MANIFEST_DIR").unwrap());
     let mut files = Vec::new();
-    for (dir, prefix) in [("wgsl", ""), ("harness/wgsl", "harness/")] {
-        let dir = root.join(dir);
-        println!("cargo:rerun-if-changed={}", dir.display());
-        collect(&dir, prefix, &mut files);
-    }
+    let dir = root.join("harness/wgsl");
+    println!("cargo:rerun-if-changed={}", dir.display());
+    collect(&dir, "harness/", &mut files);
     let mut code = String::from(
-        "/// Every WGSL file: (kit name, source). Kit files are named as in `wgsl/`, the harness's\n\
-         /// own as `harness/<file>` (they live in `harness/wgsl/`).\n",
+        "/// The harness's own WGSL files: (`harness/<file>`, source); the kit's come from the\n\
+         /// `cssm-kit` crate.\n",
     );
-    code.push_str("pub const KIT_FILES: &[(&str, &str)] = &[\n");
+    code.push_str("pub const HARNESS_FILES: &[(&str, &str)] = &[\n");
     for (name, path) in &files {
         println!("cargo:rerun-if-changed={}", path.display());
         writeln!(

@@ -5,8 +5,8 @@
 // for tests) picks a free port; the line "serving http://127.0.0.1:N/" says which.
 // For the page's ?linker=wesl it also serves the WESL package written by
 // `cargo run --release -- wesl --out DIR --user examples/web/*.wgsl harness/wgsl/probe_points.wgsl`
-// at /wesl/ (DIR: out/wesl by default) and the wesl-js linker at /node_modules/wesl/dist/ (the
-// only part of node_modules served).
+// at /wesl/ (DIR: out/wesl by default), the wesl-js linker at /node_modules/wesl/dist/, and for
+// examples/three/ its three.js build and the kit package (the only parts of node_modules served).
 import { createServer } from 'node:http';
 import { readFile, realpath, stat } from 'node:fs/promises';
 import { extname, join, resolve, sep } from 'node:path';
@@ -26,6 +26,13 @@ const types = {
 };
 
 const linker = join(root, 'node_modules', 'wesl', 'dist');
+/** The only parts of a node_modules folder served: the wesl-js linker, and the three.js
+ * example's two packages (examples/three/README.md). */
+const modules = [
+  linker,
+  join(root, 'examples', 'three', 'node_modules', 'three', 'build'),
+  join(root, 'examples', 'three', 'node_modules', 'cssm-kit'),
+];
 
 /** Longest request path served (a longer one is refused before it reaches the file system). */
 const MAX_PATH = 1024;
@@ -53,7 +60,7 @@ function segments(rawPath) {
 }
 
 /** The file a request path names, or null where it is outside what is served: the repository
- * without node_modules (but the wesl-js linker), target or dot folders, and the WESL package at
+ * without node_modules (but `modules`), target or dot folders, and the WESL package at
  * /wesl/. Symbolic links are followed and the target checked again (see `serve`). */
 function resolvePath(parts, wesl) {
   if (parts[0] === 'wesl') {
@@ -61,7 +68,8 @@ function resolvePath(parts, wesl) {
     return inside(file, wesl) && file !== wesl ? { file, within: wesl } : null;
   }
   const file = join(root, ...parts);
-  if (inside(file, linker)) return { file, within: linker };
+  const module = modules.find((m) => inside(file, m));
+  if (module) return parts.some((p) => p.startsWith('.')) ? null : { file, within: module };
   if (!inside(file, root) || parts.some((p) => p === 'node_modules' || p === 'target' || p.startsWith('.'))) return null;
   return { file, within: root };
 }

@@ -89,3 +89,23 @@ fn the_fingerprint_sees_a_signature_and_ignores_prose() {
         surface::fingerprint(&s.replacen("depth_bias: f32", "bias: f32", 1))
     );
 }
+
+#[test]
+fn the_npm_package_and_the_three_example_carry_the_kits_version() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let version = surface::version();
+    let read = |p: &str| -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(root.join(p)).unwrap()).unwrap()
+    };
+    let package = read("packages/npm/package.json");
+    assert_eq!(
+        package["version"], version,
+        "packages/npm/package.json's version is not wgsl/VERSION's"
+    );
+    let example = read("examples/three/package.json");
+    assert_eq!(
+        example["dependencies"]["cssm-kit"],
+        format!("file:../../out/npm/cssm-kit-{version}.tgz"),
+        "examples/three/package.json must install the tarball `npm pack` makes of this version"
+    );
+}

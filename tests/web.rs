@@ -71,3 +71,65 @@ fn the_page_server_serves_nothing_outside_what_it_should() {
         "the page server leaked or misanswered:\n{stdout}{stderr}"
     );
 }
+
+/// The kit inside three.js r187 (examples/three): the kit's npm package packed with `npm pack`
+/// and installed from its tarball with three 0.187.0 into the example, then the example's
+/// measurements in headless Chromium (tests/web/three.mjs): each pane's transmission under it,
+/// their product under both, the open floor lit, the box's shadow black, the lit glass faces
+/// unshadowed, on three.js's WebGPU backend. Needs Chromium and `npm ci`, like the web example.
+#[test]
+fn the_three_example_casts_coloured_shadows_in_headless_chromium() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let chromium = ["/usr/bin/chromium", "/usr/bin/chromium-browser"]
+        .into_iter()
+        .find(|p| Path::new(p).exists());
+    let installed = root
+        .join("node_modules/playwright-core/package.json")
+        .exists()
+        && root.join("node_modules/three/package.json").exists();
+    let (Some(chromium), true) = (chromium, installed) else {
+        cssm::testing::skip(&format!(
+            "the three.js test needs Chromium ({chromium:?}) and npm ci's playwright-core and three (installed: {installed}); scripts/setup.sh --browser"
+        ));
+        return;
+    };
+    let run = |program: &str, args: &[&str]| {
+        let output = Command::new(program)
+            .args(args)
+            .current_dir(root)
+            .output()
+            .unwrap_or_else(|e| panic!("{program} runs: {e}"));
+        let text = format!(
+            "{}{}",
+            String::from_utf8_lossy(&output.stdout),
+            String::from_utf8_lossy(&output.stderr)
+        );
+        assert!(
+            output.status.success(),
+            "{program} {args:?} failed ({}):\n{text}",
+            output.status
+        );
+        text
+    };
+    std::fs::create_dir_all(root.join("out/npm")).unwrap();
+    run(
+        "npm",
+        &["pack", "./packages/npm", "--pack-destination", "out/npm"],
+    );
+    // three from npm's cache (npm ci fetched it for the repository), the kit from its tarball.
+    run(
+        "npm",
+        &[
+            "install",
+            "--prefix",
+            "examples/three",
+            "--no-package-lock",
+            "--prefer-offline",
+            "--no-audit",
+            "--no-fund",
+        ],
+    );
+    let out = run("node", &["tests/web/three.mjs", "--chromium", chromium]);
+    eprintln!("{out}");
+    assert!(out.contains("three: every check passed"), "{out}");
+}

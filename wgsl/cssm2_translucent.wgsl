@@ -5,20 +5,18 @@
 // Paper: McGuire & Enderton 2011, sec. 3.3, CSSM2 generateShadowMap steps 7-8 ("set MIN blending;
 //   render all translucent surfaces; let each fragment's colour be max(z, (xi > rho))"), with rho
 //   from eq. 1 (translucency.wgsl) and xi from a position hash (stochastic_hash.wgsl).
-// requires: shadow_caster.wgsl shadow_pass_binding.wgsl translucency.wgsl stochastic_hash.wgsl
+// requires: shadow_caster.wgsl shadow_pass_binding.wgsl cssm2_decision.wgsl
 // composes-with: caster_*.wgsl (concatenated before this file: the vertex stage and the caster)
 // pipeline: blend RGBA with operation Min, factors One/One; depth test Less against the opaque
 //   depth, depth write OFF (all translucent casters must reach the blend); cull none. Without
 //   opaque casters, no depth state (or a depth buffer cleared to 1.0 attached): WebGPU refuses a
 //   depth state in a pass without a depth attachment.
 // conventions: see shadow_space.wgsl. rgb: per-channel stochastic depth; a: the fragment's depth
-//   (after MIN, a Williams map of all surfaces; the lookup ignores it). The test xi >= rho with
-//   xi on [0, 1) gives P(pass) = 1 - rho exactly at both ends (the paper's xi > rho on [0, 1] is
-//   equal in expectation). CSSM2_XI: 1 (the default) one xi for the three channels (each
-//   channel's expectation and variance unchanged, but the decisions nest, so the noise is in
-//   brightness, not hue); 0 the paper's, one per channel; 2 one xi stratified over texels per
-//   surface (cssm_xi_stratified; the surface is the fragment's plane from screen derivatives,
-//   quantised: layers closer than 1/1024 world units and parallel within 1/256 share a key).
+//   (after MIN, a Williams map of all surfaces; the lookup ignores it). The decision is
+//   cssm2_decision.wgsl's. CSSM2_XI: 1 (the default) one xi for the three channels; 0 the
+//   paper's, one per channel; 2 one xi stratified over texels per surface (cssm_xi_stratified;
+//   the surface is the fragment's plane from screen derivatives, quantised: layers closer than
+//   1/1024 world units and parallel within 1/256 share a key).
 
 // 1: one xi shared by the three channels (the kit's default); 0: one per channel (the paper);
 // 2: one shared xi stratified over texels per caster surface.
@@ -39,25 +37,17 @@ fn cssm2_surface_key(world_position: vec3f) -> vec3u {
     return bitcast<vec3u>(vec3i(vec2i(round(n.xy * 256.0)), i32(clamp(round(offset * 1024.0), -2e9, 2e9))));
 }
 
-// Steps 7-8 for one fragment: its colour, or vec4f(1.0) for a hole (coverage 0: it
-// lets everything through, which MIN blending ignores; callers discard it to save the blend).
+// Steps 7-8 for one fragment: its colour, or vec4f(1.0) for a hole (coverage 0: it lets
+// everything through, which MIN blending ignores; callers discard it to save the blend).
 fn cssm2_translucent_color(in: CasterVaryings) -> vec4f {
     let caster = caster_translucency(in);
     // Derivatives before anything branches (uniform control flow).
     let surface = cssm2_surface_key(in.world_position);
-    if (caster.coverage <= 0.0) {
-        return vec4f(1.0);
-    }
-    let rho = cssm_rho(caster.coverage, caster.transmission);
-    var xi = cssm_xi(in.world_position, shadow_pass.seed);
-    if (CSSM2_XI == 1u) {
-        xi = vec3f(xi.x);
-    } else if (CSSM2_XI == 2u) {
+    var xi = cssm2_xi(in.world_position, shadow_pass.seed, CSSM2_XI != 0u);
+    if (CSSM2_XI == 2u) {
         xi = vec3f(cssm_xi_stratified(vec2u(in.clip_position.xy), surface, shadow_pass.seed));
     }
-    let transmitted = select(vec3f(0.0), vec3f(1.0), xi >= rho);
-    let z = caster_depth(in);
-    return vec4f(max(vec3f(z), transmitted), z);
+    return cssm2_translucent_depths(xi, caster_depth(in), caster.transmission, caster.coverage);
 }
 
 @fragment

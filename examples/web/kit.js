@@ -9,6 +9,8 @@
 //   shaders are the package's user modules (wesl/user/*.wesl), importing `cssm::...` by name.
 // Files are fetched from the server that serves this page (the repository root).
 
+import { compose as composeFiles } from '../../packages/npm/compose.mjs';
+
 const sources = new Map();
 // The repository root: this file is examples/web/kit.js. Every path below is from there.
 const ROOT = new URL('../../', import.meta.url);
@@ -39,29 +41,10 @@ export function layouts() {
   return layoutsOnce;
 }
 
-function requirements(text) {
-  const line = text.split('\n').find((l) => l.startsWith('// requires:'));
-  if (!line) return [];
-  return line
-    .slice('// requires:'.length)
-    .trim()
-    .split(/\s+/)
-    .filter((d) => d && d !== 'none');
-}
-
-/** The WGSL of `files` (paths from the repository root), each after what it requires. */
+/** The WGSL of `files` (paths from the repository root), each after what it requires: the kit's
+ * composer (packages/npm/compose.mjs, the npm package's) reading through this page's server. */
 export async function compose(files) {
-  const done = new Set();
-  let out = '';
-  async function add(path) {
-    if (done.has(path)) return;
-    const text = await fetchText(path);
-    for (const dep of requirements(text)) await add(`wgsl/${dep}`);
-    done.add(path);
-    out += text + '\n';
-  }
-  for (const f of files) await add(f);
-  return out;
+  return composeFiles(files, { read: fetchText, resolve: (dep) => `wgsl/${dep}` });
 }
 
 /** Where the page finds the WESL package `cssm wesl --out DIR --user ...` wrote. */

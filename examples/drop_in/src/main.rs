@@ -1,8 +1,9 @@
-//! The kit used as an engine would use it, with plain wgpu and no harness: read the WGSL files,
-//! concatenate each with what its header `requires:`, build the two CSSM2 passes (opaque casters
-//! from a position-only stream writing their depth into the depth buffer and the colour target at
-//! once, the kit's default; then min-blended translucent casters: the mesh caster source followed
-//! by the CSSM2 decision) and a lit floor, render, write a PNG.
+//! The kit used as an engine would use it, with plain wgpu and no harness: the `cssm-kit` crate
+//! (a path dependency) concatenates each WGSL file with what its header `requires:`; the example
+//! builds the two CSSM2 passes (opaque casters from a position-only stream writing their depth
+//! into the depth buffer and the colour target at once, the kit's default; then min-blended
+//! translucent casters: the mesh caster source followed by the CSSM2 decision) and a lit floor,
+//! renders, writes a PNG.
 //!
 //! Scene: a white floor (y = 0, x and z in [-4, 4]) under a green glass pane (y = 1, x in [-3, 0])
 //! and a red one above it (y = 2, x in [-1, 2]), both z in [-1, 1]; a white light straight down;
@@ -10,7 +11,7 @@
 //!
 //! Run: `cargo run --release -p cssm-drop-in -- out/drop_in.png`
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use anyhow::{anyhow, Context as _, Result};
 use glam::{Mat4, Vec3};
@@ -21,44 +22,13 @@ const MAP: u32 = 512;
 const GREEN_T: [f32; 3] = [0.1, 0.9, 0.1];
 const RED_T: [f32; 3] = [0.9, 0.2, 0.1];
 
-/// The kit's folder, next to this example's.
-fn kit_dir() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../wgsl")
-}
-
-/// `file`'s source after everything its `// requires:` line names (depth first, each file once).
-fn with_requirements(
-    dir: &Path,
-    file: &str,
-    done: &mut Vec<String>,
-    out: &mut String,
-) -> Result<()> {
-    if done.iter().any(|d| d == file) {
-        return Ok(());
-    }
-    let path = dir.join(file);
-    let text =
-        std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
-    let requires = text
-        .lines()
-        .find_map(|l| l.strip_prefix("// requires:"))
-        .unwrap_or("");
-    for dep in requires.split_whitespace().filter(|d| *d != "none") {
-        with_requirements(&kit_dir(), dep, done, out)?;
-    }
-    done.push(file.to_string());
-    out.push_str(&text);
-    out.push('\n');
-    Ok(())
-}
-
-/// One shader from `files` concatenated in order, each after what it requires, every file once.
-fn shader(device: &wgpu::Device, dir: &Path, files: &[&str]) -> Result<wgpu::ShaderModule> {
-    let mut source = String::new();
-    let mut done = Vec::new();
-    for file in files {
-        with_requirements(dir, file, &mut done, &mut source)?;
-    }
+/// One shader from `files` concatenated in order, each after what it requires, every file once:
+/// the kit's composition rule, from the `cssm-kit` crate (its files embedded); this example's
+/// own files (receiver.wgsl) are read from its folder.
+fn shader(device: &wgpu::Device, files: &[&str]) -> Result<wgpu::ShaderModule> {
+    let own =
+        |name: &str| std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join(name)).ok();
+    let source = cssm_kit::compose_with(files, &own).with_context(|| files.join("+"))?;
     Ok(device.create_shader_module(wgpu::ShaderModuleDescriptor {
         label: Some(&files.join("+")),
         source: wgpu::ShaderSource::Wgsl(source.into()),
@@ -119,7 +89,6 @@ pub fn render() -> Result<(u32, u32, Vec<[f32; 4]>)> {
     let adapter = pollster::block_on(instance.request_adapter(&Default::default()))
         .map_err(|e| anyhow!("no adapter: {e}"))?;
     let (device, queue) = pollster::block_on(adapter.request_device(&Default::default()))?;
-    let dir = kit_dir();
     let vertex_layout = wgpu::VertexBufferLayout {
         array_stride: 32,
         step_mode: wgpu::VertexStepMode::Vertex,
@@ -243,11 +212,7 @@ pub fn render() -> Result<(u32, u32, Vec<[f32; 4]>)> {
     // writing each fragment's depth into the colour target too (CSSM2 steps 2-6 in one pass; the
     // paper's full-screen copy, cssm2_copy_depth.wgsl, leaves the same values).
     let opaque = pipeline(
-        &shader(
-            &device,
-            &dir,
-            &["caster_mesh.wgsl", "cssm2_opaque_color.wgsl"],
-        )?,
+        &shader(&device, &["caster_mesh.wgsl", "cssm2_opaque_color.wgsl"])?,
         "vs_caster_mesh_position",
         Some((
             "fs_cssm2_opaque_color",
@@ -258,11 +223,7 @@ pub fn render() -> Result<(u32, u32, Vec<[f32; 4]>)> {
     );
     // Translucent casters: a caster source (here the kit's mesh source; an engine may write its
     // own) followed by the CSSM2 pass module.
-    let translucent_module = shader(
-        &device,
-        &dir,
-        &["caster_mesh.wgsl", "cssm2_translucent.wgsl"],
-    )?;
+    let translucent_module = shader(&device, &["caster_mesh.wgsl", "cssm2_translucent.wgsl"])?;
     let blend = Some(wgpu::BlendState {
         color: min,
         alpha: min,
@@ -277,11 +238,7 @@ pub fn render() -> Result<(u32, u32, Vec<[f32; 4]>)> {
         Some(&vertex_layout),
         depth_state(false, wgpu::CompareFunction::Less),
     );
-    let floor_module = shader(
-        &device,
-        Path::new(env!("CARGO_MANIFEST_DIR")),
-        &["receiver.wgsl"],
-    )?;
+    let floor_module = shader(&device, &["receiver.wgsl"])?;
     let floor_layout = wgpu::VertexBufferLayout {
         array_stride: 32,
         step_mode: wgpu::VertexStepMode::Vertex,

@@ -61,17 +61,17 @@ pub enum KitError {
     Cycle(String, String),
 }
 
-/// All kit files, by kit name.
+/// All kit files, by kit name: the kit's (`wgsl/`, embedded by the `cssm-kit` crate) and the
+/// harness's own (`harness/<file>`).
 pub fn files() -> impl Iterator<Item = (&'static str, &'static str)> {
-    KIT_FILES.iter().copied()
+    cssm_kit::files().chain(HARNESS_FILES.iter().copied())
 }
 
 /// The source of one kit file.
 pub fn source(name: &str) -> Result<&'static str, KitError> {
-    KIT_FILES
-        .iter()
+    files()
         .find(|(n, _)| *n == name)
-        .map(|(_, s)| *s)
+        .map(|(_, s)| s)
         .ok_or_else(|| KitError::Missing(display_path(name)))
 }
 
@@ -169,32 +169,35 @@ pub fn matching(pattern: &str) -> Vec<String> {
 }
 
 /// The files to concatenate for `name`: its transitive `requires:` in dependency order, each once,
-/// followed by `name` itself.
+/// followed by `name` itself (the rule of the `cssm-kit` crate, `cssm_kit::order`, over the
+/// harness's headers, which also cover harness/wgsl/).
 pub fn composition_order(name: &str) -> Result<Vec<String>, KitError> {
-    let mut done = Vec::new();
-    visit(name, &mut Vec::new(), &mut done)?;
-    Ok(done)
+    cssm_kit::order(
+        &[name],
+        &mut |file: &str| -> Result<Option<Vec<String>>, KitError> {
+            if source(file).is_err() {
+                return Ok(None);
+            }
+            Ok(Some(header(file)?.requires))
+        },
+    )
 }
 
-fn visit(name: &str, stack: &mut Vec<String>, done: &mut Vec<String>) -> Result<(), KitError> {
-    if done.iter().any(|d| d == name) {
-        return Ok(());
+impl From<cssm_kit::ComposeError> for KitError {
+    fn from(e: cssm_kit::ComposeError) -> Self {
+        match e {
+            cssm_kit::ComposeError::Missing {
+                name,
+                required_by: Some(by),
+            } => KitError::Header {
+                file: display_path(&by),
+                line: 0,
+                message: format!("`requires:` names {name}, which is not a kit file"),
+            },
+            cssm_kit::ComposeError::Missing { name, .. } => KitError::Missing(display_path(&name)),
+            cssm_kit::ComposeError::Cycle { from, to } => KitError::Cycle(display_path(&from), to),
+        }
     }
-    if stack.iter().any(|s| s == name) {
-        return Err(KitError::Cycle(display_path(&stack[0]), name.to_string()));
-    }
-    stack.push(name.to_string());
-    for dep in header(name)?.requires {
-        source(&dep).map_err(|_| KitError::Header {
-            file: display_path(name),
-            line: 0,
-            message: format!("`requires:` names {dep}, which is not a kit file"),
-        })?;
-        visit(&dep, stack, done)?;
-    }
-    stack.pop();
-    done.push(name.to_string());
-    Ok(())
 }
 
 /// A composed, self-contained WGSL module and where each of its lines came from.
