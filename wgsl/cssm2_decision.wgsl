@@ -19,6 +19,18 @@ fn cssm2_xi(world_position: vec3f, seed: u32, one_for_all: bool) -> vec3f {
     return select(xi, vec3f(xi.x), one_for_all);
 }
 
+// xi for accumulation over frames (CSSM2_XI = 3): one xi for the three channels, a hash of the
+// world position alone, rotated each frame by the golden ratio (a Cranley-Patterson rotation by
+// the Kronecker sequence frame / phi, mod 1), so a texel's decisions over consecutive frames are
+// stratified and their mean converges as 1 / n rather than 1 / sqrt(n); `frame` is the frame
+// index (pass it where the seed goes). Integer arithmetic on the 24-bit xi (2654435769 is
+// 2^32 / phi), so every backend gives the same bits.
+fn cssm2_xi_golden(world_position: vec3f, frame: u32) -> f32 {
+    let base = u32(cssm_xi(world_position, 0u).x * 16777216.0);
+    let rotated = (base + ((frame * 2654435769u) >> 8u)) & 0xffffffu;
+    return f32(rotated) * (1.0 / 16777216.0);
+}
+
 // The fragment's colour under MIN blending: per channel its depth z where the photon is stopped,
 // 1 where it passes; alpha z. A hole (coverage 0) gives vec4f(1.0), which MIN ignores (discard it
 // to save the blend).

@@ -16,10 +16,12 @@
 //   cssm2_decision.wgsl's. CSSM2_XI: 1 (the default) one xi for the three channels; 0 the
 //   paper's, one per channel; 2 one xi stratified over texels per surface (cssm_xi_stratified;
 //   the surface is the fragment's plane from screen derivatives, quantised: layers closer than
-//   1/1024 world units and parallel within 1/256 share a key).
+//   1/1024 world units and parallel within 1/256 share a key); 3 one xi per texel rotated per
+//   frame by the golden ratio (cssm2_xi_golden; measured in docs/accuracy.md).
 
 // 1: one xi shared by the three channels (the kit's default); 0: one per channel (the paper);
-// 2: one shared xi stratified over texels per caster surface.
+// 2: one shared xi stratified over texels per caster surface; 3: one shared xi rotated per frame
+// by the golden ratio, for accumulation (the seed is the frame index: cssm2_xi_golden).
 override CSSM2_XI: u32 = 1u;
 
 // The key of the caster surface (its plane) through a fragment, from the derivatives of its
@@ -46,6 +48,8 @@ fn cssm2_translucent_color(in: CasterVaryings) -> vec4f {
     var xi = cssm2_xi(in.world_position, shadow_pass.seed, CSSM2_XI != 0u);
     if (CSSM2_XI == 2u) {
         xi = vec3f(cssm_xi_stratified(vec2u(in.clip_position.xy), surface, shadow_pass.seed));
+    } else if (CSSM2_XI == 3u) {
+        xi = vec3f(cssm2_xi_golden(in.world_position, shadow_pass.seed));
     }
     return cssm2_translucent_depths(xi, caster_depth(in), caster.transmission, caster.coverage);
 }

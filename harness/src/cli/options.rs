@@ -128,8 +128,9 @@ pub struct SceneArgs {
     #[arg(long, value_enum, default_value_t = Cssm2Filter::Single)]
     pub filter: Cssm2Filter,
     /// CSSM2's random decisions: one xi `shared` by the three channels (the default: the same
-    /// error as the paper's, less hue noise), an `independent` xi per channel (the paper), or a
-    /// shared xi `stratified` over texels per surface (measured worse, docs/accuracy.md).
+    /// error as the paper's, less hue noise), an `independent` xi per channel (the paper), a
+    /// shared xi `stratified` over texels per surface (measured worse), or `golden`: each
+    /// texel's xi rotated per frame by the golden ratio, for accumulation (docs/accuracy.md).
     #[arg(long, value_enum, default_value_t = XiMode::Shared)]
     pub xi: XiMode,
     /// Eq. 4's numerator s in `texels` (the kit's reading), in texture coordinates (`uv`), or

@@ -74,6 +74,9 @@ pub enum XiMode {
     Shared = 1,
     /// One shared xi stratified over texels per caster surface (R2 dither, rotated per surface).
     Stratified = 2,
+    /// One shared xi per texel rotated each frame by the golden ratio (the seed is the frame):
+    /// for accumulation over frames.
+    Golden = 3,
 }
 
 /// Eq. 4's numerator: s in texels (the kit's reading), in texture coordinates, or no jitter.

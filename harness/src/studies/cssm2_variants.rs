@@ -284,6 +284,7 @@ pub fn temporal(ctx: &GpuContext, scene: &Scene, frames: u32) -> Result<Vec<Temp
     for (name, xi) in [
         ("per channel", XiMode::Independent),
         ("shared", XiMode::Shared),
+        ("golden", XiMode::Golden),
     ] {
         let options = MethodOptions {
             xi,
