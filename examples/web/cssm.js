@@ -65,8 +65,11 @@ export class Cssm {
     const L = await layouts();
     this.layouts = L;
     const { bounds } = await import('./scene.js');
-    this.lightFromWorld = directionalLight(this.lightDirection, bounds(this.draws));
+    this.sceneBounds = bounds(this.draws);
+    this.lightFromWorld = directionalLight(this.lightDirection, this.sceneBounds);
     const towards = this.lightDirection.map((v) => -v);
+    // Bumped by setLightDirection, so that views rewrite their copy of the light.
+    this.lightVersion = 0;
 
     // Group layouts shared by every caster pipeline (caster_mesh.wgsl's header).
     this.passLayout = d.createBindGroupLayout({ entries: [{ binding: 0, visibility: V | F, buffer: {} }] });
@@ -195,6 +198,16 @@ export class Cssm {
       );
     }
     this.emptyLayout = empty;
+  }
+
+  /** Points the light along unit `direction` (the map follows at the next generate). */
+  setLightDirection(direction) {
+    this.lightDirection = direction;
+    this.lightFromWorld = directionalLight(direction, this.sceneBounds);
+    const pass = this.layouts.ShadowPassUniforms;
+    new Float32Array(this.passBytes, pass.members.light_from_world, 16).set(this.lightFromWorld);
+    new Float32Array(this.passBytes, pass.members.light_position, 4).set([...direction.map((v) => -v), 0]);
+    this.lightVersion += 1;
   }
 
   /** The shadow map of `method` ('cssm2' or 'wil78') for frame `seed`. */

@@ -89,6 +89,57 @@ async function board(d, linker) {
 
 const CAMERA = { position: [0, 15, 17], target: [0, 0, 2], fovY: (45 * Math.PI) / 180 };
 
+/** The light's direction after `deg` degrees of a slow orbit: 15 degrees off vertical, turning
+ * about the vertical axis. */
+function orbit(deg) {
+  const tilt = (15 * Math.PI) / 180;
+  const a = (deg * Math.PI) / 180;
+  return [Math.sin(tilt) * Math.sin(a), -Math.cos(tilt), Math.sin(tilt) * Math.cos(a)];
+}
+
+/**
+ * The page in motion (issue 19): CSSM2 while the light orbits `degPerFrame` degrees a frame, a
+ * new seed each frame, with the page's history off and on. flicker: the mean over the scene
+ * panel's pixels and over consecutive frames of |change of the shown sRGB value| / 255; ms: the
+ * median time of a frame (generate, light, accumulate, show), without the readback.
+ */
+window.cssmMotionTest = async ({ frames = 12, degPerFrame = 0.5 } = {}) => {
+  const { device: d } = await device('core');
+  const cssm = await board(d, 'headers');
+  const view = await View.create(cssm, { width: 480, height: 180 }, CAMERA);
+  const panel = view.sceneWidth;
+  const result = {};
+  for (const history of [false, true]) {
+    view.reset();
+    let before = null;
+    let sum = 0;
+    const times = [];
+    for (let k = 0; k < frames; k++) {
+      cssm.setLightDirection(orbit(k * degPerFrame));
+      const start = performance.now();
+      view.render('cssm2', k + 1, 0.1, { history });
+      await d.queue.onSubmittedWorkDone();
+      times.push(performance.now() - start);
+      const { width, rgba } = await view.read();
+      if (before) {
+        let change = 0;
+        let n = 0;
+        for (let y = 0; y < view.size[1]; y++) {
+          for (let x = 0; x < panel; x++) {
+            for (let c = 0; c < 3; c++) change += Math.abs(rgba[(y * width + x) * 4 + c] - before[(y * width + x) * 4 + c]);
+            n += 3;
+          }
+        }
+        sum += change / n / 255;
+      }
+      before = rgba;
+    }
+    times.sort((a, b) => a - b);
+    result[history ? 'history' : 'none'] = { flicker: sum / (frames - 1), ms: times[Math.floor(times.length / 2)] };
+  }
+  return result;
+};
+
 /**
  * The page's own frames, offscreen: `frames` frames of each method; per method, the sRGB
  * pixel of the image where each world point lands.
@@ -140,14 +191,25 @@ async function main() {
     });
   }
   const animate = document.getElementById('animate');
+  const orbiting = document.getElementById('orbit');
+  const history = document.getElementById('history');
+  let degrees = 0;
+  let ms = 0;
   const frame = () => {
-    if (animate.checked || view.frames === 0) {
-      view.render(method, seed);
+    if (animate.checked || orbiting.checked || view.frames === 0) {
+      const start = performance.now();
+      if (orbiting.checked) {
+        degrees += 0.5;
+        cssm.setLightDirection(orbit(degrees));
+      }
+      view.render(method, seed, 0.05, { history: history.checked });
       seed += 1;
+      ms = ms * 0.9 + (performance.now() - start) * 0.1;
     }
-    say(`adapter: ${adapter}\nshaders: ${LINKER === 'wesl' ? 'WESL package linked by wesl-js' : 'plain WGSL composed by headers'}\nmethod: ${method}, frame ${view.frames}, seed ${seed - 1}`);
+    say(`adapter: ${adapter}\nshaders: ${LINKER === 'wesl' ? 'WESL package linked by wesl-js' : 'plain WGSL composed by headers'}\nmethod: ${method}, frame ${view.frames}, seed ${seed - 1}, light ${orbiting.checked ? `orbiting (${degrees.toFixed(1)} degrees)` : 'still'}, history ${history.checked ? 'on' : 'off'}, ${ms.toFixed(1)} ms per frame (CPU side)`);
     requestAnimationFrame(frame);
   };
+  for (const box of [orbiting, history]) box.addEventListener('change', () => view.reset());
   requestAnimationFrame(frame);
 }
 

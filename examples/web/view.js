@@ -48,6 +48,8 @@ export class View {
     at('depth_bias', 1)[0] = cssm.depthBias;
     const cameraBuffer = d.createBuffer({ size: bytes.byteLength, usage: GPUBufferUsage.UNIFORM | GPUBufferUsage.COPY_DST });
     d.queue.writeBuffer(cameraBuffer, 0, bytes);
+    // Rewritten when the light moves (cssm.setLightDirection).
+    this.cameraBytes = { bytes, at, buffer: cameraBuffer, lightVersion: cssm.lightVersion };
     const cameraLayout = d.createBindGroupLayout({ entries: [{ binding: 0, visibility: GPUShaderStage.VERTEX | GPUShaderStage.FRAGMENT, buffer: {} }] });
     this.cameraGroup = d.createBindGroup({ layout: cameraLayout, entries: [{ binding: 0, resource: { buffer: cameraBuffer } }] });
     const surfaceLayout = d.createBindGroupLayout({ entries: [{ binding: 0, visibility: GPUShaderStage.FRAGMENT, buffer: {} }] });
@@ -149,10 +151,17 @@ export class View {
   /**
    * One frame with `method` and `seed`: the shadow map, the lit board, blended into the
    * accumulation with weight max(1 / n, minWeight) (a running mean that becomes an exponential
-   * average), then shown.
+   * average; with `history: false`, weight 1: the frame alone), then shown.
    */
-  render(method, seed, minWeight = 0.05) {
+  render(method, seed, minWeight = 0.05, { history = true } = {}) {
     const d = this.cssm.device;
+    const camera = this.cameraBytes;
+    if (camera.lightVersion !== this.cssm.lightVersion) {
+      camera.at('light_from_world', 16).set(this.cssm.lightFromWorld);
+      camera.at('light', 4).set([...normalize(this.cssm.lightDirection.map((v) => -v)), 1.0]);
+      d.queue.writeBuffer(camera.buffer, 0, camera.bytes);
+      camera.lightVersion = this.cssm.lightVersion;
+    }
     const encoder = d.createCommandEncoder();
     this.cssm.generate(encoder, method, seed);
     const pass = encoder.beginRenderPass({
@@ -172,7 +181,8 @@ export class View {
     }
     pass.end();
     this.frames += 1;
-    const w = Math.max(1 / this.frames, minWeight);
+    // history off: each frame alone (weight 1).
+    const w = history ? Math.max(1 / this.frames, minWeight) : 1;
     const acc = encoder.beginRenderPass({ colorAttachments: [{ view: this.accumulated.createView(), loadOp: 'load', storeOp: 'store' }] });
     acc.setPipeline(this.accumulate);
     acc.setBindGroup(0, this.accumulateGroup);

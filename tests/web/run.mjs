@@ -11,7 +11,9 @@
 //   the binomial floor of 13 taps, as tests/common/mod.rs) of the exact values of
 //   scenes/analytic/README.md over 32 seeds; Williams 78 is black under glass and 1 in the open;
 // - the page's own image, rendered offscreen: green under the green pane with CSSM2, dark with
-//   Williams 78, bright on the open floor.
+//   Williams 78, bright on the open floor;
+// - in motion (the light orbiting half a degree a frame, a new seed each): the page's history
+//   lowers the flicker (the image's change between frames) to under half of it without.
 // - with --wesl DIR (the package of `cssm wesl --out DIR --user examples/web/*.wgsl
 //   harness/wgsl/probe_points.wgsl`), all of the above once more in core WebGPU with every shader
 //   linked in the page by wesl-js from that package (kit.js's 'wesl' linker), and its probed
@@ -190,6 +192,11 @@ async function main() {
         });
       }
     }
+    // The page in motion: the light orbits half a degree a frame; the page's history must lower
+    // the flicker (frame-to-frame change of the image) to under half of it without history.
+    const motion = await page.evaluate(() => window.cssmMotionTest({ frames: 12, degPerFrame: 0.5 }));
+    console.log(`motion (light orbiting 0.5 degrees a frame): flicker ${motion.none.flicker.toFixed(4)} without history, ${motion.history.flicker.toFixed(4)} with it; ${motion.none.ms.toFixed(1)} and ${motion.history.ms.toFixed(1)} ms per frame`);
+    if (!(motion.history.flicker < 0.5 * motion.none.flicker)) failures.push(`motion: the history does not halve the flicker (${motion.history.flicker} against ${motion.none.flicker})`);
     const warnings = console_.filter((l) => l.startsWith('warning') || l.startsWith('error'));
     if (warnings.length) failures.push(`console: ${warnings.join(' | ')}`);
   } finally {

@@ -40,6 +40,12 @@ pub struct Args {
 
 pub fn run(args: Args) -> Result<()> {
     let (scene, method_options, ctx) = options::open(&args.scene, &args.options)?;
+    // One step per frame of the reference, then per frame of each method.
+    let steps = args.frames as u64 * (1 + args.algos.algos.len() as u64);
+    let progress = indicatif::ProgressBar::new(steps).with_style(
+        indicatif::ProgressStyle::with_template("{bar:30} {pos}/{len} frames, {elapsed} [{msg}]")
+            .expect("a valid progress template"),
+    );
     let records = temporal::measure(
         &ctx,
         &scene,
@@ -51,8 +57,12 @@ pub fn run(args: Args) -> Result<()> {
             histories: &args.history,
             blend: args.blend,
         },
-        &|what| eprintln!("cssm: temporal: {what}"),
+        &|what| {
+            progress.set_message(what.to_string());
+            progress.inc(1);
+        },
     )?;
+    progress.finish_and_clear();
     if args.json {
         return options::print_json(&records);
     }
