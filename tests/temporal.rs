@@ -8,12 +8,7 @@ use cssm::studies::temporal::{self, History, TemporalRecord};
 
 fn run(frames: u32, orbit_deg: f32) -> anyhow::Result<Vec<TemporalRecord>> {
     let ctx = common::context();
-    let mut scene = common::load("scenes/analytic/analytic.toml");
-    scene.image_size = (240, 135);
-    let options = cssm::methods::MethodOptions {
-        shadow_map_size: scene.shadow_map_size,
-        ..Default::default()
-    };
+    let (scene, options) = small_board();
     let algos = ["cssm2".to_string(), "deep".to_string()];
     temporal::measure(
         &ctx,
@@ -23,6 +18,7 @@ fn run(frames: u32, orbit_deg: f32) -> anyhow::Result<Vec<TemporalRecord>> {
         &temporal::Motion {
             frames,
             orbit_deg,
+            camera_orbit_deg: 0.0,
             histories: &[History::None],
             blend: 0.1,
         },
@@ -76,6 +72,7 @@ fn too_few_frames_and_angles_that_are_not_numbers_are_refused() {
             &temporal::Motion {
                 frames: 4,
                 orbit_deg: 0.0,
+                camera_orbit_deg: 0.0,
                 histories: &[History::Reproject],
                 blend,
             },
@@ -87,15 +84,21 @@ fn too_few_frames_and_angles_that_are_not_numbers_are_refused() {
     }
 }
 
-#[test]
-fn the_kits_history_lowers_a_still_lights_flicker_and_error() {
-    let ctx = common::context();
+/// The analytic board at 240x135 and its method options.
+fn small_board() -> (cssm::scene::Scene, cssm::methods::MethodOptions) {
     let mut scene = common::load("scenes/analytic/analytic.toml");
     scene.image_size = (240, 135);
     let options = cssm::methods::MethodOptions {
         shadow_map_size: scene.shadow_map_size,
         ..Default::default()
     };
+    (scene, options)
+}
+
+#[test]
+fn the_kits_history_lowers_a_still_lights_flicker_and_error() {
+    let ctx = common::context();
+    let (scene, options) = small_board();
     let r = temporal::measure(
         &ctx,
         &scene,
@@ -104,6 +107,7 @@ fn the_kits_history_lowers_a_still_lights_flicker_and_error() {
         &temporal::Motion {
             frames: 16,
             orbit_deg: 0.0,
+            camera_orbit_deg: 0.0,
             histories: &[History::None, History::Reproject],
             blend: 0.1,
         },
@@ -123,4 +127,60 @@ fn the_kits_history_lowers_a_still_lights_flicker_and_error() {
     );
     // The error falls less: most of CSSM2's is its filter's blur, which no history removes.
     assert!(history.rmse < none.rmse, "{history:?} against {none:?}");
+}
+
+/// A camera turning about the board with a still light: every pixel sees another surface point
+/// each frame, the history follows them by their world positions (reprojection), and the exact
+/// method's flicker is the reference's own change; a NaN camera angle is refused.
+#[test]
+fn a_turning_camera_is_reprojected_and_the_exact_method_follows_the_reference() {
+    let ctx = common::context();
+    let (scene, options) = small_board();
+    let motion = |camera_orbit_deg: f32| temporal::Motion {
+        frames: 6,
+        orbit_deg: 0.0,
+        camera_orbit_deg,
+        histories: &[History::None, History::Reproject],
+        blend: 0.1,
+    };
+    let r = temporal::measure(
+        &ctx,
+        &scene,
+        &["cssm2".to_string(), "deep".to_string()],
+        &options,
+        &motion(10.0),
+        &|_| {},
+    )
+    .unwrap();
+    let find =
+        |algo: &str, h: History| r.iter().find(|x| x.algo == algo && x.history == h).unwrap();
+    let deep = find("deep", History::None);
+    assert!(deep.reference_change > 1e-3, "the camera moved: {deep:?}");
+    assert!(deep.flicker.abs() < 0.1 * deep.reference_change, "{deep:?}");
+    // Reprojected history keeps CSSM2's flicker below half of what it is without (under a still
+    // camera it is a tenth; here each frame's history is fetched at the nearest pixel of where
+    // the point was, so part of it is resampled away: docs/accuracy.md, Motion).
+    let (none, reproject) = (
+        find("cssm2", History::None),
+        find("cssm2", History::Reproject),
+    );
+    assert!(
+        reproject.flicker < 0.5 * none.flicker,
+        "{reproject:?} against {none:?}"
+    );
+    assert_eq!(reproject.camera_orbit_deg, 10.0);
+    let e = temporal::measure(
+        &ctx,
+        &scene,
+        &["cssm2".to_string()],
+        &options,
+        &motion(f32::NAN),
+        &|_| {},
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.contains("--camera-orbit-deg") && e.contains("finite"),
+        "{e}"
+    );
 }

@@ -27,6 +27,10 @@ pub struct Args {
     /// Degrees the light turns over the frames (0: a still light, only the seed changes).
     #[arg(long, default_value_t = 10.0, allow_negative_numbers = true)]
     pub orbit_deg: f32,
+    /// Degrees the camera turns over the frames, about the vertical through its target (0: a
+    /// still camera; the history then reprojects by each pixel's world position).
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    pub camera_orbit_deg: f32,
     /// Comma-separated histories.
     #[arg(long, value_enum, value_delimiter = ',', default_values_t = [History::None, History::Reproject])]
     pub history: Vec<History>,
@@ -54,6 +58,7 @@ pub fn run(args: Args) -> Result<()> {
         &temporal::Motion {
             frames: args.frames,
             orbit_deg: args.orbit_deg,
+            camera_orbit_deg: args.camera_orbit_deg,
             histories: &args.history,
             blend: args.blend,
         },
@@ -67,13 +72,14 @@ pub fn run(args: Args) -> Result<()> {
         return options::print_json(&records);
     }
     println!(
-        "scene {}, {}x{} image, {}x{} map, light orbit {} degrees over {} frames, adapter {}\n",
+        "scene {}, {}x{} image, {}x{} map, light orbit {} degrees and camera orbit {} degrees over {} frames, adapter {}\n",
         scene.source.display(),
         scene.image_size.0,
         scene.image_size.1,
         scene.shadow_map_size,
         scene.shadow_map_size,
         args.orbit_deg,
+        args.camera_orbit_deg,
         args.frames,
         ctx.adapter_summary()
     );

@@ -45,6 +45,9 @@ pub struct TemporalHistory {
     pipeline: wgpu::ComputePipeline,
     params: wgpu::Buffer,
     current: wgpu::Texture,
+    /// Each pixel's world position (w = 1 where it has a surface), rewritten when the camera
+    /// moves (`set_positions`).
+    position: wgpu::Texture,
     histories: [wgpu::Texture; 2],
     /// Group 0 reading history k and writing 1 - k.
     groups: [wgpu::BindGroup; 2],
@@ -144,6 +147,7 @@ impl TemporalHistory {
         let shader = ctx.shader(&[MODULE])?;
         let view = |t: &wgpu::Texture| t.create_view(&Default::default());
         let (current_view, position_view) = (view(&current), view(&position));
+        let position_texture = position;
         let history_views = [view(&histories[0]), view(&histories[1])];
         let group = |k: usize| {
             resources::bind_group(
@@ -185,10 +189,21 @@ impl TemporalHistory {
             pipeline,
             params,
             current,
+            position: position_texture,
             histories,
             groups,
             next: std::cell::Cell::new(0),
         })
+    }
+
+    /// The pixels' world positions of the next frame (None: no surface), row by row: a moving
+    /// camera's.
+    pub fn set_positions(&self, ctx: &GpuContext, positions: &[Option<Vec3>]) {
+        let texels: Vec<[f32; 4]> = positions
+            .iter()
+            .map(|p| p.map_or([0.0; 4], |p| [p.x, p.y, p.z, 1.0]))
+            .collect();
+        write_rgba32(ctx, &self.position, self.width, &texels);
     }
 
     /// Accumulates one frame's `visibility` (per pixel, row by row) seen from `clip_from_world`

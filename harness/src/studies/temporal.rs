@@ -45,6 +45,8 @@ pub struct TemporalRecord {
     pub history: History,
     pub frames: u32,
     pub orbit_deg: f32,
+    /// Degrees the camera turns over the frames (about the vertical through its target).
+    pub camera_orbit_deg: f32,
     /// Points lit in every frame.
     pub points: usize,
     pub flicker: f64,
@@ -100,6 +102,8 @@ pub struct Motion<'a> {
     pub frames: u32,
     /// Degrees the light turns over the frames.
     pub orbit_deg: f32,
+    /// Degrees the camera turns over the frames, about the vertical through its target.
+    pub camera_orbit_deg: f32,
     pub histories: &'a [History],
     /// `reproject`: the current frame's weight.
     pub blend: f32,
@@ -117,6 +121,7 @@ pub fn measure(
     let Motion {
         frames,
         orbit_deg,
+        camera_orbit_deg,
         histories,
         blend,
     } = *motion;
@@ -129,15 +134,21 @@ pub fn measure(
     if !orbit_deg.is_finite() {
         bail!("--orbit-deg {orbit_deg}: not a finite angle");
     }
+    if !camera_orbit_deg.is_finite() {
+        bail!("--camera-orbit-deg {camera_orbit_deg}: not a finite angle");
+    }
     let gpu_scene = GpuScene::upload(ctx, scene)?;
     let frame_scene = |f: u32| {
-        let mut s = orbited(scene, orbit_deg * f as f32 / (frames - 1) as f32);
+        let t = f as f32 / (frames - 1) as f32;
+        let mut s = orbited(scene, orbit_deg * t);
+        let turn = Quat::from_rotation_y((camera_orbit_deg * t).to_radians());
+        s.camera.position = s.camera.target + turn * (s.camera.position - s.camera.target);
         s.seed = scene.seed.wrapping_add(f);
         s
     };
-    // The points lit in every frame, and the reference at them, frame by frame.
+    // The pixels lit in every frame (each frame's surface there), and the reference at them.
     let mut lit: Option<Vec<bool>> = None;
-    let mut positions = Vec::new();
+    let mut positions: Vec<Vec<Option<Vec3>>> = Vec::new();
     for f in 0..frames {
         let s = frame_scene(f);
         let p = ShadingPoints::find_population(ctx, &s, &gpu_scene, Population::Opaque)?;
@@ -149,9 +160,7 @@ pub fn measure(
             None => now,
             Some(before) => before.iter().zip(&now).map(|(a, b)| *a && *b).collect(),
         });
-        if f == 0 {
-            positions = p.positions.clone();
-        }
+        positions.push(p.positions.clone());
     }
     let keep: Vec<usize> = lit
         .unwrap_or_default()
@@ -165,19 +174,22 @@ pub fn measure(
             scene.source.display()
         );
     }
-    let at: Vec<Vec3> = keep.iter().map(|&i| positions[i].unwrap()).collect();
     let mut reference = Vec::new();
     for f in 0..frames {
         progress(&format!("reference, frame {}/{frames}", f + 1));
+        let at: Vec<Vec3> = keep
+            .iter()
+            .map(|&i| positions[f as usize][i].unwrap())
+            .collect();
         reference.push(Reference::new(&frame_scene(f)).visibility_many(&at));
     }
-    let clip = scene.clip_from_world();
     let (width, height) = scene.image_size;
     let mut out = Vec::new();
     for algo in algos {
         let method = methods::create_for(algo, ctx, scene, &gpu_scene, options)?;
         let pipelines = BufferPipelines::new(ctx, &gpu_scene, method.as_ref())?;
-        let history = TemporalHistory::new(ctx, width, height, &positions)?;
+        let history = TemporalHistory::new(ctx, width, height, &positions[0])?;
+        let mut previous_clip = frame_scene(0).clip_from_world();
         let mut runs: Vec<Run> = histories.iter().map(|&h| Run::new(h)).collect();
         let mut times = Vec::new();
         for f in 0..frames {
@@ -192,11 +204,14 @@ pub fn measure(
                 Population::Opaque,
             )?;
             times.push(ms);
+            let clip = s.clip_from_world();
             let filtered = if histories.contains(&History::Reproject) {
-                Some(history.accumulate(ctx, &v, clip, clip, blend)?)
+                history.set_positions(ctx, &positions[f as usize]);
+                Some(history.accumulate(ctx, &v, clip, previous_clip, blend)?)
             } else {
                 None
             };
+            previous_clip = clip;
             for run in &mut runs {
                 let frame = match run.history {
                     History::None => &v,
@@ -211,8 +226,7 @@ pub fn measure(
             out.push(run.record(
                 scene,
                 method.name(),
-                frames,
-                orbit_deg,
+                motion,
                 keep.len(),
                 times[times.len() / 2],
             ));
@@ -224,16 +238,17 @@ pub fn measure(
 /// The markdown table of `records`.
 pub fn table(records: &[TemporalRecord]) -> String {
     let mut out = String::from(
-        "| method | history | frames | orbit (deg) | points | flicker | reference change | RMSE | lag | ms |\n\
-         |---|---|---|---|---|---|---|---|---|---|\n",
+        "| method | history | frames | light orbit (deg) | camera orbit (deg) | points | flicker | reference change | RMSE | lag | ms |\n\
+         |---|---|---|---|---|---|---|---|---|---|---|\n",
     );
     for r in records {
         out.push_str(&format!(
-            "| {} | {:?} | {} | {} | {} | {:.4} | {:.4} | {:.4} | {} | {:.1} |\n",
+            "| {} | {:?} | {} | {} | {} | {} | {:.4} | {:.4} | {:.4} | {} | {:.1} |\n",
             r.algo,
             r.history,
             r.frames,
             r.orbit_deg,
+            r.camera_orbit_deg,
             r.points,
             r.flicker,
             r.reference_change,
@@ -304,8 +319,7 @@ impl Run {
         self,
         scene: &Scene,
         algo: &str,
-        frames: u32,
-        orbit_deg: f32,
+        motion: &Motion<'_>,
         points: usize,
         ms: f64,
     ) -> TemporalRecord {
@@ -314,8 +328,9 @@ impl Run {
             scene: scene.source.display().to_string(),
             algo: algo.to_string(),
             history: self.history,
-            frames,
-            orbit_deg,
+            frames: motion.frames,
+            orbit_deg: motion.orbit_deg,
+            camera_orbit_deg: motion.camera_orbit_deg,
             points,
             flicker: self.change / n - self.reference_change / n,
             reference_change: self.reference_change / n,
