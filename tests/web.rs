@@ -8,12 +8,17 @@
 use std::path::Path;
 use std::process::Command;
 
+/// The Chromium that scripts/setup.sh --browser installs, where it is.
+fn chromium() -> Option<&'static str> {
+    ["/usr/bin/chromium", "/usr/bin/chromium-browser"]
+        .into_iter()
+        .find(|p| Path::new(p).exists())
+}
+
 #[test]
 fn the_web_example_runs_in_headless_chromium() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let chromium = ["/usr/bin/chromium", "/usr/bin/chromium-browser"]
-        .into_iter()
-        .find(|p| Path::new(p).exists());
+    let chromium = chromium();
     let playwright = root
         .join("node_modules/playwright-core/package.json")
         .exists();
@@ -80,9 +85,7 @@ fn the_page_server_serves_nothing_outside_what_it_should() {
 #[test]
 fn the_three_example_casts_coloured_shadows_in_headless_chromium() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let chromium = ["/usr/bin/chromium", "/usr/bin/chromium-browser"]
-        .into_iter()
-        .find(|p| Path::new(p).exists());
+    let chromium = chromium();
     let installed = root
         .join("node_modules/playwright-core/package.json")
         .exists()

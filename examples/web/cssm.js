@@ -66,8 +66,6 @@ export class Cssm {
     this.layouts = L;
     const { bounds } = await import('./scene.js');
     this.sceneBounds = bounds(this.draws);
-    this.lightFromWorld = directionalLight(this.lightDirection, this.sceneBounds);
-    const towards = this.lightDirection.map((v) => -v);
     // Bumped by setLightDirection, so that views rewrite their copy of the light.
     this.lightVersion = 0;
 
@@ -89,8 +87,7 @@ export class Cssm {
     // ShadowPassUniforms (shadow_caster.wgsl); the seed is written per frame (generate).
     const pass = L.ShadowPassUniforms;
     this.passBytes = new ArrayBuffer(pass.size);
-    new Float32Array(this.passBytes, pass.members.light_from_world, 16).set(this.lightFromWorld);
-    new Float32Array(this.passBytes, pass.members.light_position, 4).set([...towards, 0]);
+    this.setLightDirection(this.lightDirection);
     this.passBuffer = uniform(d, this.passBytes);
     this.passGroup = d.createBindGroup({ layout: this.passLayout, entries: [{ binding: 0, resource: { buffer: this.passBuffer } }] });
     // DrawUniforms (shadow_caster.wgsl): the board is in world space.

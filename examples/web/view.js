@@ -42,14 +42,12 @@ export class View {
     const bytes = new ArrayBuffer(camera.size);
     const at = (member, count) => new Float32Array(bytes, camera.members[member], count);
     at('clip_from_world', 16).set(clip);
-    at('light_from_world', 16).set(cssm.lightFromWorld);
-    at('light', 4).set([...normalize(cssm.lightDirection.map((v) => -v)), 1.0]);
     at('ambient', 4).set([0.12, 0.12, 0.14, 0]);
     at('depth_bias', 1)[0] = cssm.depthBias;
     const cameraBuffer = d.createBuffer({ size: bytes.byteLength, usage: GPUBufferUsage.UNIFORM | GPUBufferUsage.COPY_DST });
-    d.queue.writeBuffer(cameraBuffer, 0, bytes);
-    // Rewritten when the light moves (cssm.setLightDirection).
-    this.cameraBytes = { bytes, at, buffer: cameraBuffer, lightVersion: cssm.lightVersion };
+    // The light's members are written by render, at the first frame and whenever the light
+    // moves (cssm.setLightDirection).
+    this.cameraBytes = { bytes, at, buffer: cameraBuffer, lightVersion: -1 };
     const cameraLayout = d.createBindGroupLayout({ entries: [{ binding: 0, visibility: GPUShaderStage.VERTEX | GPUShaderStage.FRAGMENT, buffer: {} }] });
     this.cameraGroup = d.createBindGroup({ layout: cameraLayout, entries: [{ binding: 0, resource: { buffer: cameraBuffer } }] });
     const surfaceLayout = d.createBindGroupLayout({ entries: [{ binding: 0, visibility: GPUShaderStage.FRAGMENT, buffer: {} }] });

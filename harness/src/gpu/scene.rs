@@ -22,14 +22,19 @@ pub struct Draw {
     pub index_count: u32,
     pub base_vertex: i32,
     pub material: usize,
-    /// Lets light through where sampled (the camera's translucent receivers): any class but
-    /// opaque.
-    pub translucent: bool,
     /// Which shadow pass casts it under the plan (scene/caster_class.rs).
     pub caster: CasterClass,
     pub centroid: Vec3,
     /// Axis-aligned bounds of the mesh (for culling against the light's frustum).
     pub bounds: (Vec3, Vec3),
+}
+
+impl Draw {
+    /// Lets light through where sampled (the camera's translucent receivers): any class but
+    /// opaque.
+    pub fn translucent(&self) -> bool {
+        self.caster != CasterClass::Opaque
+    }
 }
 
 /// `DrawUniforms` of shadow_caster.wgsl.
@@ -215,7 +220,6 @@ impl GpuScene {
                 index_count: mesh.indices.len() as u32,
                 base_vertex: vertices.len() as i32,
                 material: mesh.material,
-                translucent: scene.materials[mesh.material].caster_class() != CasterClass::Opaque,
                 caster: scene.materials[mesh.material].caster_class(),
                 centroid,
             });
@@ -371,12 +375,12 @@ impl GpuScene {
 
     /// Opaque surfaces (the camera's opaque receivers).
     pub fn opaque(&self) -> impl Iterator<Item = &Draw> {
-        self.draws.iter().filter(|d| !d.translucent)
+        self.draws.iter().filter(|d| !d.translucent())
     }
 
     /// Surfaces that let light through (the camera's translucent receivers).
     pub fn translucent(&self) -> impl Iterator<Item = &Draw> {
-        self.draws.iter().filter(|d| d.translucent)
+        self.draws.iter().filter(|d| d.translucent())
     }
 
     /// The mesh draws a shadow pass casts as `class`: the per-material plan, or with `plan`

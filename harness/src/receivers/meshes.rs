@@ -58,7 +58,7 @@ impl CameraReceiver for Meshes {
             .draws
             .iter()
             .enumerate()
-            .filter(|(_, d)| d.translucent)
+            .filter(|(_, d)| d.translucent())
             .map(|(i, d)| (view_depth(scene, d.centroid), i as u32))
             .collect();
         Ok(Box::new(MeshFrame {

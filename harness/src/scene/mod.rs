@@ -237,18 +237,12 @@ impl Scene {
         self.meshes.iter().map(|m| m.indices.len() / 3).sum()
     }
 
+    /// Whether the planned opaque pass has any caster (opaque or cut-out meshes), as
+    /// `GpuScene::has_opaque` says of the uploaded scene.
     pub fn has_opaque(&self) -> bool {
-        self.meshes
-            .iter()
-            .any(|m| !self.materials[m.material].is_translucent())
-    }
-
-    /// Whether the planned shadow passes have any stochastic (translucent-pass) caster.
-    pub fn has_stochastic(&self) -> bool {
-        !self.particles.is_empty()
-            || self.meshes.iter().any(|m| {
-                self.materials[m.material].caster_class() == caster_class::CasterClass::Stochastic
-            })
+        self.meshes.iter().any(|m| {
+            self.materials[m.material].caster_class() != caster_class::CasterClass::Stochastic
+        })
     }
 
     /// Adds an opaque square floor of half size `half` centred at `centre`, facing up.

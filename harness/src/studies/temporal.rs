@@ -206,7 +206,10 @@ pub fn measure(
             times.push(ms);
             let clip = s.clip_from_world();
             let filtered = if histories.contains(&History::Reproject) {
-                history.set_positions(ctx, &positions[f as usize]);
+                // A still camera keeps the first frame's positions, uploaded at creation.
+                if camera_orbit_deg != 0.0 && f > 0 {
+                    history.set_positions(ctx, &positions[f as usize]);
+                }
                 Some(history.accumulate(ctx, &v, clip, previous_clip, blend)?)
             } else {
                 None
