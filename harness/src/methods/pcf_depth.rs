@@ -20,7 +20,7 @@ use crate::methods::casters::{CasterPass, CasterPipelines, ShadowPass, SHADOW_DE
 use crate::methods::opaque_casters::OpaqueDepth;
 
 /// The passes it runs, for the plan.
-const PASSES: &[&str] = &["depth (opaque, then translucent casters)"];
+const PASSES: &[&str] = &["depth (opaque and cut-out, then stochastic casters)"];
 
 /// One form of the single-depth-map method: how its translucent casters enter the map.
 pub struct Form {

@@ -275,7 +275,12 @@ impl Cssm2 {
         }
         let labels: Vec<&str> = passes
             .iter()
-            .map(|p| p.plan_label(options.cssm2_copy))
+            .map(|&p| match (p, &tiles) {
+                (Pass::Translucent, Some(_)) => {
+                    "translucent (MIN blend, tile marks; lookups skip unmarked tiles)"
+                }
+                _ => p.plan_label(options.cssm2_copy),
+            })
             .collect();
         Ok(Self {
             form,
@@ -415,8 +420,15 @@ impl ShadowMethod for Cssm2 {
                 e = self.form.resolution_divisor * self.pixels
             )
         } else {
+            let depth = match &self.tiles {
+                Some(t) => format!(
+                    "depth (read by the lookups that skip, {}x{} tiles)",
+                    t.texels, t.texels
+                ),
+                None => "depth (transient)".to_string(),
+            };
             format!(
-                "{}: {p}x{p} {:?} colour target ({bytes} bytes/texel) + {:?} depth (transient)",
+                "{}: {p}x{p} {:?} colour target ({bytes} bytes/texel) + {:?} {depth}",
                 self.form.name,
                 self.format,
                 SHADOW_DEPTH_FORMAT,
