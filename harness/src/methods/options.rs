@@ -99,7 +99,8 @@ pub enum Cssm2Copy {
     Direct,
 }
 
-/// `--tiles`'s default (0: off until measured).
+/// `--tiles`'s default: off, measured slower than the 13 taps on lavapipe, which runs both sides
+/// of a branch (docs/results.md, "Game-style content").
 pub const DEFAULT_TILE_TEXELS: u32 = 0;
 
 /// What the cut-out casters' alpha test reads (`--cutout-test`; docs/materials.md measures them).
