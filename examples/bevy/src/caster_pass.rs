@@ -1,0 +1,371 @@
+//! The translucent caster pass: the glass entities extracted with their meshes, transforms and
+//! transmissions, drawn each frame into the coloured map (cleared to 1.0, MIN-blended: the
+//! paper's CSSM2 steps 7-8) before any camera renders, from the first directional light's
+//! cascade 0 (Bevy's reverse-Z matrix turned into the kit's forward depth).
+
+use std::collections::HashMap;
+
+use bevy::core_pipeline::schedule::camera_driver;
+use bevy::light::{Cascades, DirectionalLight};
+use bevy::mesh::{MeshVertexBufferLayoutRef, VertexBufferLayout};
+use bevy::prelude::*;
+use bevy::render::mesh::allocator::MeshAllocator;
+use bevy::render::mesh::{RenderMesh, RenderMeshBufferInfo};
+use bevy::render::render_asset::RenderAssets;
+use bevy::render::render_resource::binding_types::uniform_buffer;
+use bevy::render::render_resource::*;
+use bevy::render::renderer::{RenderContext, RenderDevice, RenderGraph, RenderQueue};
+use bevy::render::texture::GpuImage;
+use bevy::render::{Extract, ExtractSchedule, Render, RenderApp, RenderSystems};
+
+use crate::{shaders, CssmCaster, CssmSettings, CssmShadowMap};
+
+/// `CssmPass` of caster.wgsl.
+#[derive(ShaderType, Clone, Default)]
+struct PassUniform {
+    light_from_world: Mat4,
+    seed: u32,
+    one_for_all: u32,
+    pad0: u32,
+    pad1: u32,
+}
+
+/// `CssmCasterDraw` of caster.wgsl.
+#[derive(ShaderType, Clone, Default)]
+struct DrawUniform {
+    world_from_local: Mat4,
+    transmission: Vec4,
+}
+
+struct ExtractedCaster {
+    mesh: AssetId<Mesh>,
+    draw: DrawUniform,
+}
+
+/// What the pass draws this frame (render world).
+#[derive(Resource, Default)]
+struct CssmFrame {
+    /// Cascade 0 of the first directional light, in the kit's forward depth; `None`: no light.
+    light_from_world: Option<Mat4>,
+    casters: Vec<ExtractedCaster>,
+}
+
+#[derive(Resource)]
+struct CasterPipeline {
+    layout: BindGroupLayoutDescriptor,
+    /// One pipeline per vertex layout of the casters' meshes (positions at location 0).
+    by_layout: HashMap<MeshVertexBufferLayoutRef, CachedRenderPipelineId>,
+}
+
+#[derive(Resource, Default)]
+struct CasterBuffers {
+    pass: UniformBuffer<PassUniform>,
+    draws: DynamicUniformBuffer<DrawUniform>,
+    offsets: Vec<u32>,
+    bind_group: Option<BindGroup>,
+}
+
+pub fn build(app: &mut App) {
+    let Some(render_app) = app.get_sub_app_mut(RenderApp) else {
+        return;
+    };
+    render_app
+        .init_resource::<CssmFrame>()
+        .init_resource::<CasterBuffers>()
+        .add_systems(bevy::render::RenderStartup, init_pipeline)
+        .add_systems(ExtractSchedule, extract_casters)
+        .add_systems(
+            Render,
+            (
+                queue_pipelines.in_set(RenderSystems::Queue),
+                prepare_buffers.in_set(RenderSystems::PrepareBindGroups),
+            ),
+        )
+        .add_systems(RenderGraph, caster_pass.before(camera_driver));
+}
+
+/// Bevy's cascades map near to 1 and far to 0; the kit's depth is 0 near, 1 far: z' = w - z.
+fn forward_depth(reverse_z: Mat4) -> Mat4 {
+    Mat4::from_cols(
+        Vec4::X,
+        Vec4::Y,
+        Vec4::new(0.0, 0.0, -1.0, 0.0),
+        Vec4::new(0.0, 0.0, 1.0, 1.0),
+    ) * reverse_z
+}
+
+/// A glass entity: its mesh, transform, marker and whichever material carries its colour.
+type CasterQuery = (
+    &'static Mesh3d,
+    &'static GlobalTransform,
+    &'static CssmCaster,
+    Option<&'static MeshMaterial3d<StandardMaterial>>,
+    Option<&'static MeshMaterial3d<crate::CssmMaterial>>,
+);
+
+fn extract_casters(
+    mut frame: ResMut<CssmFrame>,
+    lights: Extract<Query<&Cascades, With<DirectionalLight>>>,
+    casters: Extract<Query<CasterQuery>>,
+    standard: Extract<Res<Assets<StandardMaterial>>>,
+    extended: Extract<Res<Assets<crate::CssmMaterial>>>,
+) {
+    // The receivers read cascade 0 of directional light 0 for the camera that renders them;
+    // with one camera and one cascade that is the whole view (docs/engines.md).
+    frame.light_from_world = lights
+        .iter()
+        .next()
+        .and_then(|c| c.cascades.values().next())
+        .and_then(|c| c.first())
+        .map(|c| forward_depth(c.clip_from_world));
+    frame.casters.clear();
+    for (mesh, transform, caster, std_mat, ext_mat) in &casters {
+        let base = std_mat
+            .and_then(|m| standard.get(&m.0))
+            .or_else(|| ext_mat.and_then(|m| extended.get(&m.0)).map(|m| &m.base))
+            .map(|m| m.base_color.to_linear());
+        let Some(t) = caster.transmission.or(base) else {
+            continue;
+        };
+        frame.casters.push(ExtractedCaster {
+            mesh: mesh.id(),
+            draw: DrawUniform {
+                world_from_local: transform.to_matrix(),
+                transmission: Vec4::new(t.red, t.green, t.blue, t.alpha),
+            },
+        });
+    }
+}
+
+fn init_pipeline(mut commands: Commands) {
+    let layout = BindGroupLayoutDescriptor::new(
+        "cssm_caster",
+        &BindGroupLayoutEntries::sequential(
+            ShaderStages::VERTEX_FRAGMENT,
+            (
+                uniform_buffer::<PassUniform>(false),
+                uniform_buffer::<DrawUniform>(true),
+            ),
+        ),
+    );
+    commands.insert_resource(CasterPipeline {
+        layout,
+        by_layout: HashMap::new(),
+    });
+}
+
+fn descriptor(
+    layout: &BindGroupLayoutDescriptor,
+    vertex: VertexBufferLayout,
+) -> RenderPipelineDescriptor {
+    // MIN over colour and alpha, factors One (WebGPU's Min ignores them, but they must be valid).
+    let min = BlendComponent {
+        src_factor: BlendFactor::One,
+        dst_factor: BlendFactor::One,
+        operation: BlendOperation::Min,
+    };
+    RenderPipelineDescriptor {
+        label: Some("cssm_translucent_casters".into()),
+        layout: vec![layout.clone()],
+        vertex: VertexState {
+            shader: shaders::CASTER,
+            shader_defs: vec![],
+            entry_point: Some("vertex".into()),
+            buffers: vec![vertex],
+        },
+        // Both faces: a pane is one sheet of glass whichever way the light crosses it.
+        primitive: PrimitiveState {
+            cull_mode: None,
+            ..default()
+        },
+        fragment: Some(FragmentState {
+            shader: shaders::CASTER,
+            shader_defs: vec![],
+            entry_point: Some("fragment".into()),
+            targets: vec![Some(ColorTargetState {
+                format: TextureFormat::Rgba16Float,
+                blend: Some(BlendState {
+                    color: min,
+                    alpha: min,
+                }),
+                write_mask: ColorWrites::ALL,
+            })],
+        }),
+        ..default()
+    }
+}
+
+fn queue_pipelines(
+    frame: Res<CssmFrame>,
+    meshes: Res<RenderAssets<RenderMesh>>,
+    cache: Res<PipelineCache>,
+    mut pipeline: ResMut<CasterPipeline>,
+) {
+    for caster in &frame.casters {
+        let Some(mesh) = meshes.get(caster.mesh) else {
+            continue;
+        };
+        if pipeline.by_layout.contains_key(&mesh.layout) {
+            continue;
+        }
+        let vertex = match mesh
+            .layout
+            .0
+            .get_layout(&[Mesh::ATTRIBUTE_POSITION.at_shader_location(0)])
+        {
+            Ok(v) => v,
+            Err(e) => {
+                error!("cssm: a caster's mesh has no positions: {e}");
+                continue;
+            }
+        };
+        let id = cache.queue_render_pipeline(descriptor(&pipeline.layout, vertex));
+        pipeline.by_layout.insert(mesh.layout.clone(), id);
+    }
+}
+
+fn prepare_buffers(
+    frame: Res<CssmFrame>,
+    settings: Option<Res<CssmSettings>>,
+    pipeline: Res<CasterPipeline>,
+    cache: Res<PipelineCache>,
+    device: Res<RenderDevice>,
+    queue: Res<RenderQueue>,
+    mut buffers: ResMut<CasterBuffers>,
+) {
+    let settings = settings.map(|s| s.clone()).unwrap_or_default();
+    let buffers = &mut *buffers;
+    buffers.pass.set(PassUniform {
+        light_from_world: frame.light_from_world.unwrap_or(Mat4::IDENTITY),
+        seed: settings.seed,
+        one_for_all: settings.one_for_all as u32,
+        ..default()
+    });
+    buffers.pass.write_buffer(&device, &queue);
+    buffers.draws.clear();
+    buffers.offsets.clear();
+    for caster in &frame.casters {
+        let offset = buffers.draws.push(&caster.draw);
+        buffers.offsets.push(offset);
+    }
+    // A dynamic buffer needs one element for its binding even when nothing is drawn.
+    if frame.casters.is_empty() {
+        buffers.draws.push(&DrawUniform::default());
+    }
+    buffers.draws.write_buffer(&device, &queue);
+    let (Some(pass), Some(draws)) = (buffers.pass.binding(), buffers.draws.binding()) else {
+        buffers.bind_group = None;
+        return;
+    };
+    buffers.bind_group = Some(device.create_bind_group(
+        "cssm_caster",
+        &cache.get_bind_group_layout(&pipeline.layout),
+        &BindGroupEntries::sequential((pass, draws)),
+    ));
+}
+
+#[allow(clippy::too_many_arguments)]
+fn caster_pass(
+    mut ctx: RenderContext,
+    frame: Res<CssmFrame>,
+    map: Option<Res<CssmShadowMap>>,
+    images: Res<RenderAssets<GpuImage>>,
+    meshes: Res<RenderAssets<RenderMesh>>,
+    allocator: Res<MeshAllocator>,
+    pipeline: Res<CasterPipeline>,
+    cache: Res<PipelineCache>,
+    buffers: Res<CasterBuffers>,
+    settings: Option<Res<CssmSettings>>,
+) {
+    // Off: no pass at all (the receivers ignore the map), so the kit costs nothing.
+    if settings.is_some_and(|s| !s.enabled) {
+        return;
+    }
+    let Some(target) = map.and_then(|m| images.get(&m.image)) else {
+        return;
+    };
+    let mut pass = ctx
+        .command_encoder()
+        .begin_render_pass(&RenderPassDescriptor {
+            label: Some("cssm_translucent_casters"),
+            color_attachments: &[Some(RenderPassColorAttachment {
+                view: &target.texture_view,
+                depth_slice: None,
+                resolve_target: None,
+                ops: Operations {
+                    // The kit's maps start at the far plane: no occluder in any channel.
+                    load: LoadOp::Clear(LinearRgba::WHITE.into()),
+                    store: StoreOp::Store,
+                },
+            })],
+            ..default()
+        });
+    let (Some(bind_group), Some(_)) = (&buffers.bind_group, frame.light_from_world) else {
+        return;
+    };
+    for (caster, offset) in frame.casters.iter().zip(&buffers.offsets) {
+        let Some(mesh) = meshes.get(caster.mesh) else {
+            continue;
+        };
+        let Some(render_pipeline) = pipeline
+            .by_layout
+            .get(&mesh.layout)
+            .and_then(|id| cache.get_render_pipeline(*id))
+        else {
+            continue;
+        };
+        let Some(vertices) = allocator.mesh_vertex_slice(&caster.mesh) else {
+            continue;
+        };
+        pass.set_pipeline(render_pipeline);
+        pass.set_bind_group(0, bind_group, &[*offset]);
+        pass.set_vertex_buffer(0, *vertices.buffer.slice(..));
+        match &mesh.buffer_info {
+            RenderMeshBufferInfo::Indexed {
+                count,
+                index_format,
+            } => {
+                let Some(indices) = allocator.mesh_index_slice(&caster.mesh) else {
+                    continue;
+                };
+                pass.set_index_buffer(*indices.buffer.slice(..), *index_format);
+                pass.draw_indexed(
+                    indices.range.start..indices.range.start + count,
+                    vertices.range.start as i32,
+                    0..1,
+                );
+            }
+            RenderMeshBufferInfo::NonIndexed => pass.draw(vertices.range.clone(), 0..1),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn bevy_reverse_z_cascades_become_the_kits_forward_depth() {
+        // A cascade as bevy_light builds it (cascade.rs, 0.19.1): z' = z / (max - min) + 1, the
+        // near plane (z = 0 in light view) at 1, the far one (z = -(max - min)) at 0.
+        let range = 8.0;
+        let reverse = Mat4::from_cols(
+            Vec4::X,
+            Vec4::Y,
+            Vec4::new(0.0, 0.0, 1.0 / range, 0.0),
+            Vec4::new(0.0, 0.0, 1.0, 1.0),
+        );
+        let forward = forward_depth(reverse);
+        let depth = |z: f32| {
+            let c = forward * Vec4::new(0.3, -0.2, z, 1.0);
+            c.z / c.w
+        };
+        assert!((depth(0.0) - 0.0).abs() < 1e-6, "near plane at 0");
+        assert!((depth(-range) - 1.0).abs() < 1e-6, "far plane at 1");
+        assert!(
+            depth(1.0) < 0.0,
+            "casters between the light and the near plane stay in front"
+        );
+        assert_eq!((forward * Vec4::new(0.3, -0.2, -2.0, 1.0)).x, 0.3);
+    }
+}

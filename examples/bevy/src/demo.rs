@@ -1,0 +1,133 @@
+//! The demo scene: two coloured glass panes (Bevy `StandardMaterial`s, `AlphaMode::Blend`)
+//! stacked over a white floor beside an opaque box, one directional light. The geometry is
+//! public so that the test computes the expected colours from it.
+
+use bevy::camera::Hdr;
+use bevy::camera::RenderTarget;
+use bevy::core_pipeline::tonemapping::Tonemapping;
+use bevy::light::{CascadeShadowConfigBuilder, GlobalAmbientLight};
+use bevy::prelude::*;
+use bevy::render::view::Msaa;
+
+use crate::{CssmCaster, CssmMaterial, CssmReceiver, CssmShadowMap};
+
+/// A horizontal glass pane: a square `size` wide centred at `centre`.
+#[derive(Clone, Copy, Debug)]
+pub struct Pane {
+    pub centre: Vec3,
+    pub size: f32,
+    /// Linear RGB transmission and the coverage (Bevy's base colour and alpha).
+    pub colour: LinearRgba,
+}
+
+impl Pane {
+    /// The fraction of each channel that crosses the pane: 1 - alpha (1 - t) (the paper's eq. 1).
+    pub fn transmittance(&self) -> Vec3 {
+        let t = Vec3::new(self.colour.red, self.colour.green, self.colour.blue);
+        Vec3::ONE - self.colour.alpha * (Vec3::ONE - t)
+    }
+}
+
+/// The scene's facts.
+pub const RED: Pane = Pane {
+    centre: Vec3::new(-0.5, 1.4, 0.0),
+    size: 1.4,
+    colour: LinearRgba::new(0.9, 0.25, 0.2, 0.9),
+};
+pub const BLUE: Pane = Pane {
+    centre: Vec3::new(0.0, 0.8, 0.1),
+    size: 1.4,
+    colour: LinearRgba::new(0.2, 0.45, 0.9, 0.9),
+};
+/// The opaque box: centre and size.
+pub const BOX_CENTRE: Vec3 = Vec3::new(1.8, 0.5, -1.0);
+pub const BOX_SIZE: Vec3 = Vec3::new(0.5, 1.0, 0.5);
+/// Towards the light (not normalised).
+pub const TO_LIGHT: Vec3 = Vec3::new(0.5, 1.0, -0.3);
+pub const CAMERA: Vec3 = Vec3::new(0.0, 4.5, 6.0);
+pub const LOOK_AT: Vec3 = Vec3::new(0.0, 0.4, 0.0);
+
+/// Where the light's ray through `p` meets the floor (y = 0).
+pub fn on_floor(p: Vec3) -> Vec3 {
+    let d = TO_LIGHT.normalize();
+    p - d * (p.y / d.y)
+}
+
+/// Spawns the scene; the camera renders into `target` (None: the primary window).
+pub fn spawn(
+    commands: &mut Commands,
+    meshes: &mut Assets<Mesh>,
+    materials: &mut Assets<CssmMaterial>,
+    map: &CssmShadowMap,
+    target: Option<Handle<Image>>,
+) {
+    commands.insert_resource(GlobalAmbientLight {
+        brightness: 0.0,
+        ..default()
+    });
+    let receiver = |base: StandardMaterial| CssmReceiver::material(base, map);
+    let matte = |c: Color| StandardMaterial {
+        base_color: c,
+        perceptual_roughness: 1.0,
+        reflectance: 0.0,
+        ..default()
+    };
+    commands.spawn((
+        Mesh3d(meshes.add(Plane3d::default().mesh().size(8.0, 8.0))),
+        MeshMaterial3d(materials.add(receiver(matte(Color::WHITE)))),
+    ));
+    commands.spawn((
+        Mesh3d(meshes.add(Cuboid::from_size(BOX_SIZE))),
+        MeshMaterial3d(materials.add(receiver(matte(Color::srgb(0.8, 0.8, 0.8))))),
+        Transform::from_translation(BOX_CENTRE),
+    ));
+    for pane in [RED, BLUE] {
+        // Bevy's glass: its colour is the transmission, its alpha the coverage. It receives the
+        // kit's shadows too (its lit face must stay lit), and CssmCaster makes it a
+        // NotShadowCaster, so Bevy's shadow pass no longer casts it as opaque.
+        let glass = StandardMaterial {
+            base_color: pane.colour.into(),
+            alpha_mode: AlphaMode::Blend,
+            double_sided: true,
+            cull_mode: None,
+            perceptual_roughness: 1.0,
+            reflectance: 0.0,
+            ..default()
+        };
+        commands.spawn((
+            Mesh3d(meshes.add(Plane3d::default().mesh().size(pane.size, pane.size))),
+            MeshMaterial3d(materials.add(receiver(glass))),
+            Transform::from_translation(pane.centre),
+            CssmCaster::default(),
+        ));
+    }
+    commands.spawn((
+        DirectionalLight {
+            illuminance: 4000.0,
+            shadow_maps_enabled: true,
+            ..default()
+        },
+        Transform::from_translation(TO_LIGHT).looking_at(Vec3::ZERO, Vec3::Y),
+        // One cascade over the whole view: the kit's receivers read cascade 0.
+        CascadeShadowConfigBuilder {
+            num_cascades: 1,
+            maximum_distance: 12.0,
+            ..default()
+        }
+        .build(),
+    ));
+    let mut camera = commands.spawn((
+        Camera3d::default(),
+        Camera {
+            clear_color: ClearColorConfig::Custom(Color::BLACK),
+            ..default()
+        },
+        Hdr,
+        Tonemapping::None,
+        Msaa::Off,
+        Transform::from_translation(CAMERA).looking_at(LOOK_AT, Vec3::Y),
+    ));
+    if let Some(target) = target {
+        camera.insert(RenderTarget::Image(target.into()));
+    }
+}

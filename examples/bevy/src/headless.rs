@@ -1,0 +1,179 @@
+//! A windowless Bevy app that renders the demo scene into an image and reads it back: what the
+//! example binary and the test drive (lavapipe in CI; any Vulkan adapter).
+
+use std::sync::{Arc, Mutex};
+
+use bevy::asset::RenderAssetUsages;
+use bevy::prelude::*;
+use bevy::render::gpu_readback::{Readback, ReadbackComplete};
+use bevy::render::pipelined_rendering::PipelinedRenderingPlugin;
+use bevy::render::render_resource::{TextureFormat, TextureUsages};
+use bevy::render::renderer::RenderAdapterInfo;
+use bevy::render::{RenderApp, RenderPlugin};
+use bevy::window::{ExitCondition, WindowPlugin};
+
+use crate::{demo, CssmMaterial, CssmPlugin, CssmSettings, CssmShadowMap};
+
+/// Linear HDR radiance, row-major from the top-left pixel.
+#[derive(Clone, Debug)]
+pub struct Frame {
+    pub width: u32,
+    pub height: u32,
+    pub rgba: Vec<[f32; 4]>,
+}
+
+impl Frame {
+    pub fn at(&self, x: u32, y: u32) -> [f32; 4] {
+        self.rgba[(y * self.width + x) as usize]
+    }
+}
+
+#[derive(Default)]
+struct Received {
+    count: u64,
+    last: Vec<u8>,
+}
+
+/// The demo scene in a windowless app.
+pub struct DemoApp {
+    pub app: App,
+    pub width: u32,
+    pub height: u32,
+    received: Arc<Mutex<Received>>,
+}
+
+impl DemoApp {
+    /// Builds the app (renderer creation blocks until an adapter is found) and renders once.
+    pub fn new(width: u32, height: u32, map_size: u32) -> Self {
+        assert!(
+            width.is_multiple_of(32),
+            "rows of Rgba16Float must fill 256-byte copy rows"
+        );
+        let mut app = App::new();
+        app.add_plugins(
+            DefaultPlugins
+                .set(WindowPlugin {
+                    primary_window: None,
+                    exit_condition: ExitCondition::DontExit,
+                    close_when_requested: false,
+                    ..default()
+                })
+                .set(RenderPlugin {
+                    // Every pipeline ready in the frame that asks for it: frame N shows state N.
+                    synchronous_pipeline_compilation: true,
+                    ..default()
+                })
+                .disable::<PipelinedRenderingPlugin>(),
+        )
+        .add_plugins(CssmPlugin { map_size });
+        let received = Arc::new(Mutex::new(Received::default()));
+        let sink = received.clone();
+        let world = app.world_mut();
+        let mut image = Image::new_target_texture(width, height, TextureFormat::Rgba16Float, None);
+        image.asset_usage = RenderAssetUsages::RENDER_WORLD;
+        image.texture_descriptor.usage |= TextureUsages::COPY_SRC;
+        let target = world.resource_mut::<Assets<Image>>().add(image);
+        let map = world.resource::<CssmShadowMap>().clone();
+        world.resource_scope(|world, mut meshes: Mut<Assets<Mesh>>| {
+            world.resource_scope(|world, mut materials: Mut<Assets<CssmMaterial>>| {
+                let mut commands = world.commands();
+                demo::spawn(
+                    &mut commands,
+                    &mut meshes,
+                    &mut materials,
+                    &map,
+                    Some(target.clone()),
+                );
+                commands.spawn(Readback::texture(target)).observe(
+                    move |event: On<ReadbackComplete>| {
+                        let mut r = sink.lock().unwrap();
+                        r.count += 1;
+                        r.last = event.data.clone();
+                    },
+                );
+            });
+            world.flush();
+        });
+        app.finish();
+        app.cleanup();
+        let mut demo = Self {
+            app,
+            width,
+            height,
+            received,
+        };
+        demo.app.update();
+        demo
+    }
+
+    /// The adapter Bevy chose (name and backend).
+    pub fn adapter(&self) -> String {
+        let info = self
+            .app
+            .sub_app(RenderApp)
+            .world()
+            .resource::<RenderAdapterInfo>();
+        format!("{} ({:?}, {:?})", info.name, info.backend, info.device_type)
+    }
+
+    pub fn settings(&mut self) -> Mut<'_, CssmSettings> {
+        self.app.world_mut().resource_mut::<CssmSettings>()
+    }
+
+    /// Renders until `settle` frames rendered after the last change have been read back, and
+    /// returns the last.
+    pub fn frame(&mut self, settle: u64) -> Frame {
+        let start = self.received.lock().unwrap().count;
+        for _ in 0..200 {
+            self.app.update();
+            if self.received.lock().unwrap().count >= start + settle {
+                let bytes = self.received.lock().unwrap().last.clone();
+                return self.decode(&bytes);
+            }
+        }
+        panic!("cssm-bevy: no frame came back from the GPU in 200 updates");
+    }
+
+    fn decode(&self, bytes: &[u8]) -> Frame {
+        let n = (self.width * self.height) as usize;
+        assert_eq!(
+            bytes.len(),
+            n * 8,
+            "Rgba16Float readback of {}x{}",
+            self.width,
+            self.height
+        );
+        let rgba = bytes
+            .chunks_exact(8)
+            .map(|p| {
+                let c = |i: usize| f16_to_f32(u16::from_le_bytes([p[2 * i], p[2 * i + 1]]));
+                [c(0), c(1), c(2), c(3)]
+            })
+            .collect();
+        Frame {
+            width: self.width,
+            height: self.height,
+            rgba,
+        }
+    }
+
+    /// Where `world` lands in the image (pixels from the top-left), through Bevy's own camera.
+    pub fn pixel(&mut self, world: Vec3) -> Option<Vec2> {
+        let mut q = self.app.world_mut().query::<(&Camera, &GlobalTransform)>();
+        let (camera, transform) = q.single(self.app.world()).ok()?;
+        camera.world_to_viewport(transform, world).ok()
+    }
+}
+
+/// IEEE 754 binary16 to f32.
+pub fn f16_to_f32(h: u16) -> f32 {
+    let sign = if h & 0x8000 != 0 { -1.0 } else { 1.0 };
+    let exp = ((h >> 10) & 0x1f) as i32;
+    let frac = (h & 0x3ff) as f32;
+    match exp {
+        0 => sign * frac * 2f32.powi(-24),
+        31 if frac == 0.0 => sign * f32::INFINITY,
+        31 => f32::NAN,
+        _ => sign * (1.0 + frac / 1024.0) * 2f32.powi(exp - 15),
+    }
+}

@@ -1,0 +1,102 @@
+//! Renders the demo scene headless (two coloured panes over a floor, an opaque box) with the kit's
+//! coloured shadows and without, writes the image and reports the frame time of each:
+//!
+//! ```sh
+//! cargo run --release -p cssm-bevy -- out/bevy.png
+//! ```
+
+use std::time::Instant;
+
+use bevy::render::renderer::RenderDevice;
+use bevy::render::RenderApp;
+use cssm_bevy::headless::{DemoApp, Frame};
+
+const WIDTH: u32 = 512;
+const HEIGHT: u32 = 384;
+const FRAMES: usize = 15;
+const SEEDS: u32 = 16;
+
+fn main() {
+    let out = std::env::args()
+        .nth(1)
+        .unwrap_or_else(|| "out/bevy.png".into());
+    let mut demo = DemoApp::new(WIDTH, HEIGHT, 1024);
+    println!(
+        "cssm-bevy {} (kit {}), adapter: {}",
+        env!("CARGO_PKG_VERSION"),
+        cssm_kit::version(),
+        demo.adapter()
+    );
+    // The picture is the mean of SEEDS frames, one seed each (what a history or TAA converges
+    // to); a single frame shows CSSM2's noise.
+    let mut mean = demo.frame(4);
+    for seed in 1..SEEDS {
+        demo.settings().seed = seed;
+        let frame = demo.frame(4);
+        for (m, f) in mean.rgba.iter_mut().zip(&frame.rgba) {
+            for c in 0..4 {
+                m[c] += f[c];
+            }
+        }
+    }
+    mean.rgba
+        .iter_mut()
+        .flatten()
+        .for_each(|v| *v /= SEEDS as f32);
+    save(&mean, &out);
+    println!("wrote {out}: {WIDTH}x{HEIGHT}, the mean of {SEEDS} seeds: coloured shadows of Bevy's StandardMaterial glass");
+
+    // Frame time, same run: each update waits for the GPU, so the time covers Bevy's whole frame
+    // (its shadow pass, the kit's caster pass when on, the main pass and the readback copy).
+    // Blocks of FRAMES frames, on and off alternating twice, so drift affects both alike.
+    let mut times = [Vec::new(), Vec::new()];
+    for enabled in [true, false, true, false] {
+        demo.settings().enabled = enabled;
+        demo.frame(4);
+        for _ in 0..FRAMES {
+            let t = Instant::now();
+            demo.app.update();
+            let device = demo
+                .app
+                .sub_app(RenderApp)
+                .world()
+                .resource::<RenderDevice>();
+            let _ = device.poll(bevy::render::render_resource::PollType::wait_indefinitely());
+            times[enabled as usize].push(t.elapsed().as_secs_f64() * 1e3);
+        }
+    }
+    let median = |t: &mut Vec<f64>| {
+        t.sort_by(f64::total_cmp);
+        t[t.len() / 2]
+    };
+    let on = median(&mut times[1]);
+    let off = median(&mut times[0]);
+    println!("frame time (median of {} frames, {WIDTH}x{HEIGHT}, 1024^2 map): {on:.1} ms with the kit's shadows, {off:.1} ms without ({:.2}x)", 2 * FRAMES, on / off);
+}
+
+fn save(frame: &Frame, path: &str) {
+    let srgb = |v: f32| {
+        let v = v.clamp(0.0, 1.0);
+        let s = if v <= 0.0031308 {
+            12.92 * v
+        } else {
+            1.055 * v.powf(1.0 / 2.4) - 0.055
+        };
+        (s * 255.0 + 0.5) as u8
+    };
+    let mut bytes = Vec::with_capacity(frame.rgba.len() * 3);
+    for p in &frame.rgba {
+        bytes.extend([srgb(p[0]), srgb(p[1]), srgb(p[2])]);
+    }
+    if let Some(dir) = std::path::Path::new(path).parent() {
+        let _ = std::fs::create_dir_all(dir);
+    }
+    image::save_buffer(
+        path,
+        &bytes,
+        frame.width,
+        frame.height,
+        image::ExtendedColorType::Rgb8,
+    )
+    .unwrap_or_else(|e| panic!("cannot write {path}: {e}"));
+}

@@ -1,0 +1,82 @@
+//! The receiver material: `StandardMaterial` extended with the coloured map and the lookup's
+//! parameters (extension bindings from 100, Bevy's convention).
+
+use bevy::pbr::{ExtendedMaterial, MaterialExtension};
+use bevy::prelude::*;
+use bevy::render::render_resource::{AsBindGroup, ShaderType};
+use bevy::shader::ShaderRef;
+
+use crate::{shaders, CssmSettings, CssmShadowMap};
+
+/// A receiver of the kit's coloured shadows: Bevy's PBR material, its first directional light's
+/// term weighted by CSSM2's visibility.
+pub type CssmMaterial = ExtendedMaterial<StandardMaterial, CssmReceiver>;
+
+/// The lookup's parameters, as `receiver.wgsl`'s `CssmReceiverParams`.
+#[derive(ShaderType, Reflect, Debug, Clone, Copy, PartialEq)]
+pub struct CssmReceiverParams {
+    pub depth_bias: f32,
+    pub enabled: u32,
+    pub pad0: u32,
+    pub pad1: u32,
+}
+
+#[derive(Asset, AsBindGroup, Reflect, Debug, Clone)]
+pub struct CssmReceiver {
+    #[texture(100)]
+    pub shadow_map: Handle<Image>,
+    #[uniform(101)]
+    pub params: CssmReceiverParams,
+}
+
+impl CssmReceiver {
+    /// A receiver of `map` with the default settings (the plugin keeps its parameters equal to
+    /// [`CssmSettings`]).
+    pub fn new(map: &CssmShadowMap) -> Self {
+        Self {
+            shadow_map: map.image.clone(),
+            params: params(&CssmSettings::default()),
+        }
+    }
+
+    /// `base` receiving the kit's coloured shadows from `map`.
+    pub fn material(base: StandardMaterial, map: &CssmShadowMap) -> CssmMaterial {
+        ExtendedMaterial {
+            base,
+            extension: Self::new(map),
+        }
+    }
+}
+
+impl MaterialExtension for CssmReceiver {
+    fn fragment_shader() -> ShaderRef {
+        ShaderRef::Handle(shaders::RECEIVER)
+    }
+}
+
+fn params(settings: &CssmSettings) -> CssmReceiverParams {
+    CssmReceiverParams {
+        depth_bias: settings.depth_bias,
+        enabled: settings.enabled as u32,
+        pad0: 0,
+        pad1: 0,
+    }
+}
+
+/// Keeps every receiver's parameters equal to the settings (only when they change).
+pub fn sync_receivers(settings: Res<CssmSettings>, mut materials: ResMut<Assets<CssmMaterial>>) {
+    if !settings.is_changed() {
+        return;
+    }
+    let wanted = params(&settings);
+    let ids: Vec<_> = materials
+        .iter()
+        .filter(|(_, m)| m.extension.params != wanted)
+        .map(|(id, _)| id)
+        .collect();
+    for id in ids {
+        if let Some(mut m) = materials.get_mut(id) {
+            m.extension.params = wanted;
+        }
+    }
+}

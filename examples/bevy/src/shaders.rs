@@ -1,0 +1,30 @@
+//! The plugin's two shaders, each its own file followed by the kit files its `// requires:` line
+//! names (composed by `cssm-kit`; WGSL allows module-scope declarations in any order, so the
+//! kit's text can follow the receiver's `#import`s, which naga_oil wants first).
+
+use bevy::asset::uuid_handle;
+use bevy::prelude::*;
+use bevy::shader::Shader;
+
+pub const CASTER: Handle<Shader> = uuid_handle!("5f0c3c2e-3a57-4b43-9d1e-8f5a3c9b2d01");
+pub const RECEIVER: Handle<Shader> = uuid_handle!("5f0c3c2e-3a57-4b43-9d1e-8f5a3c9b2d02");
+
+const CASTER_WGSL: &str = include_str!("shaders/caster.wgsl");
+const RECEIVER_WGSL: &str = include_str!("shaders/receiver.wgsl");
+
+/// `own` followed by the kit files it requires, in the kit's composition order.
+pub fn compose(own: &str) -> String {
+    let kit = cssm_kit::compose(&cssm_kit::requirements(own))
+        .unwrap_or_else(|e| panic!("cssm-bevy's shaders name kit files that exist: {e}"));
+    format!("{own}\n{kit}")
+}
+
+pub fn register(app: &mut App) {
+    let mut shaders = app.world_mut().resource_mut::<Assets<Shader>>();
+    for (handle, own, path) in [
+        (CASTER, CASTER_WGSL, "cssm_bevy/caster.wgsl"),
+        (RECEIVER, RECEIVER_WGSL, "cssm_bevy/receiver.wgsl"),
+    ] {
+        let _ = shaders.insert(handle.id(), Shader::from_wgsl(compose(own), path));
+    }
+}
