@@ -21,6 +21,7 @@ fn run(frames: u32, orbit_deg: f32) -> anyhow::Result<Vec<TemporalRecord>> {
             camera_orbit_deg: 0.0,
             histories: &[History::None],
             blend: 0.1,
+            noise_clamp: 2.0,
         },
         &|_| {},
     )
@@ -75,12 +76,25 @@ fn too_few_frames_and_angles_that_are_not_numbers_are_refused() {
                 camera_orbit_deg: 0.0,
                 histories: &[History::Reproject],
                 blend,
+                noise_clamp: 2.0,
             },
             &|_| {},
         )
         .unwrap_err()
         .to_string();
         assert!(e.contains("--blend"), "{e}");
+    }
+}
+
+/// `frames` frames of a still light and camera, with and without the kit's history.
+fn still_light(frames: u32) -> temporal::Motion<'static> {
+    temporal::Motion {
+        frames,
+        orbit_deg: 0.0,
+        camera_orbit_deg: 0.0,
+        histories: &[History::None, History::Reproject],
+        blend: 0.1,
+        noise_clamp: 2.0,
     }
 }
 
@@ -104,13 +118,7 @@ fn the_kits_history_lowers_a_still_lights_flicker_and_error() {
         &scene,
         &["cssm2".to_string()],
         &options,
-        &temporal::Motion {
-            frames: 16,
-            orbit_deg: 0.0,
-            camera_orbit_deg: 0.0,
-            histories: &[History::None, History::Reproject],
-            blend: 0.1,
-        },
+        &still_light(16),
         &|_| {},
     )
     .unwrap();
@@ -142,6 +150,7 @@ fn a_turning_camera_is_reprojected_and_the_exact_method_follows_the_reference() 
         camera_orbit_deg,
         histories: &[History::None, History::Reproject],
         blend: 0.1,
+        noise_clamp: 2.0,
     };
     let r = temporal::measure(
         &ctx,
@@ -158,8 +167,9 @@ fn a_turning_camera_is_reprojected_and_the_exact_method_follows_the_reference() 
     assert!(deep.reference_change > 1e-3, "the camera moved: {deep:?}");
     assert!(deep.flicker.abs() < 0.1 * deep.reference_change, "{deep:?}");
     // Reprojected history keeps CSSM2's flicker below half of what it is without (under a still
-    // camera it is a tenth; here each frame's history is fetched at the nearest pixel of where
-    // the point was, so part of it is resampled away: docs/accuracy.md, Motion).
+    // camera it is a tenth), and costs no accuracy: the history is fetched bilinearly where the
+    // point was. Kit 0.2.0 fetched the nearest texel, which moved the history by up to half a
+    // pixel each frame and raised the RMSE above the no-history run's (docs/accuracy.md, Motion).
     let (none, reproject) = (
         find("cssm2", History::None),
         find("cssm2", History::Reproject),
@@ -168,6 +178,7 @@ fn a_turning_camera_is_reprojected_and_the_exact_method_follows_the_reference() 
         reproject.flicker < 0.5 * none.flicker,
         "{reproject:?} against {none:?}"
     );
+    assert!(reproject.rmse < none.rmse, "{reproject:?} against {none:?}");
     assert_eq!(reproject.camera_orbit_deg, 10.0);
     let e = temporal::measure(
         &ctx,
@@ -183,4 +194,115 @@ fn a_turning_camera_is_reprojected_and_the_exact_method_follows_the_reference() 
         e.contains("--camera-orbit-deg") && e.contains("finite"),
         "{e}"
     );
+}
+
+/// With a history averaging the seeds, the error left is the lookup's blur: a narrower tap
+/// pattern (`CSSM2_TAP_SCALE`) lowers it (issue 19's target: at most 0.6 of the RMSE without a
+/// history); a scale outside (0, 4] is refused by the CLI.
+#[test]
+fn a_history_with_narrower_taps_leaves_less_error() {
+    let ctx = common::context();
+    let (scene, options) = small_board();
+    let motion = still_light(16);
+    let measure = |tap_scale: f32| {
+        let options = cssm::methods::MethodOptions {
+            tap_scale,
+            ..options.clone()
+        };
+        temporal::measure(
+            &ctx,
+            &scene,
+            &["cssm2".to_string()],
+            &options,
+            &motion,
+            &|_| {},
+        )
+        .unwrap()
+    };
+    let paper = measure(1.0);
+    let narrow = measure(0.25);
+    let (none, paper_history, narrow_history) = (&paper[0], &paper[1], &narrow[1]);
+    assert!(
+        narrow_history.rmse < paper_history.rmse,
+        "{narrow_history:?} against {paper_history:?}"
+    );
+    assert!(
+        narrow_history.rmse < 0.7 * none.rmse,
+        "{narrow_history:?} against {none:?}"
+    );
+    assert!(
+        narrow_history.flicker < 0.3 * narrow[0].flicker,
+        "{narrow:?}"
+    );
+}
+
+/// `--tap-scale` (CSSM2_TAP_SCALE): a scale that is not in (0, 4] is refused, naming the option.
+#[test]
+fn tap_scales_outside_their_range_are_refused() {
+    let ctx = common::context();
+    let scene = common::load("scenes/analytic/analytic.toml");
+    let gpu_scene = cssm::gpu::scene::GpuScene::upload(&ctx, &scene).unwrap();
+    for bad in [0.0, -1.0, 4.5, f32::NAN, f32::INFINITY] {
+        let options = cssm::methods::MethodOptions {
+            tap_scale: bad,
+            ..Default::default()
+        };
+        let err = match cssm::methods::create("cssm2", &ctx, &gpu_scene, &options) {
+            Ok(_) => panic!("--tap-scale {bad} accepted"),
+            Err(e) => format!("{e:#}"),
+        };
+        assert!(
+            err.contains("--tap-scale") && err.contains("(0, 4]"),
+            "{err}"
+        );
+    }
+}
+
+/// Each record carries its frames' RMSE (what `rmse` averages, and what `--plot` draws), and
+/// both plots of `cssm temporal --plot` render.
+#[test]
+fn records_carry_each_frames_error_and_the_plots_render() {
+    let r = run(4, 10.0).unwrap();
+    for record in &r {
+        assert_eq!(record.frame_rmse.len(), 4, "{record:?}");
+        let mean = record.frame_rmse.iter().sum::<f64>() / 4.0;
+        assert!((mean - record.rmse).abs() < 1e-12, "{record:?}");
+    }
+    assert_eq!(cssm::studies::temporal::xi_label(&r[0]), "shared");
+    assert_eq!(cssm::studies::temporal::xi_label(&r[1]), "-");
+    use cssm::studies::temporal_plots;
+    for chart in [
+        temporal_plots::error_per_frame(&r, "test"),
+        temporal_plots::flicker_against_error(&r, "test"),
+    ] {
+        assert!(chart.series.iter().map(|s| s.points.len()).sum::<usize>() > 0);
+        chart.render().unwrap();
+    }
+}
+
+/// `--noise-clamp` takes standard deviations >= 0; NaN and negative values are refused.
+#[test]
+fn noise_clamps_that_are_not_standard_deviations_are_refused() {
+    let ctx = common::context();
+    let (scene, options) = small_board();
+    for bad in [f32::NAN, -1.0, f32::INFINITY] {
+        let e = temporal::measure(
+            &ctx,
+            &scene,
+            &["cssm2".to_string()],
+            &options,
+            &temporal::Motion {
+                frames: 2,
+                orbit_deg: 0.0,
+                camera_orbit_deg: 0.0,
+                histories: &[History::Reproject],
+                blend: 0.1,
+                noise_clamp: bad,
+            },
+            &|_| {},
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("--noise-clamp"), "{e}");
+    }
 }

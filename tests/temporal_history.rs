@@ -26,6 +26,7 @@ fn frames(
     algo: &str,
     scenes: &[Scene],
     blend: f32,
+    noise_clamp: f32,
 ) -> (Vec<Vec<Vec3>>, Vec<Vec<Vec3>>, Vec<usize>) {
     let ctx = common::context();
     let first = &scenes[0];
@@ -39,7 +40,7 @@ fn frames(
     let points =
         ShadingPoints::find_population(&ctx, first, &gpu_scene, Population::Opaque).unwrap();
     let (w, h) = first.image_size;
-    let history = TemporalHistory::new(&ctx, w, h, &points.positions).unwrap();
+    let history = TemporalHistory::new(&ctx, w, h, &points.positions, noise_clamp).unwrap();
     let clip = first.clip_from_world();
     let (mut raw, mut filtered) = (Vec::new(), Vec::new());
     for s in scenes {
@@ -69,7 +70,8 @@ fn a_still_view_converges_to_the_mean_over_seeds_within_the_binomial_bound() {
             s
         })
         .collect();
-    let (raw, filtered, points) = frames("cssm2", &scenes, BLEND);
+    // The plain exponential blend (no noise clamp) first: its variance is the bound below.
+    let (raw, filtered, points) = frames("cssm2", &scenes, BLEND, 0.0);
     let last = filtered.last().unwrap();
     // The exponential blend's steady-state variance is sigma^2 blend / (2 - blend); one frame's
     // sigma^2 is at most p (1 - p) / 13 (13 taps, each lit with probability p); the mean over
@@ -106,6 +108,40 @@ fn a_still_view_converges_to_the_mean_over_seeds_within_the_binomial_bound() {
         bias.abs() < 0.005,
         "mean history - mean over seeds = {bias}"
     );
+
+    // With the noise clamp (the kit's default, 2 standard deviations of 13 taps) the history
+    // stays within that distance of each frame, so it keeps more of a frame's noise than the
+    // plain blend; it must still average (its distance to the seeds' mean well under one
+    // frame's) and stay unbiased.
+    let (raw, clamped, _) = frames("cssm2", &scenes, BLEND, 2.0);
+    let last = clamped.last().unwrap();
+    let (mut history_sq, mut frame_sq, mut diff) = (0.0f64, 0.0f64, 0.0f64);
+    let mut n = 0usize;
+    for &i in &points {
+        for c in 0..3 {
+            let mean = raw.iter().map(|f| f[i][c] as f64).sum::<f64>() / FRAMES as f64;
+            if mean > 0.02 && mean < 0.98 {
+                let d = last[i][c] as f64 - mean;
+                history_sq += d * d;
+                diff += d;
+                frame_sq += (raw.last().unwrap()[i][c] as f64 - mean).powi(2);
+                n += 1;
+            }
+        }
+    }
+    let (history_rms, frame_rms) = ((history_sq / n as f64).sqrt(), (frame_sq / n as f64).sqrt());
+    eprintln!(
+        "noise clamp: history {history_rms:.4} from the seeds' mean, one frame {frame_rms:.4}"
+    );
+    assert!(
+        history_rms < 0.6 * frame_rms,
+        "the clamped history averages: {history_rms} against one frame's {frame_rms}"
+    );
+    assert!(
+        (diff / n as f64).abs() < 0.005,
+        "the clamped history is unbiased: {}",
+        diff / n as f64
+    );
 }
 
 #[test]
@@ -119,7 +155,8 @@ fn a_jump_of_the_shadows_leaves_no_ghost_off_the_new_edges_after_one_frame() {
         .map(|_| still.clone())
         .chain((0..8).map(|_| turned.clone()))
         .collect();
-    let (raw, filtered, points) = frames("deep", &scenes, 0.1);
+    // The neighbourhood clamp alone (kit 0.2.0's filter) first.
+    let (raw, filtered, points) = frames("deep", &scenes, 0.1, 0.0);
     let moved = points
         .iter()
         .filter(|&&i| (raw[0][i] - raw[11][i]).abs().max_element() > 0.5)
@@ -183,6 +220,20 @@ fn a_jump_of_the_shadows_leaves_no_ghost_off_the_new_edges_after_one_frame() {
     assert!(
         worst <= 0.9f32.powi(8) + 0.01,
         "8 frames after the jump an edge is {worst} off"
+    );
+
+    // The noise clamp (the default) also bounds the history on the new edges: one frame after
+    // the jump, a point is at most 2 standard deviations of 13 taps from the new value, where
+    // the neighbourhood clamp alone let the old shadow through.
+    let (_, clamped, _) = frames("deep", &scenes, 0.1, 2.0);
+    let off_clamped = |f: usize, i: usize| (clamped[f][i] - raw[f][i]).abs().max_element();
+    let ghosts_clamped = points.iter().filter(|&&i| off_clamped(4, i) > 0.3).count();
+    let ghosts_plain = points.iter().filter(|&&i| off(4, i) > 0.3).count();
+    eprintln!("off by more than 0.3 one frame after the jump: {ghosts_plain} without the noise clamp, {ghosts_clamped} with it");
+    assert!(ghosts_plain > 50, "{ghosts_plain}");
+    assert_eq!(
+        ghosts_clamped, 0,
+        "the noise clamp leaves no point 0.3 off the new value"
     );
 }
 

@@ -19,6 +19,11 @@ const CSSM2_TAP_COUNT: u32 = 13u;
 // 0: the paper's 13 single-texel taps; 1: each tap bilinear over its 2 x 2 texels.
 override CSSM2_FILTER: u32 = 0u;
 
+// The tap pattern's scale: 1 is the paper's (taps up to 7 texels out). Below 1 the lookup blurs
+// less and averages fewer texels, so one frame is noisier: for a history that averages seeds
+// over time (temporal_visibility.wgsl), where the blur, not the noise, is the error left.
+override CSSM2_TAP_SCALE: f32 = 1.0;
+
 // Eq. 3: the box-plus-cross tap pattern, in texels relative to the centre.
 fn cssm2_tap_offset(i: u32) -> vec2f {
     const taps = array<vec2f, 13>(
@@ -67,7 +72,7 @@ fn cssm2_visibility_grad(shadow_map: texture_2d<f32>, s: vec3f, ds_dx: vec2f, ds
     let plane = shadow_receiver_plane(s, depth_gradient, size, select(0.5, 1.0, CSSM2_FILTER == 1u), depth_bias);
     var lit = vec3f(0.0);
     for (var i = 0u; i < CSSM2_TAP_COUNT; i++) {
-        let offset = cssm2_tap_offset(i) + delta;
+        let offset = cssm2_tap_offset(i) * CSSM2_TAP_SCALE + delta;
         let p = s_texels + offset;
         let receiver_depth = shadow_tap_depth(plane, offset);
         if (CSSM2_FILTER == 1u) {

@@ -27,7 +27,7 @@ fn cssm2_msaa_visibility_grad(shadow_map: texture_multisampled_2d<f32>, s: vec3f
     let plane = shadow_receiver_plane(s, depth_gradient, size, 1.0, depth_bias);
     var lit = vec3f(0.0);
     for (var i = 0u; i < CSSM2_TAP_COUNT; i++) {
-        let offset = cssm2_tap_offset(i) + delta;
+        let offset = cssm2_tap_offset(i) * CSSM2_TAP_SCALE + delta;
         let p = s_texels + offset;
         let receiver_depth = shadow_tap_depth(plane, offset);
         let ij = vec2i(floor(p * 0.5));

@@ -1,8 +1,10 @@
 // SPDX-License-Identifier: MIT OR Apache-2.0
 // temporal_visibility.wgsl: pass (compute). Temporal accumulation of the shadow term: each pixel's
 // visibility of this frame blended exponentially with last frame's, found by reprojecting the
-// pixel's world position into the previous view; history that disagrees in depth is rejected,
-// and history outside the current 3x3 neighbourhood's range is clamped to it (no ghosts).
+// pixel's world position into the previous view (bilinear over the texels whose depth agrees);
+// history that disagrees in depth is rejected, and history outside the current 3x3
+// neighbourhood's range, or further from the current frame than its noise allows, is clamped
+// to it (no ghosts).
 // Paper: McGuire & Enderton 2011 do not address motion (sec. 6); the filter is the usual
 //   temporal reprojection (Nehab et al., "Accelerating real-time shading with reverse
 //   reprojection caching", GH 2007) with neighbourhood clamping (Karis, "High quality temporal
@@ -23,6 +25,15 @@ struct TemporalParams {
     blend: f32,
     depth_tolerance: f32,
 }
+
+// The noise clamp: history further than TEMPORAL_NOISE_SIGMAS standard deviations of the current
+// frame's own noise from it is pulled in, the standard deviation that of a mean of
+// TEMPORAL_NOISE_SAMPLES independent binary taps, sqrt(v (1 - v) / n) (13: CSSM2's lookup),
+// floored at half a tap so that a lookup that read all-lit or all-shadowed still moves. Under a
+// moving light the 3x3 range at a shadow edge spans lit and shadowed pixels and lets stale
+// history through; this bound does not (docs/accuracy.md, Motion). 0 sigmas: off.
+override TEMPORAL_NOISE_SAMPLES: f32 = 13.0;
+override TEMPORAL_NOISE_SIGMAS: f32 = 2.0;
 
 @group(0) @binding(0) var<uniform> temporal: TemporalParams;
 @group(0) @binding(1) var current_visibility: texture_2d<f32>;
@@ -68,14 +79,41 @@ fn cs_temporal_visibility(@builtin(global_invocation_id) id: vec3u) {
     if (before.w > 0.0) {
         let ndc = before.xyz / before.w;
         let uv = vec2f(ndc.x * 0.5 + 0.5, 0.5 - ndc.y * 0.5);
-        let q = vec2i(floor(uv * vec2f(temporal.size)));
-        if (all(q >= vec2i(0)) && all(q <= last)) {
-            let history = textureLoad(history_in, q, 0);
-            let agrees = history.a >= 0.0
-                && abs(history.a - ndc.z) <= temporal.depth_tolerance * max(ndc.z, 1e-6);
-            if (agrees) {
-                filtered = mix(clamp(history.rgb, lo, hi), current, temporal.blend);
+        // Last frame's history at the point, bilinear over the four texels around it, each kept
+        // only where its depth agrees (a texel of another surface must not bleed in): a nearest
+        // fetch would move the history by up to half a pixel per frame under a moving camera,
+        // and the drift would add up over the frames (measured: docs/accuracy.md, Motion).
+        let t = uv * vec2f(temporal.size) - 0.5;
+        let corner = vec2i(floor(t));
+        let f = t - floor(t);
+        var sum = vec3f(0.0);
+        var weight = 0.0;
+        for (var j = 0; j < 2; j++) {
+            for (var i = 0; i < 2; i++) {
+                let q = corner + vec2i(i, j);
+                if (any(q < vec2i(0)) || any(q > last)) {
+                    continue;
+                }
+                let history = textureLoad(history_in, q, 0);
+                let agrees = history.a >= 0.0
+                    && abs(history.a - ndc.z) <= temporal.depth_tolerance * max(ndc.z, 1e-6);
+                let w = select(1.0 - f.x, f.x, i == 1) * select(1.0 - f.y, f.y, j == 1);
+                if (agrees && w > 0.0) {
+                    sum += w * history.rgb;
+                    weight += w;
+                }
             }
+        }
+        // Too little agreeing history (a disocclusion, the screen's edge): start again.
+        if (weight > 0.25) {
+            var h = clamp(sum / weight, lo, hi);
+            if (TEMPORAL_NOISE_SIGMAS > 0.0) {
+                let n = max(TEMPORAL_NOISE_SAMPLES, 1.0);
+                let v = clamp(current, vec3f(0.0), vec3f(1.0));
+                let sigma = sqrt(max(v * (1.0 - v), vec3f(0.25 / n)) / n);
+                h = clamp(h, current - TEMPORAL_NOISE_SIGMAS * sigma, current + TEMPORAL_NOISE_SIGMAS * sigma);
+            }
+            filtered = mix(h, current, temporal.blend);
         }
     }
     textureStore(history_out, p, vec4f(filtered, depth));

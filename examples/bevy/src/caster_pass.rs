@@ -45,7 +45,8 @@ struct ExtractedCaster {
 /// What the pass draws this frame (render world).
 #[derive(Resource, Default)]
 struct CssmFrame {
-    /// Cascade 0 of the first directional light, in the kit's forward depth; `None`: no light.
+    /// Cascade 0 of the shadow-casting directional light for the 3D camera, in the kit's forward
+    /// depth; `None`: no such light or camera.
     light_from_world: Option<Mat4>,
     casters: Vec<ExtractedCaster>,
 }
@@ -94,32 +95,61 @@ fn forward_depth(reverse_z: Mat4) -> Mat4 {
     ) * reverse_z
 }
 
-/// A glass entity: its mesh, transform, marker and whichever material carries its colour.
+/// A glass entity: its mesh, transform, marker, visibility and whichever material carries its
+/// colour.
 type CasterQuery = (
     &'static Mesh3d,
     &'static GlobalTransform,
     &'static CssmCaster,
+    &'static InheritedVisibility,
     Option<&'static MeshMaterial3d<StandardMaterial>>,
     Option<&'static MeshMaterial3d<crate::CssmMaterial>>,
 );
 
 fn extract_casters(
     mut frame: ResMut<CssmFrame>,
-    lights: Extract<Query<&Cascades, With<DirectionalLight>>>,
+    lights: Extract<Query<(&DirectionalLight, &Cascades)>>,
+    cameras: Extract<Query<(Entity, &Camera), With<Camera3d>>>,
     casters: Extract<Query<CasterQuery>>,
     standard: Extract<Res<Assets<StandardMaterial>>>,
     extended: Extract<Res<Assets<crate::CssmMaterial>>>,
+    mut warned: Local<bool>,
 ) {
-    // The receivers read cascade 0 of directional light 0 for the camera that renders them;
-    // with one camera and one cascade that is the whole view (docs/engines.md).
-    frame.light_from_world = lights
+    // The map is drawn for the one directional light with shadow maps (the receivers find the
+    // same light among Bevy's by its shadow flag) and cascade 0 of the one active 3D camera
+    // (Bevy also computes cascades for 2D cameras: the receivers read the 3D camera's).
+    let shadowed: Vec<&Cascades> = lights
         .iter()
-        .next()
-        .and_then(|c| c.cascades.values().next())
-        .and_then(|c| c.first())
-        .map(|c| forward_depth(c.clip_from_world));
+        .filter(|(l, _)| l.shadow_maps_enabled)
+        .map(|(_, c)| c)
+        .collect();
+    let active: Vec<Entity> = cameras
+        .iter()
+        .filter(|(_, c)| c.is_active)
+        .map(|(e, _)| e)
+        .collect();
+    if (shadowed.len() > 1 || active.len() > 1) && !*warned {
+        warn!(
+            "cssm: {} shadow-casting directional lights and {} active 3D cameras; the plugin supports one of each and uses the first",
+            shadowed.len(),
+            active.len()
+        );
+        *warned = true;
+    }
+    frame.light_from_world = match (shadowed.first(), active.first()) {
+        (Some(cascades), Some(camera)) => cascades
+            .cascades
+            .get(camera)
+            .and_then(|c| c.first())
+            .map(|c| forward_depth(c.clip_from_world)),
+        _ => None,
+    };
     frame.casters.clear();
-    for (mesh, transform, caster, std_mat, ext_mat) in &casters {
+    for (mesh, transform, caster, visible, std_mat, ext_mat) in &casters {
+        // Hidden glass casts nothing (Bevy's shadow pass skips hidden meshes too).
+        if !visible.get() {
+            continue;
+        }
         let base = std_mat
             .and_then(|m| standard.get(&m.0))
             .or_else(|| ext_mat.and_then(|m| extended.get(&m.0)).map(|m| &m.base))

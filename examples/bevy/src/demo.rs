@@ -72,9 +72,27 @@ pub fn spawn(
         reflectance: 0.0,
         ..default()
     };
+    // The floor has a clearcoat and an anisotropic base layer, so that the receiver's shader
+    // variants for those layers compile and run in the test (on this rough floor they change
+    // the ratios by under 0.01, inside the test's bound).
+    let floor = StandardMaterial {
+        clearcoat: 0.3,
+        clearcoat_perceptual_roughness: 0.4,
+        anisotropy_strength: 0.5,
+        ..matte(Color::WHITE)
+    };
     commands.spawn((
-        Mesh3d(meshes.add(Plane3d::default().mesh().size(8.0, 8.0))),
-        MeshMaterial3d(materials.add(receiver(matte(Color::WHITE)))),
+        Mesh3d(
+            meshes.add(
+                Plane3d::default()
+                    .mesh()
+                    .size(8.0, 8.0)
+                    .build()
+                    .with_generated_tangents()
+                    .expect("a plane has UVs"),
+            ),
+        ),
+        MeshMaterial3d(materials.add(receiver(floor))),
     ));
     commands.spawn((
         Mesh3d(meshes.add(Cuboid::from_size(BOX_SIZE))),
@@ -85,15 +103,7 @@ pub fn spawn(
         // Bevy's glass: its colour is the transmission, its alpha the coverage. It receives the
         // kit's shadows too (its lit face must stay lit), and CssmCaster makes it a
         // NotShadowCaster, so Bevy's shadow pass no longer casts it as opaque.
-        let glass = StandardMaterial {
-            base_color: pane.colour.into(),
-            alpha_mode: AlphaMode::Blend,
-            double_sided: true,
-            cull_mode: None,
-            perceptual_roughness: 1.0,
-            reflectance: 0.0,
-            ..default()
-        };
+        let glass = crate::glass(pane.colour);
         commands.spawn((
             Mesh3d(meshes.add(Plane3d::default().mesh().size(pane.size, pane.size))),
             MeshMaterial3d(materials.add(receiver(glass))),

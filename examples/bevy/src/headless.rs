@@ -43,8 +43,32 @@ pub struct DemoApp {
 }
 
 impl DemoApp {
-    /// Builds the app (renderer creation blocks until an adapter is found) and renders once.
+    /// Builds the app with the demo scene (renderer creation blocks until an adapter is found)
+    /// and renders once.
     pub fn new(width: u32, height: u32, map_size: u32) -> Self {
+        Self::with_scene(
+            width,
+            height,
+            map_size,
+            |commands, meshes, materials, map, target| {
+                demo::spawn(commands, meshes, materials, map, Some(target))
+            },
+        )
+    }
+
+    /// The same with the scene `spawn` makes (its camera must render into the given image).
+    pub fn with_scene(
+        width: u32,
+        height: u32,
+        map_size: u32,
+        spawn: impl FnOnce(
+            &mut Commands,
+            &mut Assets<Mesh>,
+            &mut Assets<CssmMaterial>,
+            &CssmShadowMap,
+            Handle<Image>,
+        ),
+    ) -> Self {
         assert!(
             width.is_multiple_of(32),
             "rows of Rgba16Float must fill 256-byte copy rows"
@@ -77,12 +101,12 @@ impl DemoApp {
         world.resource_scope(|world, mut meshes: Mut<Assets<Mesh>>| {
             world.resource_scope(|world, mut materials: Mut<Assets<CssmMaterial>>| {
                 let mut commands = world.commands();
-                demo::spawn(
+                spawn(
                     &mut commands,
                     &mut meshes,
                     &mut materials,
                     &map,
-                    Some(target.clone()),
+                    target.clone(),
                 );
                 commands.spawn(Readback::texture(target)).observe(
                     move |event: On<ReadbackComplete>| {

@@ -6,9 +6,10 @@
 //! coverage) a [`CssmCaster`], which also makes it a [`NotShadowCaster`] so that Bevy's own
 //! shadow pass stops casting it as opaque; give the receivers a [`CssmMaterial`]
 //! (`ExtendedMaterial<StandardMaterial, CssmReceiver>`, built with [`CssmReceiver::new`]). The
-//! plugin renders the glass into its own Rgba16Float map from the first directional light's
-//! first cascade each frame; the receivers multiply that light's term (Bevy's shadow of the
-//! opaque casters included) by the kit's coloured visibility.
+//! plugin renders the glass into its own Rgba16Float map from the first cascade of the
+//! directional light with shadow maps, for the 3D camera, each frame (one such light and one
+//! active 3D camera); the receivers multiply that light's term (Bevy's shadow of the opaque
+//! casters included) by the kit's coloured visibility.
 //!
 //! Every shader is composed from the kit's files by the `cssm-kit` crate, never copied.
 
@@ -16,6 +17,7 @@ mod caster_pass;
 pub mod demo;
 pub mod headless;
 mod receiver;
+pub mod scene_file;
 mod shaders;
 
 use bevy::asset::RenderAssetUsages;
@@ -35,6 +37,20 @@ pub use receiver::{CssmMaterial, CssmReceiver, CssmReceiverParams};
 pub struct CssmCaster {
     /// rgb: transmission, a: coverage; `None` reads the material's base colour.
     pub transmission: Option<LinearRgba>,
+}
+
+/// Bevy glass as the plugin reads it: `colour` is the linear transmission (rgb) and coverage
+/// (alpha), blended, both faces drawn, matte.
+pub fn glass(colour: LinearRgba) -> StandardMaterial {
+    StandardMaterial {
+        base_color: colour.into(),
+        alpha_mode: AlphaMode::Blend,
+        double_sided: true,
+        cull_mode: None,
+        perceptual_roughness: 1.0,
+        reflectance: 0.0,
+        ..default()
+    }
 }
 
 /// The plugin's settings (a resource; change it at any time).
@@ -106,7 +122,10 @@ impl Plugin for CssmPlugin {
             ExtractResourcePlugin::<CssmSettings>::default(),
             ExtractResourcePlugin::<CssmShadowMap>::default(),
         ))
-        .add_systems(PostUpdate, receiver::sync_receivers);
+        .add_systems(
+            PostUpdate,
+            receiver::sync_receivers.before(bevy::asset::AssetEventSystems),
+        );
         caster_pass::build(app);
     }
 }

@@ -13,14 +13,48 @@ use cssm_bevy::headless::{DemoApp, Frame};
 
 const WIDTH: u32 = 512;
 const HEIGHT: u32 = 384;
-const FRAMES: usize = 15;
+const FRAMES: usize = 40;
 const SEEDS: u32 = 16;
 
 fn main() {
-    let out = std::env::args()
-        .nth(1)
+    // cssm-bevy [--scene FILE.toml] [OUT.png]: the demo scene, or a harness scene file (its
+    // directional light and camera; e.g. scenes/shared/sibenik.toml with ../shared beside the
+    // repository).
+    let mut args: Vec<String> = std::env::args().skip(1).collect();
+    let scene = match args.iter().position(|a| a == "--scene") {
+        Some(i) if i + 1 < args.len() => {
+            let path = args.remove(i + 1);
+            args.remove(i);
+            match cssm_bevy::scene_file::load(std::path::Path::new(&path)) {
+                Ok(s) => Some(s),
+                Err(e) => {
+                    eprintln!("cssm-bevy: {e:#}");
+                    std::process::exit(2);
+                }
+            }
+        }
+        Some(_) => {
+            eprintln!("cssm-bevy: --scene needs a scene file");
+            std::process::exit(2);
+        }
+        None => None,
+    };
+    let out = args
+        .first()
+        .cloned()
         .unwrap_or_else(|| "out/bevy.png".into());
-    let mut demo = DemoApp::new(WIDTH, HEIGHT, 1024);
+    let map_size = scene.as_ref().map_or(1024, |s| s.shadow_map_size.min(2048));
+    let mut demo = match &scene {
+        None => DemoApp::new(WIDTH, HEIGHT, map_size),
+        Some(scene) => {
+            // The scene's aspect at the demo's width (rows of 32-pixel multiples for readback).
+            let (w, h) = scene.image_size;
+            let height = ((WIDTH as f32 * h as f32 / w as f32 / 32.0).round() as u32).max(1) * 32;
+            DemoApp::with_scene(WIDTH, height, map_size, |c, m, mat, map, target| {
+                cssm_bevy::scene_file::spawn(scene, c, m, mat, map, target)
+            })
+        }
+    };
     println!(
         "cssm-bevy {} (kit {}), adapter: {}",
         env!("CARGO_PKG_VERSION"),
@@ -44,7 +78,10 @@ fn main() {
         .flatten()
         .for_each(|v| *v /= SEEDS as f32);
     save(&mean, &out);
-    println!("wrote {out}: {WIDTH}x{HEIGHT}, the mean of {SEEDS} seeds: coloured shadows of Bevy's StandardMaterial glass");
+    println!(
+        "wrote {out}: {}x{}, the mean of {SEEDS} seeds: coloured shadows of Bevy's StandardMaterial glass",
+        demo.width, demo.height
+    );
 
     // Frame time, same run: each update waits for the GPU, so the time covers Bevy's whole frame
     // (its shadow pass, the kit's caster pass when on, the main pass and the readback copy).
@@ -71,7 +108,14 @@ fn main() {
     };
     let on = median(&mut times[1]);
     let off = median(&mut times[0]);
-    println!("frame time (median of {} frames, {WIDTH}x{HEIGHT}, 1024^2 map): {on:.1} ms with the kit's shadows, {off:.1} ms without ({:.2}x)", 2 * FRAMES, on / off);
+    println!(
+        "frame time (median of {} frames, {}x{}, {}^2 map): {on:.1} ms with the kit's shadows, {off:.1} ms without ({:.2}x)",
+        2 * FRAMES,
+        demo.width,
+        demo.height,
+        map_size,
+        on / off
+    );
 }
 
 fn save(frame: &Frame, path: &str) {

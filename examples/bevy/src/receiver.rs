@@ -63,11 +63,9 @@ fn params(settings: &CssmSettings) -> CssmReceiverParams {
     }
 }
 
-/// Keeps every receiver's parameters equal to the settings (only when they change).
+/// Keeps every receiver's parameters equal to the settings, new receivers included (scheduled
+/// before Bevy's asset events, so a change reaches the GPU in the frame it is made).
 pub fn sync_receivers(settings: Res<CssmSettings>, mut materials: ResMut<Assets<CssmMaterial>>) {
-    if !settings.is_changed() {
-        return;
-    }
     let wanted = params(&settings);
     let ids: Vec<_> = materials
         .iter()

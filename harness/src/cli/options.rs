@@ -157,6 +157,11 @@ pub struct SceneArgs {
     /// reaches take 9-tap PCF of the opaque depth (32, 64 or 128; 0: always 13 taps).
     #[arg(long, value_name = "TEXELS", default_value_t = crate::methods::options::DEFAULT_TILE_TEXELS)]
     pub tiles: u32,
+    /// CSSM2's tap pattern scaled by this factor (`CSSM2_TAP_SCALE`; 1: the paper's, taps up to
+    /// 7 texels out): smaller blurs less and is noisier per frame, for a history that averages
+    /// the noise over frames (`cssm temporal --history reproject`); at most 4.
+    #[arg(long, value_name = "SCALE", default_value_t = 1.0)]
+    pub tap_scale: f32,
 }
 
 impl SceneArgs {
@@ -225,6 +230,7 @@ impl SceneArgs {
             plan: !self.no_plan,
             cutout_test: self.cutout_test,
             tile_texels: self.tiles,
+            tap_scale: self.tap_scale,
         })
     }
 }

@@ -5,7 +5,9 @@ use std::path::PathBuf;
 use anyhow::Result;
 
 use super::options::{self, AlgosArgs, SceneArgs};
-use crate::studies::temporal::{self, History};
+use crate::methods::options::XiMode;
+use crate::methods::MethodOptions;
+use crate::studies::{temporal, temporal::History, temporal_plots};
 
 /// Render frames while the light turns about the world's up axis (a light near vertical about
 /// x), a new seed each frame, and
@@ -37,6 +39,18 @@ pub struct Args {
     /// `reproject`: the current frame's weight in the exponential blend, in (0, 1].
     #[arg(long, default_value_t = 0.1)]
     pub blend: f32,
+    /// `reproject`: clamp the history to this many standard deviations of CSSM2's 13-tap noise
+    /// around the current frame (0: only the 3x3 neighbourhood's range, kit 0.2.0's filter).
+    #[arg(long, value_name = "SIGMAS", default_value_t = 2.0)]
+    pub noise_clamp: f32,
+    /// Run the methods once per xi sequence named here (CSSM2's `--xi` values, comma-separated),
+    /// to compare the noise over time; without it, once with `--xi`.
+    #[arg(long, value_enum, value_delimiter = ',')]
+    pub compare_xi: Vec<XiMode>,
+    /// Write two plots with this path prefix: PREFIX_error_per_frame.png (each run's RMSE frame
+    /// by frame) and PREFIX_flicker.png (flicker against RMSE per method, history and xi).
+    #[arg(long, value_name = "PREFIX")]
+    pub plot: Option<PathBuf>,
     /// Print one JSON record per method and history instead of the table.
     #[arg(long)]
     pub json: bool,
@@ -44,30 +58,67 @@ pub struct Args {
 
 pub fn run(args: Args) -> Result<()> {
     let (scene, method_options, ctx) = options::open(&args.scene, &args.options)?;
-    // One step per frame of the reference, then per frame of each method.
-    let steps = args.frames as u64 * (1 + args.algos.algos.len() as u64);
+    let xis = if args.compare_xi.is_empty() {
+        vec![method_options.xi]
+    } else {
+        args.compare_xi.clone()
+    };
+    // One step per frame of the reference, then per frame of each method, per xi sequence.
+    let steps = xis.len() as u64 * args.frames as u64 * (1 + args.algos.algos.len() as u64);
     let progress = indicatif::ProgressBar::new(steps).with_style(
         indicatif::ProgressStyle::with_template("{bar:30} {pos}/{len} frames, {elapsed} [{msg}]")
             .expect("a valid progress template"),
     );
-    let records = temporal::measure(
-        &ctx,
-        &scene,
-        &args.algos.algos,
-        &method_options,
-        &temporal::Motion {
-            frames: args.frames,
-            orbit_deg: args.orbit_deg,
-            camera_orbit_deg: args.camera_orbit_deg,
-            histories: &args.history,
-            blend: args.blend,
-        },
-        &|what| {
-            progress.set_message(what.to_string());
-            progress.inc(1);
-        },
-    )?;
+    let mut records = Vec::new();
+    for xi in xis {
+        let options = MethodOptions {
+            xi,
+            ..method_options.clone()
+        };
+        records.extend(temporal::measure(
+            &ctx,
+            &scene,
+            &args.algos.algos,
+            &options,
+            &temporal::Motion {
+                frames: args.frames,
+                orbit_deg: args.orbit_deg,
+                camera_orbit_deg: args.camera_orbit_deg,
+                histories: &args.history,
+                blend: args.blend,
+                noise_clamp: args.noise_clamp,
+            },
+            &|what| {
+                progress.set_message(format!("xi {xi:?}: {what}"));
+                progress.inc(1);
+            },
+        )?);
+    }
     progress.finish_and_clear();
+    if let Some(prefix) = &args.plot {
+        let note = format!(
+            "{}, light orbit {} deg, camera orbit {} deg, {} frames, {}",
+            scene.source.display(),
+            args.orbit_deg,
+            args.camera_orbit_deg,
+            args.frames,
+            ctx.adapter_summary()
+        );
+        for (suffix, chart) in [
+            (
+                "error_per_frame",
+                temporal_plots::error_per_frame(&records, &note),
+            ),
+            (
+                "flicker",
+                temporal_plots::flicker_against_error(&records, &note),
+            ),
+        ] {
+            let path = PathBuf::from(format!("{}_{suffix}.png", prefix.display()));
+            chart.write(&path)?;
+            eprintln!("wrote {}", path.display());
+        }
+    }
     if args.json {
         return options::print_json(&records);
     }

@@ -35,6 +35,9 @@ pub struct MethodOptions {
     /// CSSM2's lookup skips to 9-tap PCF where no stochastic caster covers a tile
     /// (`--tiles`; cssm2_tiles.wgsl); 0: every lookup takes the 13 taps.
     pub tile_texels: u32,
+    /// CSSM2's tap pattern scale (`CSSM2_TAP_SCALE` of cssm2_lookup.wgsl; 1: the paper's), in
+    /// (0, MAX_TAP_SCALE].
+    pub tap_scale: f32,
 }
 
 /// CSSM2's colour-target formats (`--format`): the formats with MIN blending that hold a depth.
@@ -68,7 +71,8 @@ pub enum Cssm2Filter {
 
 /// CSSM2's random decisions: one xi per channel (the paper), or one shared by the three (the
 /// default: the same error, less hue noise on every sample scene, docs/accuracy.md).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
 pub enum XiMode {
     Independent = 0,
     Shared = 1,
@@ -118,6 +122,9 @@ pub enum CutoutTest {
     Footprint = 3,
 }
 
+/// The widest tap pattern `--tap-scale` takes: 4 puts the outer taps 28 texels out.
+pub const MAX_TAP_SCALE: f32 = 4.0;
+
 impl Default for MethodOptions {
     fn default() -> Self {
         Self {
@@ -134,6 +141,7 @@ impl Default for MethodOptions {
             plan: true,
             cutout_test: CutoutTest::Level0,
             tile_texels: DEFAULT_TILE_TEXELS,
+            tap_scale: 1.0,
         }
     }
 }

@@ -79,13 +79,21 @@ fn write_rgba32(ctx: &GpuContext, texture: &wgpu::Texture, width: u32, texels: &
 }
 
 impl TemporalHistory {
-    /// For `width` x `height` pixels at `positions` (None: no surface), row by row.
+    /// For `width` x `height` pixels at `positions` (None: no surface), row by row; history
+    /// further than `noise_sigmas` standard deviations of CSSM2's 13-tap noise from the current
+    /// frame is clamped to it (`TEMPORAL_NOISE_SIGMAS`; 0: the neighbourhood clamp alone).
     pub fn new(
         ctx: &GpuContext,
         width: u32,
         height: u32,
         positions: &[Option<Vec3>],
+        noise_sigmas: f32,
     ) -> Result<Self> {
+        if !(noise_sigmas.is_finite() && noise_sigmas >= 0.0) {
+            anyhow::bail!(
+                "--noise-clamp {noise_sigmas}: expected standard deviations >= 0 (0: off)"
+            );
+        }
         use wgpu::TextureUsages as U;
         let size = (width, height);
         let current = texture(
@@ -178,7 +186,10 @@ impl TemporalHistory {
                     layout: Some(&pipeline_layout),
                     module: &shader,
                     entry_point: Some("cs_temporal_visibility"),
-                    compilation_options: Default::default(),
+                    compilation_options: wgpu::PipelineCompilationOptions {
+                        constants: &[("TEMPORAL_NOISE_SIGMAS", noise_sigmas as f64)],
+                        ..Default::default()
+                    },
                     cache: None,
                 });
             (pipeline, [group(0), group(1)])

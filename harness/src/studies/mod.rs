@@ -9,3 +9,4 @@ pub mod diagnostics;
 pub mod particles_fog;
 pub mod stress;
 pub mod temporal;
+pub mod temporal_plots;

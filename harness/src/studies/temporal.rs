@@ -19,6 +19,7 @@ use glam::{Quat, Vec3};
 use crate::gpu::scene::GpuScene;
 use crate::gpu::GpuContext;
 use crate::methods;
+use crate::methods::options::XiMode;
 use crate::receivers::shading_points::{self, BufferPipelines, Population, ShadingPoints};
 use crate::receivers::temporal_history::TemporalHistory;
 use crate::reference::Reference;
@@ -43,6 +44,8 @@ pub struct TemporalRecord {
     pub scene: String,
     pub algo: String,
     pub history: History,
+    /// CSSM2's xi sequence (`--xi`; the other methods ignore it).
+    pub xi: XiMode,
     pub frames: u32,
     pub orbit_deg: f32,
     /// Degrees the camera turns over the frames (about the vertical through its target).
@@ -53,6 +56,8 @@ pub struct TemporalRecord {
     /// The reference's own mean change between frames (what `flicker` is net of).
     pub reference_change: f64,
     pub rmse: f64,
+    /// Each frame's RMSE, first to last (what `rmse` is the mean of).
+    pub frame_rmse: Vec<f64>,
     /// None where the reference changed nowhere by more than `LAG_CHANGE`.
     pub lag: Option<f64>,
     pub ms: f64,
@@ -107,6 +112,8 @@ pub struct Motion<'a> {
     pub histories: &'a [History],
     /// `reproject`: the current frame's weight.
     pub blend: f32,
+    /// `reproject`: the noise clamp in standard deviations (`TEMPORAL_NOISE_SIGMAS`; 0: off).
+    pub noise_clamp: f32,
 }
 
 /// Measures every method of `algos` over the frames of `motion`.
@@ -124,6 +131,7 @@ pub fn measure(
         camera_orbit_deg,
         histories,
         blend,
+        noise_clamp,
     } = *motion;
     if !(blend > 0.0 && blend <= 1.0) {
         bail!("--blend {blend}: the current frame's weight must be in (0, 1]");
@@ -188,7 +196,7 @@ pub fn measure(
     for algo in algos {
         let method = methods::create_for(algo, ctx, scene, &gpu_scene, options)?;
         let pipelines = BufferPipelines::new(ctx, &gpu_scene, method.as_ref())?;
-        let history = TemporalHistory::new(ctx, width, height, &positions[0])?;
+        let history = TemporalHistory::new(ctx, width, height, &positions[0], noise_clamp)?;
         let mut previous_clip = frame_scene(0).clip_from_world();
         let mut runs: Vec<Run> = histories.iter().map(|&h| Run::new(h)).collect();
         let mut times = Vec::new();
@@ -229,6 +237,7 @@ pub fn measure(
             out.push(run.record(
                 scene,
                 method.name(),
+                options.xi,
                 motion,
                 keep.len(),
                 times[times.len() / 2],
@@ -241,14 +250,15 @@ pub fn measure(
 /// The markdown table of `records`.
 pub fn table(records: &[TemporalRecord]) -> String {
     let mut out = String::from(
-        "| method | history | frames | light orbit (deg) | camera orbit (deg) | points | flicker | reference change | RMSE | lag | ms |\n\
-         |---|---|---|---|---|---|---|---|---|---|---|\n",
+        "| method | history | xi | frames | light orbit (deg) | camera orbit (deg) | points | flicker | reference change | RMSE | lag | ms |\n\
+         |---|---|---|---|---|---|---|---|---|---|---|---|\n",
     );
     for r in records {
         out.push_str(&format!(
-            "| {} | {:?} | {} | {} | {} | {} | {:.4} | {:.4} | {:.4} | {} | {:.1} |\n",
+            "| {} | {:?} | {} | {} | {} | {} | {} | {:.4} | {:.4} | {:.4} | {} | {:.1} |\n",
             r.algo,
             r.history,
+            xi_label(r),
             r.frames,
             r.orbit_deg,
             r.camera_orbit_deg,
@@ -263,6 +273,15 @@ pub fn table(records: &[TemporalRecord]) -> String {
     out
 }
 
+/// The xi sequence of a CSSM2 row (`-` for methods without one).
+pub fn xi_label(r: &TemporalRecord) -> String {
+    if r.algo.starts_with("cssm2") {
+        format!("{:?}", r.xi).to_lowercase()
+    } else {
+        "-".into()
+    }
+}
+
 /// One history's sums over the frames of one method.
 struct Run {
     history: History,
@@ -271,6 +290,7 @@ struct Run {
     reference_change: f64,
     changes: usize,
     rmse_sum: f64,
+    frame_rmse: Vec<f64>,
     frames: usize,
     lag_sq: f64,
     lag_n: usize,
@@ -285,6 +305,7 @@ impl Run {
             reference_change: 0.0,
             changes: 0,
             rmse_sum: 0.0,
+            frame_rmse: Vec::new(),
             frames: 0,
             lag_sq: 0.0,
             lag_n: 0,
@@ -299,7 +320,9 @@ impl Run {
             .zip(r)
             .map(|(a, b)| (*a - *b).length_squared() as f64 / 3.0)
             .sum();
-        self.rmse_sum += (sq / v.len() as f64).sqrt();
+        let rmse = (sq / v.len() as f64).sqrt();
+        self.rmse_sum += rmse;
+        self.frame_rmse.push(rmse);
         self.frames += 1;
         if let Some(prev) = &self.previous {
             let r_prev = &reference[f - 1];
@@ -322,6 +345,7 @@ impl Run {
         self,
         scene: &Scene,
         algo: &str,
+        xi: XiMode,
         motion: &Motion<'_>,
         points: usize,
         ms: f64,
@@ -331,6 +355,7 @@ impl Run {
             scene: scene.source.display().to_string(),
             algo: algo.to_string(),
             history: self.history,
+            xi,
             frames: motion.frames,
             orbit_deg: motion.orbit_deg,
             camera_orbit_deg: motion.camera_orbit_deg,
@@ -338,6 +363,7 @@ impl Run {
             flicker: self.change / n - self.reference_change / n,
             reference_change: self.reference_change / n,
             rmse: self.rmse_sum / self.frames.max(1) as f64,
+            frame_rmse: self.frame_rmse,
             lag: (self.lag_n > 0).then(|| (self.lag_sq / self.lag_n as f64).sqrt()),
             ms,
         }

@@ -39,7 +39,7 @@ use crate::gpu::{GpuContext, PassTimer};
 use crate::kit::mirror::Mirror;
 use crate::methods::casters::{CasterPass, CasterPipelines, ShadowPass, SHADOW_DEPTH_FORMAT};
 use crate::methods::opaque_casters::OpaqueCasters;
-use crate::methods::options::{Cssm2Copy, MethodOptions};
+use crate::methods::options::{Cssm2Copy, MethodOptions, MAX_TAP_SCALE};
 use crate::methods::resources::shadow_texture;
 use crate::methods::shadow_method::{MethodCore, ShadowMethod};
 use crate::methods::visibility::Visibility;
@@ -179,6 +179,12 @@ impl Cssm2 {
         } else {
             vec![(wgpu::ColorWrites::ALL, None)]
         };
+        if !(options.tap_scale > 0.0 && options.tap_scale <= MAX_TAP_SCALE) {
+            bail!(
+                "--tap-scale {}: expected a scale in (0, {MAX_TAP_SCALE}] (1: the paper's taps)",
+                options.tap_scale
+            );
+        }
         let tiles = (options.tile_texels > 0 && !msaa)
             .then(|| tiles::Tiles::new(ctx, pixels, options.tile_texels))
             .transpose()?;
@@ -252,6 +258,7 @@ impl Cssm2 {
         visibility.constants = vec![
             ("CSSM_JITTER", options.jitter as u32 as f64),
             ("CSSM2_FILTER", options.filter as u32 as f64),
+            ("CSSM2_TAP_SCALE", options.tap_scale as f64),
         ];
         visibility
             .constants
