@@ -345,3 +345,35 @@ fn the_web_examples_composition_list_is_the_kits() {
         path.display()
     );
 }
+
+/// wgsl/stbn_mask.wgsl is what harness/src/kit/stbn.rs generates (`CSSM_BLESS=1` rewrites it).
+#[test]
+fn the_stbn_mask_file_is_the_generators() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("wgsl/stbn_mask.wgsl");
+    let text = cssm::kit::stbn::wgsl();
+    if std::env::var_os("CSSM_BLESS").is_some() {
+        std::fs::write(&path, &text).unwrap();
+    }
+    let committed = std::fs::read_to_string(&path)
+        .unwrap_or_else(|e| panic!("{}: {e} (CSSM_BLESS=1 writes it)", path.display()));
+    assert!(
+        committed == text,
+        "{} differs from the generator's output: CSSM_BLESS=1 rewrites it",
+        path.display()
+    );
+}
+
+/// Each of the mask's 16 slices holds every value 0..255 once, so a frame's xi is uniform over the
+/// tile (harness/src/kit/stbn.rs).
+#[test]
+fn every_slice_of_the_stbn_mask_holds_every_value_once() {
+    use cssm::kit::stbn;
+    let r = stbn::ranks();
+    let per_slice = stbn::SIDE * stbn::SIDE;
+    assert_eq!(r.len(), per_slice * stbn::DEPTH);
+    for slice in r.chunks(per_slice) {
+        let mut s = slice.to_vec();
+        s.sort();
+        assert_eq!(s, (0..per_slice as u32).collect::<Vec<u32>>());
+    }
+}

@@ -306,3 +306,43 @@ fn noise_clamps_that_are_not_standard_deviations_are_refused() {
         assert!(e.contains("--noise-clamp"), "{e}");
     }
 }
+
+/// `--xi stbn` (wgsl/stbn_mask.wgsl): with the kit's history, the blue-noise mask over map texels
+/// and frames leaves less error than a new hash per frame (0.0306 against 0.0363 on the full
+/// board, docs/accuracy.md); its mask's slices are each a permutation (harness/src/kit/stbn.rs).
+#[test]
+fn blue_noise_xi_accumulates_better_than_a_hash_per_frame() {
+    let ctx = common::context();
+    let (scene, options) = small_board();
+    let measure = |xi| {
+        let options = cssm::methods::MethodOptions {
+            xi,
+            tap_scale: 0.25,
+            ..options.clone()
+        };
+        temporal::measure(
+            &ctx,
+            &scene,
+            &["cssm2".to_string()],
+            &options,
+            &still_light(16),
+            &|_| {},
+        )
+        .unwrap()
+    };
+    let hash = measure(cssm::methods::XiMode::Shared);
+    let blue = measure(cssm::methods::XiMode::Stbn);
+    assert_eq!(cssm::studies::temporal::xi_label(&blue[1]), "stbn");
+    assert!(
+        blue[1].rmse < hash[1].rmse,
+        "{:?} against {:?}",
+        blue[1],
+        hash[1]
+    );
+    assert!(
+        blue[0].flicker < hash[0].flicker,
+        "{:?} against {:?}",
+        blue[0],
+        hash[0]
+    );
+}

@@ -5,7 +5,7 @@
 // Paper: McGuire & Enderton 2011, sec. 3.3, CSSM2 generateShadowMap steps 7-8 ("set MIN blending;
 //   render all translucent surfaces; let each fragment's colour be max(z, (xi > rho))"), with rho
 //   from eq. 1 (translucency.wgsl) and xi from a position hash (stochastic_hash.wgsl).
-// requires: shadow_caster.wgsl shadow_pass_binding.wgsl cssm2_decision.wgsl
+// requires: shadow_caster.wgsl shadow_pass_binding.wgsl cssm2_decision.wgsl stbn_mask.wgsl
 // composes-with: caster_*.wgsl (concatenated before this file: the vertex stage and the caster)
 // pipeline: blend RGBA with operation Min, factors One/One; depth test Less against the opaque
 //   depth, depth write OFF (all translucent casters must reach the blend); cull none. Without
@@ -17,11 +17,13 @@
 //   paper's, one per channel; 2 one xi stratified over texels per surface (cssm_xi_stratified;
 //   the surface is the fragment's plane from screen derivatives, quantised: layers closer than
 //   1/1024 world units and parallel within 1/256 share a key); 3 one xi per texel rotated per
-//   frame by the golden ratio (cssm2_xi_golden; measured in docs/accuracy.md).
+//   frame by the golden ratio (cssm2_xi_golden); 4 spatiotemporal blue noise over map texels and
+//   frames per surface (cssm_xi_stbn, stbn_mask.wgsl); measured in docs/accuracy.md.
 
 // 1: one xi shared by the three channels (the kit's default); 0: one per channel (the paper);
 // 2: one shared xi stratified over texels per caster surface; 3: one shared xi rotated per frame
-// by the golden ratio, for accumulation (the seed is the frame index: cssm2_xi_golden).
+// by the golden ratio, for accumulation (the seed is the frame index: cssm2_xi_golden); 4: one
+// shared xi from the spatiotemporal blue-noise mask (the seed is the frame index).
 override CSSM2_XI: u32 = 1u;
 
 // The key of the caster surface (its plane) through a fragment, from the derivatives of its
@@ -50,6 +52,8 @@ fn cssm2_translucent_color(in: CasterVaryings) -> vec4f {
         xi = vec3f(cssm_xi_stratified(vec2u(in.clip_position.xy), surface, shadow_pass.seed));
     } else if (CSSM2_XI == 3u) {
         xi = vec3f(cssm2_xi_golden(in.world_position, shadow_pass.seed));
+    } else if (CSSM2_XI == 4u) {
+        xi = vec3f(cssm_xi_stbn(vec2u(in.clip_position.xy), surface, shadow_pass.seed));
     }
     return cssm2_translucent_depths(xi, caster_depth(in), caster.transmission, caster.coverage);
 }

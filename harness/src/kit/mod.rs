@@ -11,6 +11,7 @@
 pub mod mirror;
 pub mod reference_doc;
 pub mod reflect;
+pub mod stbn;
 pub mod surface;
 pub mod validate;
 pub mod wesl;

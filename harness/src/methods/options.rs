@@ -81,6 +81,9 @@ pub enum XiMode {
     /// One shared xi per texel rotated each frame by the golden ratio (the seed is the frame):
     /// for accumulation over frames.
     Golden = 3,
+    /// One shared xi from a spatiotemporal blue-noise mask over map texels and frames, shifted
+    /// per surface (wgsl/stbn_mask.wgsl; the seed is the frame): for accumulation over frames.
+    Stbn = 4,
 }
 
 /// Eq. 4's numerator: s in texels (the kit's reading), in texture coordinates, or no jitter.
