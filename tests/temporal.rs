@@ -98,6 +98,16 @@ fn still_light(frames: u32) -> temporal::Motion<'static> {
     }
 }
 
+/// CSSM2's records over `motion` with `options`.
+fn cssm2_over(
+    ctx: &cssm::gpu::GpuContext,
+    scene: &cssm::scene::Scene,
+    options: &cssm::methods::MethodOptions,
+    motion: &temporal::Motion<'_>,
+) -> Vec<TemporalRecord> {
+    temporal::measure(ctx, scene, &["cssm2".to_string()], options, motion, &|_| {}).unwrap()
+}
+
 /// The analytic board at 240x135 and its method options.
 fn small_board() -> (cssm::scene::Scene, cssm::methods::MethodOptions) {
     let mut scene = common::load("scenes/analytic/analytic.toml");
@@ -198,7 +208,7 @@ fn a_turning_camera_is_reprojected_and_the_exact_method_follows_the_reference() 
 
 /// With a history averaging the seeds, the error left is the lookup's blur: a narrower tap
 /// pattern (`CSSM2_TAP_SCALE`) lowers it (issue 19's target: at most 0.6 of the RMSE without a
-/// history); a scale outside (0, 4] is refused by the CLI.
+/// history).
 #[test]
 fn a_history_with_narrower_taps_leaves_less_error() {
     let ctx = common::context();
@@ -209,15 +219,7 @@ fn a_history_with_narrower_taps_leaves_less_error() {
             tap_scale,
             ..options.clone()
         };
-        temporal::measure(
-            &ctx,
-            &scene,
-            &["cssm2".to_string()],
-            &options,
-            &motion,
-            &|_| {},
-        )
-        .unwrap()
+        cssm2_over(&ctx, &scene, &options, &motion)
     };
     let paper = measure(1.0);
     let narrow = measure(0.25);
@@ -320,15 +322,7 @@ fn blue_noise_xi_accumulates_better_than_a_hash_per_frame() {
             tap_scale: 0.25,
             ..options.clone()
         };
-        temporal::measure(
-            &ctx,
-            &scene,
-            &["cssm2".to_string()],
-            &options,
-            &still_light(16),
-            &|_| {},
-        )
-        .unwrap()
+        cssm2_over(&ctx, &scene, &options, &still_light(16))
     };
     let hash = measure(cssm::methods::XiMode::Shared);
     let blue = measure(cssm::methods::XiMode::Stbn);

@@ -12,6 +12,8 @@ use bevy::render::renderer::RenderAdapterInfo;
 use bevy::render::{RenderApp, RenderPlugin};
 use bevy::window::{ExitCondition, WindowPlugin};
 
+use cssm::plot::image_io::f16_to_f32;
+
 use crate::{demo, CssmMaterial, CssmPlugin, CssmSettings, CssmShadowMap};
 
 /// Linear HDR radiance, row-major from the top-left pixel.
@@ -186,18 +188,5 @@ impl DemoApp {
         let mut q = self.app.world_mut().query::<(&Camera, &GlobalTransform)>();
         let (camera, transform) = q.single(self.app.world()).ok()?;
         camera.world_to_viewport(transform, world).ok()
-    }
-}
-
-/// IEEE 754 binary16 to f32.
-pub fn f16_to_f32(h: u16) -> f32 {
-    let sign = if h & 0x8000 != 0 { -1.0 } else { 1.0 };
-    let exp = ((h >> 10) & 0x1f) as i32;
-    let frac = (h & 0x3ff) as f32;
-    match exp {
-        0 => sign * frac * 2f32.powi(-24),
-        31 if frac == 0.0 => sign * f32::INFINITY,
-        31 => f32::NAN,
-        _ => sign * (1.0 + frac / 1024.0) * 2f32.powi(exp - 15),
     }
 }

@@ -119,28 +119,20 @@ fn main() {
 }
 
 fn save(frame: &Frame, path: &str) {
-    let srgb = |v: f32| {
-        let v = v.clamp(0.0, 1.0);
-        let s = if v <= 0.0031308 {
-            12.92 * v
-        } else {
-            1.055 * v.powf(1.0 / 2.4) - 0.055
-        };
-        (s * 255.0 + 0.5) as u8
-    };
-    let mut bytes = Vec::with_capacity(frame.rgba.len() * 3);
-    for p in &frame.rgba {
-        bytes.extend([srgb(p[0]), srgb(p[1]), srgb(p[2])]);
-    }
-    if let Some(dir) = std::path::Path::new(path).parent() {
-        let _ = std::fs::create_dir_all(dir);
-    }
-    image::save_buffer(
-        path,
-        &bytes,
+    use cssm::plot::image_io::{to_srgb8, write_png};
+    let rgba8: Vec<u8> = frame
+        .rgba
+        .iter()
+        .flat_map(|p| {
+            let [r, g, b] = to_srgb8([p[0], p[1], p[2]]);
+            [r, g, b, 255]
+        })
+        .collect();
+    write_png(
+        std::path::Path::new(path),
         frame.width,
         frame.height,
-        image::ExtendedColorType::Rgb8,
+        &rgba8,
     )
-    .unwrap_or_else(|e| panic!("cannot write {path}: {e}"));
+    .unwrap_or_else(|e| panic!("{e:#}"));
 }
