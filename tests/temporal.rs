@@ -7,24 +7,23 @@ mod common;
 use cssm::studies::temporal::{self, History, TemporalRecord};
 
 fn run(frames: u32, orbit_deg: f32) -> anyhow::Result<Vec<TemporalRecord>> {
+    board_over(&temporal::Motion {
+        frames,
+        orbit_deg,
+        camera_orbit_deg: 0.0,
+        histories: &[History::None],
+        blend: 0.1,
+        noise_clamp: 2.0,
+        max_lag: 0.5,
+    })
+}
+
+/// CSSM2's and the deep map's records over `motion` on the small board.
+fn board_over(motion: &temporal::Motion<'_>) -> anyhow::Result<Vec<TemporalRecord>> {
     let ctx = common::context();
     let (scene, options) = small_board();
     let algos = ["cssm2".to_string(), "deep".to_string()];
-    temporal::measure(
-        &ctx,
-        &scene,
-        &algos,
-        &options,
-        &temporal::Motion {
-            frames,
-            orbit_deg,
-            camera_orbit_deg: 0.0,
-            histories: &[History::None],
-            blend: 0.1,
-            noise_clamp: 2.0,
-        },
-        &|_| {},
-    )
+    temporal::measure(&ctx, &scene, &algos, &options, motion, &|_| {})
 }
 
 #[test]
@@ -77,6 +76,7 @@ fn too_few_frames_and_angles_that_are_not_numbers_are_refused() {
                 histories: &[History::Reproject],
                 blend,
                 noise_clamp: 2.0,
+                max_lag: 0.5,
             },
             &|_| {},
         )
@@ -95,6 +95,7 @@ fn still_light(frames: u32) -> temporal::Motion<'static> {
         histories: &[History::None, History::Reproject],
         blend: 0.1,
         noise_clamp: 2.0,
+        max_lag: 0.5,
     }
 }
 
@@ -161,6 +162,7 @@ fn a_turning_camera_is_reprojected_and_the_exact_method_follows_the_reference() 
         histories: &[History::None, History::Reproject],
         blend: 0.1,
         noise_clamp: 2.0,
+        max_lag: 0.5,
     };
     let r = temporal::measure(
         &ctx,
@@ -282,35 +284,39 @@ fn records_carry_each_frames_error_and_the_plots_render() {
     }
 }
 
-/// `--noise-clamp` takes standard deviations >= 0; NaN and negative values are refused.
+/// `--noise-clamp` takes standard deviations >= 0 and `--max-lag` filter radii >= 0; NaN,
+/// infinite and negative values of either are refused, naming the flag.
 #[test]
-fn noise_clamps_that_are_not_standard_deviations_are_refused() {
+fn history_bounds_out_of_range_are_refused() {
     let ctx = common::context();
     let (scene, options) = small_board();
     for bad in [f32::NAN, -1.0, f32::INFINITY] {
-        let e = temporal::measure(
-            &ctx,
-            &scene,
-            &["cssm2".to_string()],
-            &options,
-            &temporal::Motion {
-                frames: 2,
-                orbit_deg: 0.0,
-                camera_orbit_deg: 0.0,
-                histories: &[History::Reproject],
-                blend: 0.1,
-                noise_clamp: bad,
-            },
-            &|_| {},
-        )
-        .unwrap_err()
-        .to_string();
-        assert!(e.contains("--noise-clamp"), "{e}");
+        for (noise_clamp, max_lag, flag) in [(bad, 0.5, "--noise-clamp"), (2.0, bad, "--max-lag")] {
+            let e = temporal::measure(
+                &ctx,
+                &scene,
+                &["cssm2".to_string()],
+                &options,
+                &temporal::Motion {
+                    frames: 2,
+                    orbit_deg: 1.0,
+                    camera_orbit_deg: 0.0,
+                    histories: &[History::Reproject],
+                    blend: 0.1,
+                    noise_clamp,
+                    max_lag,
+                },
+                &|_| {},
+            )
+            .unwrap_err()
+            .to_string();
+            assert!(e.contains(flag), "{e}");
+        }
     }
 }
 
 /// `--xi stbn` (wgsl/stbn_mask.wgsl): with the kit's history, the blue-noise mask over map texels
-/// and frames leaves less error than a new hash per frame (0.0306 against 0.0363 on the full
+/// and frames leaves less error than a new hash per frame (0.0305 against 0.0366 on the full
 /// board, docs/accuracy.md); its mask's slices are each a permutation (harness/src/kit/stbn.rs).
 #[test]
 fn blue_noise_xi_accumulates_better_than_a_hash_per_frame() {
@@ -338,5 +344,48 @@ fn blue_noise_xi_accumulates_better_than_a_hash_per_frame() {
         "{:?} against {:?}",
         blue[0],
         hash[0]
+    );
+}
+
+/// Under a fast-turning light (2 degrees a frame) the light-aware history (`--max-lag`,
+/// wgsl/shadow_motion.wgsl) lags less than the history without it, and the exact deep map's
+/// history stays as accurate as the map alone (it has no noise to trade for the lag); kit
+/// 0.2's filter (`--max-lag 0`) fails both. Measured (lavapipe): the deep map's history RMSE
+/// 0.0202 against 0.0195 without history and 0.0228 without the bound, its lag 0.176 against
+/// 0.253, CSSM2's lag 0.306 against 0.367; the deep map has no noise, so these are the same on
+/// every run. On Sibenik the same bound turned the history from a loss into a gain
+/// (docs/accuracy.md, Motion).
+#[test]
+fn the_light_aware_history_follows_a_turning_light() {
+    let over = |max_lag: f32| {
+        board_over(&temporal::Motion {
+            frames: 6,
+            orbit_deg: 10.0,
+            camera_orbit_deg: 0.0,
+            histories: &[History::None, History::Reproject],
+            blend: 0.1,
+            noise_clamp: 2.0,
+            max_lag,
+        })
+        .unwrap()
+    };
+    let (aware, plain) = (over(0.5), over(0.0));
+    for (a, p) in aware.iter().zip(&plain) {
+        eprintln!(
+            "{} {:?}: rmse {:.4} lag {:?}; without the bound rmse {:.4} lag {:?}",
+            a.algo, a.history, a.rmse, a.lag, p.rmse, p.lag
+        );
+    }
+    // [cssm2 none, cssm2 reproject, deep none, deep reproject]
+    let lag = |r: &TemporalRecord| r.lag.unwrap();
+    assert!(
+        lag(&aware[1]) < lag(&plain[1]),
+        "cssm2: {aware:?} {plain:?}"
+    );
+    assert!(lag(&aware[3]) < lag(&plain[3]), "deep: {aware:?} {plain:?}");
+    assert!(aware[3].rmse < 1.1 * aware[2].rmse, "deep: {aware:?}");
+    assert!(
+        plain[3].rmse > 1.1 * plain[2].rmse,
+        "deep, kit 0.2: {plain:?}"
     );
 }

@@ -3,13 +3,16 @@
 //! item 6): with a still camera and light it converges to the mean over seeds, within the
 //! binomial bound of the exponential blend; when the shadows jump (the light turns at once, as a
 //! moving occluder would move them) no ghost of the old shadow is left one frame later but on
-//! the new shadow edges, where it fades with the blend (0.9^n at weight 0.1: 29 frames to 0.05).
+//! the new shadow edges, where it fades with the blend (0.9^n at weight 0.1: 29 frames to 0.05),
+//! and, with the light's motion fed (wgsl/shadow_motion.wgsl), not there either where a caster
+//! is in front.
 
 mod common;
 
 use cssm::gpu::scene::GpuScene;
 use cssm::methods::{self, MethodOptions};
 use cssm::receivers::shading_points::{self, BufferPipelines, Population, ShadingPoints};
+use cssm::receivers::shadow_motion::ShadowMotion;
 use cssm::receivers::temporal_history::TemporalHistory;
 use cssm::scene::Scene;
 use glam::Vec3;
@@ -28,6 +31,19 @@ fn frames(
     blend: f32,
     noise_clamp: f32,
 ) -> (Vec<Vec<Vec3>>, Vec<Vec<Vec3>>, Vec<usize>) {
+    frames_under(algo, scenes, blend, noise_clamp, None)
+}
+
+/// `frames`, the history fed each pixel's shadow motion (wgsl/shadow_motion.wgsl over a
+/// Williams map, harness/src/receivers/shadow_motion.rs) and bounded to `max_lag` filter radii
+/// when given; without, the motion input is 0 (a still light).
+fn frames_under(
+    algo: &str,
+    scenes: &[Scene],
+    blend: f32,
+    noise_clamp: f32,
+    max_lag: Option<f32>,
+) -> (Vec<Vec<Vec3>>, Vec<Vec<Vec3>>, Vec<usize>) {
     let ctx = common::context();
     let first = &scenes[0];
     let gpu_scene = GpuScene::upload(&ctx, first).unwrap();
@@ -40,10 +56,28 @@ fn frames(
     let points =
         ShadingPoints::find_population(&ctx, first, &gpu_scene, Population::Opaque).unwrap();
     let (w, h) = first.image_size;
-    let history = TemporalHistory::new(&ctx, w, h, &points.positions, noise_clamp).unwrap();
+    let history = TemporalHistory::new(
+        &ctx,
+        w,
+        h,
+        &points.positions,
+        noise_clamp,
+        max_lag.unwrap_or(0.0),
+    )
+    .unwrap();
+    let motion = max_lag
+        .map(|_| ShadowMotion::new(&ctx, &gpu_scene, &options, points.positions.len()).unwrap());
+    let radius = methods::filter_radius_texels(method.as_ref(), &options).unwrap();
     let clip = first.clip_from_world();
     let (mut raw, mut filtered) = (Vec::new(), Vec::new());
+    let mut previous_light = first.shadow_light().light_from_world;
     for s in scenes {
+        let radii = motion.as_ref().map(|m| {
+            let at = (&points.positions[..], &points.normals[..]);
+            m.radii(&ctx, s, &gpu_scene, at, previous_light, radius)
+                .unwrap()
+        });
+        previous_light = s.shadow_light().light_from_world;
         let (v, _) = shading_points::method_visibility(
             &ctx,
             s,
@@ -53,7 +87,11 @@ fn frames(
             Population::Opaque,
         )
         .unwrap();
-        filtered.push(history.accumulate(&ctx, &v, clip, clip, blend).unwrap());
+        filtered.push(
+            history
+                .accumulate(&ctx, &v, radii.as_deref(), clip, clip, blend)
+                .unwrap(),
+        );
         raw.push(v);
     }
     (raw, filtered, points.measured())
@@ -235,6 +273,47 @@ fn a_jump_of_the_shadows_leaves_no_ghost_off_the_new_edges_after_one_frame() {
         ghosts_clamped, 0,
         "the noise clamp leaves no point 0.3 off the new value"
     );
+
+    // The light-aware history (TEMPORAL_MAX_LAG, the default 0.5 filter radii): the shadows slid
+    // by far more than a filter radius, so where a caster is in front the frame replaces the
+    // history; the new edges' ghosts (what both clamps leave) go at once.
+    let (_, aware, _) = frames_under("deep", &scenes, 0.1, 2.0, Some(0.5));
+    let off_aware = |f: usize, i: usize| (aware[f][i] - raw[f][i]).abs().max_element();
+    let ghosts_aware = points.iter().filter(|&&i| off_aware(4, i) > 0.05).count();
+    let ghosts_noise = points.iter().filter(|&&i| off_clamped(4, i) > 0.05).count();
+    let lit_now = points
+        .iter()
+        .filter(|&&i| off_aware(4, i) > 0.05 && raw[4][i].min_element() > 0.99)
+        .count();
+    let worst_aware = points
+        .iter()
+        .map(|&i| off_aware(4, i))
+        .fold(0.0f32, f32::max);
+    eprintln!("off by more than 0.05 one frame after the jump: {ghosts_noise} with the noise clamp, {ghosts_aware} light-aware ({lit_now} of them lit now), worst {worst_aware}");
+    assert!(
+        ghosts_aware * 2 < ghosts_noise,
+        "light-aware: {ghosts_aware} ghosts against {ghosts_noise}"
+    );
+    // What is left is where no caster is in front now (newly lit: the slide cannot be measured
+    // there), and the noise clamp bounds it: 2 standard deviations of 13 taps at its floor
+    // (sqrt(0.25 / 13) / sqrt(13)), of which the blend keeps 0.9; 0.002 for the history's half
+    // floats.
+    assert_eq!(
+        lit_now, ghosts_aware,
+        "every ghost left is on a newly lit point"
+    );
+    let bound = 0.9 * 2.0 * (0.25f32 / 13.0 / 13.0).sqrt() + 0.002;
+    assert!(
+        worst_aware <= bound,
+        "light-aware: a point {worst_aware} off, above {bound}"
+    );
+    // Before the jump the light is still: the motion is 0 and the history is the same.
+    for f in 0..4 {
+        assert_eq!(
+            aware[f], clamped[f],
+            "frame {f}: a still light changes nothing"
+        );
+    }
 }
 
 /// `--xi golden` (cssm2_xi_golden): each texel's decisions over consecutive frames are stratified,

@@ -4,7 +4,8 @@
 // pixel's world position into the previous view (bilinear over the texels whose depth agrees);
 // history that disagrees in depth is rejected, and history outside the current 3x3
 // neighbourhood's range, or further from the current frame than its noise allows, is clamped
-// to it (no ghosts).
+// to it (no ghosts); under a moving light the history is shortened so that it lags its moving
+// shadow by at most TEMPORAL_MAX_LAG filter radii.
 // Paper: McGuire & Enderton 2011 do not address motion (sec. 6); the filter is the usual
 //   temporal reprojection (Nehab et al., "Accelerating real-time shading with reverse
 //   reprojection caching", GH 2007) with neighbourhood clamping (Karis, "High quality temporal
@@ -12,7 +13,9 @@
 // requires: none
 // pipeline: one invocation per pixel, workgroups of 8x8 over `size`. Ping-pong two history
 //   textures (Rgba16Float, storage-write and sampled): read last frame's, write this frame's.
-// conventions: current_visibility.rgb is any method's shadow_visibility at the pixel (a: unused);
+// conventions: current_visibility.rgb is any method's shadow_visibility at the pixel, a the
+//   distance its shadow slid since last frame in filter radii (shadow_motion.wgsl; 0: no motion,
+//   as under a still light or where the engine does not compute it);
 //   current_position.xyz its world position, w = 1 where the pixel has a surface. History rgb is
 //   the filtered visibility, a the depth (clip z / w) it was written at, -1 for none. Clip space
 //   is WebGPU's (y up, z in [0, 1]); uv has v down. blend is the current frame's weight (1: no
@@ -35,6 +38,14 @@ struct TemporalParams {
 override TEMPORAL_NOISE_SAMPLES: f32 = 13.0;
 override TEMPORAL_NOISE_SIGMAS: f32 = 2.0;
 
+// The light-aware history: an exponential history of weight w has a mean age of (1 - w) / w
+// frames, so a shadow sliding m filter radii a frame leaves it m (1 - w) / w radii behind; the
+// current frame's weight is raised to m / (m + TEMPORAL_MAX_LAG) where that exceeds blend. The
+// noise clamp stops history further from the frame than its noise, but a slowly sliding edge's
+// stale history stays within that noise and lags (Sibenik under a turning sun:
+// docs/accuracy.md, Motion); this bound does not. 0: off (a ignored).
+override TEMPORAL_MAX_LAG: f32 = 0.5;
+
 @group(0) @binding(0) var<uniform> temporal: TemporalParams;
 @group(0) @binding(1) var current_visibility: texture_2d<f32>;
 @group(0) @binding(2) var current_position: texture_2d<f32>;
@@ -51,7 +62,8 @@ fn cs_temporal_visibility(@builtin(global_invocation_id) id: vec3u) {
         return;
     }
     let p = vec2i(id.xy);
-    let current = textureLoad(current_visibility, p, 0).rgb;
+    let input = textureLoad(current_visibility, p, 0);
+    let current = input.rgb;
     let position = textureLoad(current_position, p, 0);
     if (position.w < 0.5) {
         textureStore(history_out, p, vec4f(current, -1.0));
@@ -113,7 +125,13 @@ fn cs_temporal_visibility(@builtin(global_invocation_id) id: vec3u) {
                 let sigma = sqrt(max(v * (1.0 - v), vec3f(0.25 / n)) / n);
                 h = clamp(h, current - TEMPORAL_NOISE_SIGMAS * sigma, current + TEMPORAL_NOISE_SIGMAS * sigma);
             }
-            filtered = mix(h, current, temporal.blend);
+            var blend = temporal.blend;
+            if (TEMPORAL_MAX_LAG > 0.0 && input.a > 0.0) {
+                // min: an infinite slide (a half-float overflow) would give inf / inf.
+                let m = min(input.a, 1e6);
+                blend = max(blend, m / (m + TEMPORAL_MAX_LAG));
+            }
+            filtered = mix(h, current, blend);
         }
     }
     textureStore(history_out, p, vec4f(filtered, depth));

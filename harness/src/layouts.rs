@@ -17,6 +17,7 @@ pub fn all() -> Vec<Mirror> {
         crate::receivers::fog::mirrors(),
         crate::receivers::probe::mirrors(),
         crate::receivers::temporal_history::mirrors(),
+        crate::receivers::shadow_motion::mirrors(),
     ]
     .concat()
 }

@@ -43,6 +43,11 @@ pub struct Args {
     /// around the current frame (0: only the 3x3 neighbourhood's range, kit 0.2.0's filter).
     #[arg(long, value_name = "SIGMAS", default_value_t = 2.0)]
     pub noise_clamp: f32,
+    /// `reproject`: under a turning light, shorten the history so that it lags each moving
+    /// shadow by at most this many filter radii (wgsl/shadow_motion.wgsl's slide, measured over
+    /// a Williams depth map of every caster; 0: off, kit 0.2's filter).
+    #[arg(long, value_name = "RADII", default_value_t = 0.5)]
+    pub max_lag: f32,
     /// Run the methods once per xi sequence named here (CSSM2's `--xi` values, comma-separated),
     /// to compare the noise over time; without it, once with `--xi`.
     #[arg(long, value_enum, value_delimiter = ',')]
@@ -87,6 +92,7 @@ pub fn run(args: Args) -> Result<()> {
                 histories: &args.history,
                 blend: args.blend,
                 noise_clamp: args.noise_clamp,
+                max_lag: args.max_lag,
             },
             &|what| {
                 progress.set_message(format!("xi {xi:?}: {what}"));

@@ -107,6 +107,14 @@ impl PcfDepth {
     }
 }
 
+impl PcfDepth {
+    /// The depth map the passes draw (for passes besides the lookup: the temporal history's
+    /// shadow motion, receivers/shadow_motion.rs).
+    pub fn map(&self) -> &PcfDepthMap {
+        &self.map
+    }
+}
+
 impl ShadowMethod for PcfDepth {
     fn core(&self) -> &MethodCore {
         &self.core

@@ -12,6 +12,7 @@ pub mod particles;
 pub mod pipeline;
 pub mod probe;
 pub mod shading_points;
+pub mod shadow_motion;
 pub mod temporal_history;
 pub mod view;
 

@@ -81,18 +81,24 @@ fn write_rgba32(ctx: &GpuContext, texture: &wgpu::Texture, width: u32, texels: &
 impl TemporalHistory {
     /// For `width` x `height` pixels at `positions` (None: no surface), row by row; history
     /// further than `noise_sigmas` standard deviations of CSSM2's 13-tap noise from the current
-    /// frame is clamped to it (`TEMPORAL_NOISE_SIGMAS`; 0: the neighbourhood clamp alone).
+    /// frame is clamped to it (`TEMPORAL_NOISE_SIGMAS`; 0: the neighbourhood clamp alone), and
+    /// shortened so that it lags a moving shadow by at most `max_lag` filter radii
+    /// (`TEMPORAL_MAX_LAG`; 0: off).
     pub fn new(
         ctx: &GpuContext,
         width: u32,
         height: u32,
         positions: &[Option<Vec3>],
         noise_sigmas: f32,
+        max_lag: f32,
     ) -> Result<Self> {
         if !(noise_sigmas.is_finite() && noise_sigmas >= 0.0) {
             anyhow::bail!(
                 "--noise-clamp {noise_sigmas}: expected standard deviations >= 0 (0: off)"
             );
+        }
+        if !(max_lag.is_finite() && max_lag >= 0.0) {
+            anyhow::bail!("--max-lag {max_lag}: expected filter radii >= 0 (0: off)");
         }
         use wgpu::TextureUsages as U;
         let size = (width, height);
@@ -187,7 +193,10 @@ impl TemporalHistory {
                     module: &shader,
                     entry_point: Some("cs_temporal_visibility"),
                     compilation_options: wgpu::PipelineCompilationOptions {
-                        constants: &[("TEMPORAL_NOISE_SIGMAS", noise_sigmas as f64)],
+                        constants: &[
+                            ("TEMPORAL_NOISE_SIGMAS", noise_sigmas as f64),
+                            ("TEMPORAL_MAX_LAG", max_lag as f64),
+                        ],
                         ..Default::default()
                     },
                     cache: None,
@@ -218,18 +227,21 @@ impl TemporalHistory {
     }
 
     /// Accumulates one frame's `visibility` (per pixel, row by row) seen from `clip_from_world`
-    /// after `previous` (the last frame's view); returns the filtered visibility per pixel.
+    /// after `previous` (the last frame's view), with each pixel's shadow motion in filter radii
+    /// (`ShadowMotion::radii`; None: a still light); returns the filtered visibility per pixel.
     pub fn accumulate(
         &self,
         ctx: &GpuContext,
         visibility: &[Vec3],
+        motion: Option<&[f32]>,
         clip_from_world: Mat4,
         previous: Mat4,
         blend: f32,
     ) -> Result<Vec<Vec3>> {
         let texels: Vec<[f32; 4]> = visibility
             .iter()
-            .map(|v| v.extend(1.0).to_array())
+            .enumerate()
+            .map(|(i, v)| v.extend(motion.map_or(0.0, |m| m[i])).to_array())
             .collect();
         write_rgba32(ctx, &self.current, self.width, &texels);
         let params = TemporalParams {

@@ -155,10 +155,21 @@ impl Scene {
     /// d(depth)/d(s.xy) of the receiver plane at `p` with normal `n` (zero without one), as
     /// wgsl/shadow_receiver.wgsl's receiver_depth_gradient computes it, in f64.
     pub fn receiver_depth_gradient(&self, p: Vec3, n: Option<Vec3>) -> Vec2 {
+        self.receiver_depth_gradient_in(self.light_from_world(), p, n)
+    }
+
+    /// `receiver_depth_gradient` under `light_from_world` (this scene's, computed once for many
+    /// points: finding it walks every vertex for the scene's bounds).
+    pub fn receiver_depth_gradient_in(
+        &self,
+        light_from_world: Mat4,
+        p: Vec3,
+        n: Option<Vec3>,
+    ) -> Vec2 {
         let Some(n) = n.filter(|n| n.length_squared() > 0.0) else {
             return Vec2::ZERO;
         };
-        let m = self.light_from_world().as_dmat4();
+        let m = light_from_world.as_dmat4();
         let (p, n) = (p.as_dvec3(), n.as_dvec3().normalize());
         let helper = if n.x.abs() > 0.7 { DVec3::Y } else { DVec3::X };
         let a = n.cross(helper).normalize();

@@ -11,7 +11,10 @@
 //! The points are those lit in every frame (the camera does not move). Histories: `none` (each
 //! frame on its own) and `reproject`, the kit's temporal accumulation
 //! (wgsl/temporal_visibility.wgsl: reprojection by world position, depth rejection, 3x3
-//! neighbourhood clamp, exponential blend of weight `blend`), both over the same frames.
+//! neighbourhood and noise clamps, exponential blend of weight `blend`, shortened under a
+//! turning light so that it lags each shadow by at most `max_lag` filter radii, the slide
+//! measured by wgsl/shadow_motion.wgsl in receivers/shadow_motion.rs), both over the same
+//! frames.
 
 use anyhow::{bail, Result};
 use glam::{Quat, Vec3};
@@ -21,6 +24,7 @@ use crate::gpu::GpuContext;
 use crate::methods;
 use crate::methods::options::XiMode;
 use crate::receivers::shading_points::{self, BufferPipelines, Population, ShadingPoints};
+use crate::receivers::shadow_motion::ShadowMotion;
 use crate::receivers::temporal_history::TemporalHistory;
 use crate::reference::Reference;
 use crate::scene::{LightKind, Scene};
@@ -114,6 +118,9 @@ pub struct Motion<'a> {
     pub blend: f32,
     /// `reproject`: the noise clamp in standard deviations (`TEMPORAL_NOISE_SIGMAS`; 0: off).
     pub noise_clamp: f32,
+    /// `reproject`: the most a history may lag its moving shadow, in filter radii
+    /// (`TEMPORAL_MAX_LAG`, fed by wgsl/shadow_motion.wgsl; 0: off).
+    pub max_lag: f32,
 }
 
 /// Measures every method of `algos` over the frames of `motion`.
@@ -132,6 +139,7 @@ pub fn measure(
         histories,
         blend,
         noise_clamp,
+        max_lag,
     } = *motion;
     if !(blend > 0.0 && blend <= 1.0) {
         bail!("--blend {blend}: the current frame's weight must be in (0, 1]");
@@ -157,6 +165,7 @@ pub fn measure(
     // The pixels lit in every frame (each frame's surface there), and the reference at them.
     let mut lit: Option<Vec<bool>> = None;
     let mut positions: Vec<Vec<Option<Vec3>>> = Vec::new();
+    let mut normals: Vec<Vec<Vec3>> = Vec::new();
     for f in 0..frames {
         let s = frame_scene(f);
         let p = ShadingPoints::find_population(ctx, &s, &gpu_scene, Population::Opaque)?;
@@ -169,6 +178,7 @@ pub fn measure(
             Some(before) => before.iter().zip(&now).map(|(a, b)| *a && *b).collect(),
         });
         positions.push(p.positions.clone());
+        normals.push(p.normals.clone());
     }
     let keep: Vec<usize> = lit
         .unwrap_or_default()
@@ -196,8 +206,16 @@ pub fn measure(
     for algo in algos {
         let method = methods::create_for(algo, ctx, scene, &gpu_scene, options)?;
         let pipelines = BufferPipelines::new(ctx, &gpu_scene, method.as_ref())?;
-        let history = TemporalHistory::new(ctx, width, height, &positions[0], noise_clamp)?;
+        let history =
+            TemporalHistory::new(ctx, width, height, &positions[0], noise_clamp, max_lag)?;
+        // The shadows' motion, where a history is kept, the light turns and the bound is on.
+        let shadow_motion =
+            (histories.contains(&History::Reproject) && max_lag > 0.0 && orbit_deg != 0.0)
+                .then(|| ShadowMotion::new(ctx, &gpu_scene, options, positions[0].len()))
+                .transpose()?;
+        let radius = methods::filter_radius_texels(method.as_ref(), options)?;
         let mut previous_clip = frame_scene(0).clip_from_world();
+        let mut previous_light = frame_scene(0).shadow_light().light_from_world;
         let mut runs: Vec<Run> = histories.iter().map(|&h| Run::new(h)).collect();
         let mut times = Vec::new();
         for f in 0..frames {
@@ -218,11 +236,19 @@ pub fn measure(
                 if camera_orbit_deg != 0.0 && f > 0 {
                     history.set_positions(ctx, &positions[f as usize]);
                 }
-                Some(history.accumulate(ctx, &v, clip, previous_clip, blend)?)
+                let radii = match &shadow_motion {
+                    Some(m) if f > 0 => {
+                        let at = (&positions[f as usize][..], &normals[f as usize][..]);
+                        Some(m.radii(ctx, &s, &gpu_scene, at, previous_light, radius)?)
+                    }
+                    _ => None,
+                };
+                Some(history.accumulate(ctx, &v, radii.as_deref(), clip, previous_clip, blend)?)
             } else {
                 None
             };
             previous_clip = clip;
+            previous_light = s.shadow_light().light_from_world;
             for run in &mut runs {
                 let frame = match run.history {
                     History::None => &v,
