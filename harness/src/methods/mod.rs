@@ -50,10 +50,10 @@ pub struct MethodSpec {
     pub unbiased: bool,
     /// One of the few methods `cssm stress --quick` sweeps.
     pub quick: bool,
-    /// How far its lookup's taps reach from the receiver, in texels of a map of
-    /// `--shadow-map-size` at tap scale 1: the unit of a shadow's motion for the temporal
-    /// history (wgsl/shadow_motion.wgsl).
-    pub filter_radius_texels: f32,
+    /// How far its lookup's taps reach from the receiver under these options, in texels of a
+    /// map of `--shadow-map-size`: the unit of a shadow's motion for the temporal history
+    /// (wgsl/shadow_motion.wgsl).
+    pub filter_radius_texels: fn(&MethodOptions) -> f32,
     pub create: fn(&GpuContext, &GpuScene, &MethodOptions) -> Result<Box<dyn ShadowMethod>>,
 }
 
@@ -64,7 +64,7 @@ pub const METHODS: &[MethodSpec] = &[
         label: "CSSM2 (McGuire & Enderton 2011)",
         unbiased: true,
         quick: true,
-        filter_radius_texels: 7.0,
+        filter_radius_texels: |o| 7.0 * o.tap_scale,
         create: |c, s, o| boxed(cssm2::Cssm2::new(c, s, o, &cssm2::FULL)),
     },
     MethodSpec {
@@ -72,7 +72,7 @@ pub const METHODS: &[MethodSpec] = &[
         label: "CSSM1: one map per wavelength",
         unbiased: true,
         quick: true,
-        filter_radius_texels: 2.0,
+        filter_radius_texels: |_| 2.0,
         create: |c, s, o| boxed(cssm1::Cssm1::new(c, s, o)),
     },
     MethodSpec {
@@ -80,7 +80,7 @@ pub const METHODS: &[MethodSpec] = &[
         label: "Williams 1978: glass is opaque",
         unbiased: false,
         quick: true,
-        filter_radius_texels: 2.0,
+        filter_radius_texels: |_| 2.0,
         create: |c, s, o| boxed(pcf_depth::PcfDepth::new(c, s, o, &pcf_depth::WIL78)),
     },
     MethodSpec {
@@ -88,7 +88,7 @@ pub const METHODS: &[MethodSpec] = &[
         label: "Enderton 2010: no colour",
         unbiased: false,
         quick: false,
-        filter_radius_texels: 2.0,
+        filter_radius_texels: |_| 2.0,
         create: |c, s, o| boxed(pcf_depth::PcfDepth::new(c, s, o, &pcf_depth::END10)),
     },
     MethodSpec {
@@ -96,7 +96,7 @@ pub const METHODS: &[MethodSpec] = &[
         label: "Gosselin 2004: colour regardless of depth",
         unbiased: false,
         quick: false,
-        filter_radius_texels: 2.0,
+        filter_radius_texels: |_| 2.0,
         create: |c, s, o| boxed(tinted::Tinted::new(c, s, o, &tinted::GOS04)),
     },
     MethodSpec {
@@ -104,7 +104,7 @@ pub const METHODS: &[MethodSpec] = &[
         label: "StarCraft II (Filion 2008)",
         unbiased: false,
         quick: false,
-        filter_radius_texels: 2.0,
+        filter_radius_texels: |_| 2.0,
         create: |c, s, o| boxed(tinted::Tinted::new(c, s, o, &tinted::FIL09)),
     },
     MethodSpec {
@@ -112,7 +112,7 @@ pub const METHODS: &[MethodSpec] = &[
         label: "CSSM2, 4x MSAA at half resolution",
         unbiased: true,
         quick: false,
-        filter_radius_texels: 7.0,
+        filter_radius_texels: |o| 7.0 * o.tap_scale,
         create: |c, s, o| boxed(cssm2::Cssm2::new(c, s, o, &cssm2::MSAA)),
     },
     MethodSpec {
@@ -120,7 +120,7 @@ pub const METHODS: &[MethodSpec] = &[
         label: "Deep shadow map (Lokovic & Veach 2000): exact",
         unbiased: true,
         quick: false,
-        filter_radius_texels: 1.0,
+        filter_radius_texels: |_| 1.0,
         create: |c, s, o| boxed(deep::Deep::new(c, s, o)),
     },
 ];
@@ -147,17 +147,11 @@ pub fn create_for(
     }))
 }
 
-/// The filter radius of `method`'s lookup in texels of a map of `options.shadow_map_size`
-/// (the table's, the taps scaled by `--tap-scale` for CSSM2): what it runs, so the Williams
-/// path's PCF for a planned method and the chosen method for `auto`.
+/// The filter radius of `method`'s lookup in texels of a map of `options.shadow_map_size`:
+/// the table's for what it runs (the Williams path's PCF for a planned method, the chosen
+/// method for `auto`).
 pub fn filter_radius_texels(method: &dyn ShadowMethod, options: &MethodOptions) -> Result<f32> {
-    let name = method.core().name;
-    let radius = spec(name)?.filter_radius_texels;
-    Ok(if name.starts_with("cssm2") {
-        radius * options.tap_scale
-    } else {
-        radius
-    })
+    Ok((spec(method.core().name)?.filter_radius_texels)(options))
 }
 
 /// A method's constructor as the table's `create` returns it.

@@ -105,9 +105,7 @@ impl PcfDepth {
             core: MethodCore::new(form.name, options, scene, PASSES, shadow_pass, visibility),
         })
     }
-}
 
-impl PcfDepth {
     /// The depth map the passes draw (for passes besides the lookup: the temporal history's
     /// shadow motion, receivers/shadow_motion.rs).
     pub fn map(&self) -> &PcfDepthMap {

@@ -202,17 +202,18 @@ pub fn measure(
         reference.push(Reference::new(&frame_scene(f)).visibility_many(&at));
     }
     let (width, height) = scene.image_size;
+    // The shadows' motion, where a history is kept, the light turns and the bound is on: one
+    // depth map and pass for every method (each divides by its own filter radius).
+    let shadow_motion =
+        (histories.contains(&History::Reproject) && max_lag > 0.0 && orbit_deg != 0.0)
+            .then(|| ShadowMotion::new(ctx, &gpu_scene, options, positions[0].len()))
+            .transpose()?;
     let mut out = Vec::new();
     for algo in algos {
         let method = methods::create_for(algo, ctx, scene, &gpu_scene, options)?;
         let pipelines = BufferPipelines::new(ctx, &gpu_scene, method.as_ref())?;
         let history =
             TemporalHistory::new(ctx, width, height, &positions[0], noise_clamp, max_lag)?;
-        // The shadows' motion, where a history is kept, the light turns and the bound is on.
-        let shadow_motion =
-            (histories.contains(&History::Reproject) && max_lag > 0.0 && orbit_deg != 0.0)
-                .then(|| ShadowMotion::new(ctx, &gpu_scene, options, positions[0].len()))
-                .transpose()?;
         let radius = methods::filter_radius_texels(method.as_ref(), options)?;
         let mut previous_clip = frame_scene(0).clip_from_world();
         let mut previous_light = frame_scene(0).shadow_light().light_from_world;
