@@ -227,3 +227,75 @@ fn cornell_box_grey_glass_sphere_casts_grey() {
         "{exact}"
     );
 }
+
+#[test]
+fn flight_helmet_gltf_loads_as_distributed_and_the_exact_map_beats_black_lenses() {
+    let Some(shared) = shared_scenes() else {
+        return;
+    };
+    assert!(shared.join("flight-helmet/FlightHelmet.gltf").is_file());
+    let mut scene = load("scenes/shared/flight_helmet.toml");
+    // Five opaque PBR materials, LensesMat BLEND (stochastic), the ground and glTF's default.
+    for m in &scene.materials {
+        let expected = if m.name == "LensesMat" {
+            cssm::scene::caster_class::CasterClass::Stochastic
+        } else {
+            cssm::scene::caster_class::CasterClass::Opaque
+        };
+        assert_eq!(m.caster_class(), expected, "{}", m.name);
+    }
+    let lenses = scene
+        .materials
+        .iter()
+        .find(|m| m.name == "LensesMat")
+        .unwrap();
+    assert!(
+        lenses.alpha_map.is_some(),
+        "coverage from the base colour's alpha"
+    );
+    assert!(
+        scene
+            .warnings
+            .iter()
+            .any(|w| w.contains("/materials/5") && w.contains("mean")),
+        "the load says that the lenses' textured t is averaged: {:?}",
+        scene.warnings
+    );
+    assert!(scene
+        .load_times
+        .iter()
+        .any(|(s, _)| s.starts_with("parse glTF")));
+    // The exact deep map against Williams 78 (the lenses cast black) over both populations of
+    // the camera's shading points: both deterministic, so the comparison has no noise.
+    scene.image_size = (320, 180);
+    let ctx = context();
+    let gpu_scene = cssm::gpu::scene::GpuScene::upload(&ctx, &scene).unwrap();
+    let reference = Reference::new(&scene);
+    let points =
+        cssm::studies::accuracy::Populations::find(&ctx, &scene, &gpu_scene, &reference).unwrap();
+    let options = cssm::methods::MethodOptions {
+        shadow_map_size: scene.shadow_map_size,
+        ..Default::default()
+    };
+    let rmse = |algo: &str| {
+        let method = cssm::methods::create_for(algo, &ctx, &scene, &gpu_scene, &options).unwrap();
+        cssm::studies::accuracy::evaluate(&ctx, &scene, &gpu_scene, method.as_ref(), &points, 1)
+            .unwrap()
+    };
+    let (deep, wil78) = (rmse("deep"), rmse("wil78"));
+    eprintln!(
+        "Flight Helmet: deep RMSE {} (translucent {:?}), wil78 {} ({:?})",
+        deep.rmse, deep.rmse_translucent, wil78.rmse, wil78.rmse_translucent
+    );
+    assert!(deep.translucent_points > 0, "the lenses are in view");
+    assert!(
+        deep.rmse < wil78.rmse,
+        "{} against {}",
+        deep.rmse,
+        wil78.rmse
+    );
+    assert!(
+        deep.rmse_translucent.unwrap() < wil78.rmse_translucent.unwrap(),
+        "behind the lenses"
+    );
+}

@@ -48,13 +48,13 @@ fn deep_visibility(s: vec3f, depth_gradient: vec2f, depth_bias: f32) -> vec3f {
         return vec3f(1.0);
     }
     let size = vec2f(textureDimensions(deep_opaque_depth));
-    let depth = shadow_receiver_plane(s, depth_gradient, size, 1.0, depth_bias).z;
+    let plane = shadow_receiver_plane(s, depth_gradient, size, 0.5, depth_bias);
     let p = s.xy * size - 0.5;
     let base = floor(p);
     let f = p - base;
     let t = vec2i(base);
-    let row0 = mix(deep_texel_visibility(t, depth), deep_texel_visibility(t + vec2i(1, 0), depth), f.x);
-    let row1 = mix(deep_texel_visibility(t + vec2i(0, 1), depth), deep_texel_visibility(t + vec2i(1, 1), depth), f.x);
+    let row0 = mix(deep_texel_visibility(t, shadow_tap_depth(plane, -f)), deep_texel_visibility(t + vec2i(1, 0), shadow_tap_depth(plane, vec2f(1.0, 0.0) - f)), f.x);
+    let row1 = mix(deep_texel_visibility(t + vec2i(0, 1), shadow_tap_depth(plane, vec2f(0.0, 1.0) - f)), deep_texel_visibility(t + vec2i(1, 1), shadow_tap_depth(plane, vec2f(1.0) - f)), f.x);
     return mix(row0, row1, f.y);
 }
 

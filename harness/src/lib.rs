@@ -1,11 +1,11 @@
 //! Harness for the CSSM WGSL kit: validates the modules, runs them headless (lavapipe or any
-//! Vulkan adapter, falling back to GL) over OBJ scenes, and measures what they compute.
+//! Vulkan adapter, falling back to GL) over OBJ and glTF scenes, and measures what they compute.
 //!
 //! The folders are the architecture, each using only those above it in this list (the order
 //! `tests/architecture.rs` checks):
 //! - `testing`: how a test that cannot run something here says so.
 //! - `plot`: pictures: PNG output, text, charts.
-//! - `scene`: the scene model (OBJ, MTL, textures, scene files, particles); no GPU types.
+//! - `scene`: the scene model (OBJ, MTL, glTF, textures, scene files, particles); no GPU types.
 //! - `kit`: the WGSL kit as files: headers, composition, naga reflection, validation, WESL.
 //! - `gpu`: the device, shader modules, passes, the scene uploaded to the GPU, vertex streams.
 //! - `methods`: shadow methods (one table), their caster passes and visibility bindings.

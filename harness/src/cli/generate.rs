@@ -8,7 +8,7 @@ use clap::builder::{PossibleValue, PossibleValuesParser};
 use crate::generate::{self, GENERATORS};
 use crate::kit::validate;
 
-/// Write one of the paper's scenes (OBJ, MTL, textures, scene file).
+/// Write one of the generated scenes (the paper's figures as OBJ, MTL, textures and a scene file; a glTF test scene).
 #[derive(clap::Args)]
 pub struct Args {
     /// The scene's name.

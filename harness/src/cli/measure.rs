@@ -5,13 +5,14 @@ use std::path::PathBuf;
 use anyhow::{bail, Result};
 
 use super::options::{self, SceneArgs};
-use crate::studies::{cssm2_variants, particles_fog};
+use crate::studies::{cssm2_variants, incidence, particles_fog};
 
 /// The studies behind the design choices: `particles` (per-fragment against per-vertex
 /// lookup, planar against depth-spread billboards) and `fog` (planes against the ray march,
 /// clipping to the light's volume), docs/particles_fog.md; `jitter` (eq. 4's readings on
 /// magnified and minified views), `variants` (bilinear taps, a shared xi, equal-time
-/// averaging) and `temporal` (exponential averaging over frames), docs/accuracy.md.
+/// averaging), `temporal` (exponential averaging over frames) and `incidence` (the error of
+/// the deep map and CSSM2 on translucent receivers by the light's incidence), docs/accuracy.md.
 #[derive(clap::Args)]
 pub struct Args {
     #[arg(value_enum)]
@@ -45,13 +46,15 @@ pub enum Study {
     Variants,
     /// Exponential averaging over frames (docs/accuracy.md).
     Temporal,
+    /// The deep map's and CSSM2's error on translucent receivers by |N.L| (docs/accuracy.md).
+    Incidence,
 }
 
 pub fn run(args: Args) -> Result<()> {
     if args.plot.is_some() && args.study != Study::Temporal {
         bail!("--plot is for `measure temporal`");
     }
-    let (scene, _, ctx) = options::open(&args.scene, &args.options)?;
+    let (scene, method_options, ctx) = options::open(&args.scene, &args.options)?;
     let reps = args.reps;
     let (w, h) = scene.image_size;
     let head = format!(
@@ -112,6 +115,24 @@ pub fn run(args: Args) -> Result<()> {
                 println!(
                     "| {} | {} | {:.4} | {:+.4} | {:.4} | {:.4} |{blockiness} {:.1} |",
                     r.view, r.variant, r.rmse, r.bias, r.noise, r.chroma_rmse, r.ms
+                );
+            }
+        }
+        Study::Incidence => {
+            let options = crate::methods::MethodOptions {
+                shadow_map_size: scene.shadow_map_size,
+                ..method_options
+            };
+            let rows = incidence::incidence(&ctx, &scene, &options, &["deep", "cssm2"], reps)?;
+            if args.json {
+                return options::print_json(&rows);
+            }
+            println!("{}, {w}x{h} image, {}^2 map, {reps} seeds, adapter {}\n\nTranslucent receivers (the camera's nearest lit glass) against the exact reference, by the light's incidence |N.L|:\n\n| method | abs(N.L) | points | RMSE | share of the squared error |\n|---|---|---|---|---|",
+                scene.source.display(), scene.shadow_map_size, ctx.adapter_summary());
+            for r in &rows {
+                println!(
+                    "| {} | {:.1}-{:.1} | {} | {:.4} | {:.3} |",
+                    r.algo, r.incidence_from, r.incidence_to, r.points, r.rmse, r.share
                 );
             }
         }

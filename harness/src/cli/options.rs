@@ -61,7 +61,7 @@ pub struct AlgosArgs {
 /// A scene, the methods to run on it and the overrides (`accuracy`, `compare`).
 #[derive(Args)]
 pub struct MethodsOnScene {
-    /// A scene file (.toml) or a bare .obj.
+    /// A scene file (.toml) or a bare .obj, .gltf or .glb.
     pub scene: PathBuf,
     #[command(flatten)]
     pub algos: AlgosArgs,

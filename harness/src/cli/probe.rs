@@ -14,7 +14,7 @@ use crate::reference::Reference;
 /// (mean over seeds, then the standard deviation over seeds).
 #[derive(clap::Args)]
 pub struct Args {
-    /// A scene file (.toml) or a bare .obj.
+    /// A scene file (.toml) or a bare .obj, .gltf or .glb.
     pub scene: PathBuf,
     /// CSV file of `x,y,z` lines (world-space points on surfaces), or `x,y,z,nx,ny,nz` with
     /// the surface normal (for the receiver-plane depth bias; without it, the normal of the

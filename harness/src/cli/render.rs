@@ -19,7 +19,7 @@ use crate::scene::{self, Scene};
 /// Render the lit image, a picture of the shadow map and a report.
 #[derive(clap::Args)]
 pub struct Args {
-    /// A scene file (.toml) or a bare .obj (white light straight down -Y, framed camera).
+    /// A scene file (.toml) or a bare .obj, .gltf or .glb (a glTF's own light and camera where it has them; else white light straight down -Y, framed camera).
     pub scene: PathBuf,
     #[command(flatten)]
     pub method: MethodArgs,

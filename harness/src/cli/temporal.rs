@@ -17,7 +17,7 @@ use crate::studies::{temporal, temporal::History, temporal_plots};
 /// wgsl/temporal_visibility.wgsl), over the same frames.
 #[derive(clap::Args)]
 pub struct Args {
-    /// A scene file (.toml) or a bare .obj.
+    /// A scene file (.toml) or a bare .obj, .gltf or .glb.
     pub scene: PathBuf,
     #[command(flatten)]
     pub algos: AlgosArgs,

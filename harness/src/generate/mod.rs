@@ -1,4 +1,5 @@
-//! Scene generators for the paper's figures: OBJ + MTL (+ PNG textures) + a scene file, written
+//! Scene generators for the paper's figures (OBJ + MTL + PNG textures + a scene file) and a glTF
+//! test scene (gltf_panes.rs), written
 //! deterministically, so the small ones are committed under scenes/ (a test regenerates them and
 //! compares) and the large one (the million-triangle game scene) is generated on demand.
 
@@ -6,6 +7,7 @@ pub mod atlas;
 pub mod bottles;
 pub mod building;
 pub mod game;
+pub mod gltf_panes;
 pub mod hall;
 pub mod obj_writer;
 pub mod scarf_gel;
@@ -60,6 +62,12 @@ pub const GENERATORS: &[Generator] = &[
         about: "Game-style content: a block world on one texture atlas (cut-out leaves and fences, water, stained glass)",
         committed: true,
         write: atlas::write,
+    },
+    Generator {
+        name: "gltf_panes",
+        about: "glTF as Blender exports it: transmission glass, overlapping BLEND panes, a MASK fence, a volume block, a pane 40 m away, a sun and a camera",
+        committed: true,
+        write: gltf_panes::write,
     },
     Generator {
         name: "game",

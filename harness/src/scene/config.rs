@@ -1,7 +1,8 @@
-//! TOML scene files: name the OBJ and set the light, camera, shadow map, image and seed.
+//! TOML scene files: name the model (OBJ or glTF) and set the light, camera, shadow map, image
+//! and seed.
 //!
 //! ```toml
-//! obj = "panes.obj"              # relative to this file
+//! model = "panes.obj"            # relative to this file: .obj, .gltf or .glb (`obj =` also reads)
 //! seed = 1                       # per-frame seed of the stochastic pass
 //! shadow_map_size = 1024         # texels per side
 //! image_size = [960, 540]
@@ -64,12 +65,15 @@ use serde::Deserialize;
 
 use super::materials::{self, MaterialOverride};
 use super::particles::{self, ParticlesFile};
-use super::{obj, BiasSettings, Camera, Fog, FogMethod, Light, LightKind, Scene, MAX_TEXTURE_SIDE};
+use super::{
+    gltf, obj, BiasSettings, Camera, Fog, FogMethod, Light, LightKind, Scene, MAX_TEXTURE_SIDE,
+};
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct SceneFile {
-    obj: String,
+    #[serde(alias = "obj")]
+    model: String,
     seed: Option<u32>,
     shadow_map_size: Option<u32>,
     image_size: Option<[u32; 2]>,
@@ -186,13 +190,30 @@ pub fn normalize(path: &Path) -> std::path::PathBuf {
     out
 }
 
-/// Loads a scene: a `.toml` scene file, or a bare `.obj` with defaults.
+/// Loads a model file by its extension: OBJ + MTL, or glTF 2.0 (`.gltf`, `.glb`).
+fn load_model(path: &Path) -> Result<Scene> {
+    match path
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase)
+        .as_deref()
+    {
+        Some("obj") => obj::load_bare(path),
+        Some("gltf" | "glb") => gltf::load_bare(path),
+        _ => bail!(
+            "{}: a model is an `.obj`, `.gltf` or `.glb` file",
+            path.display()
+        ),
+    }
+}
+
+/// Loads a scene: a `.toml` scene file, or a bare `.obj`, `.gltf` or `.glb` with defaults.
 pub fn load(path: &Path) -> Result<Scene> {
     let mut scene = match path.extension().and_then(|e| e.to_str()) {
-        Some("obj") => obj::load_bare(path)?,
         Some("toml") => load_toml(path)?,
-        _ => bail!(
-            "{}: a scene is a `.toml` scene file or an `.obj` file",
+        Some(_) => load_model(path)?,
+        None => bail!(
+            "{}: a scene is a `.toml` scene file or an `.obj`, `.gltf` or `.glb` file",
             path.display()
         ),
     };
@@ -216,8 +237,8 @@ fn load_toml(path: &Path) -> Result<Scene> {
         anyhow::anyhow!("{}:{line}: {}", path.display(), e.message())
     })?;
     let dir = path.parent().unwrap_or(Path::new("."));
-    let mut scene = obj::load_bare(&normalize(&dir.join(&file.obj)))
-        .with_context(|| format!("{}: loading `obj`", path.display()))?;
+    let mut scene = load_model(&normalize(&dir.join(&file.model)))
+        .with_context(|| format!("{}: loading `model`", path.display()))?;
     scene.source = path.to_path_buf();
     if let Some(seed) = file.seed {
         scene.seed = seed;
@@ -386,7 +407,7 @@ fn load_toml(path: &Path) -> Result<Scene> {
         let Some(m) = scene.materials.iter_mut().find(|m| &m.name == name) else {
             let known: Vec<&str> = scene.materials.iter().map(|m| m.name.as_str()).collect();
             bail!(
-                "{}: `[materials.{name:?}]`: the OBJ has no such material (it has {})",
+                "{}: `[materials.{name:?}]`: the model has no such material (it has {})",
                 path.display(),
                 known.join(", ")
             );

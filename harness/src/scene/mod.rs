@@ -1,14 +1,16 @@
 //! The one scene model every method renders: triangle meshes with translucency materials, one
-//! shadow-casting light, a camera and the shadow settings. Loaded from an OBJ + MTL (obj.rs),
-//! optionally through a TOML scene file (config.rs).
+//! shadow-casting light, a camera and the shadow settings. Loaded from an OBJ + MTL (obj.rs) or a
+//! glTF 2.0 file (gltf/), optionally through a TOML scene file (config.rs).
 
 pub mod caster_class;
 pub mod classify;
 pub mod config;
 pub mod csv;
+pub mod gltf;
 pub mod light;
 pub mod lint;
 pub mod materials;
+pub mod mesh_build;
 pub mod mtl;
 pub mod obj;
 pub mod particles;
@@ -208,10 +210,66 @@ pub struct Mark {
     pub normal: Option<Vec3>,
 }
 
+/// What a model file holds (obj.rs, gltf/): geometry, materials, and the light and camera a
+/// glTF may carry.
+pub struct Model {
+    pub meshes: Vec<Mesh>,
+    pub materials: Vec<Material>,
+    /// The file's own light (glTF `KHR_lights_punctual`); None: the bare default.
+    pub light: Option<Light>,
+    /// The file's own camera and its aspect ratio (width / height) where it gives one.
+    pub camera: Option<(Camera, Option<f32>)>,
+    pub dropped_degenerate: usize,
+    pub warnings: Vec<String>,
+    pub load_times: Vec<(String, f64)>,
+}
+
 /// Largest shadow map or image side the harness accepts (wgpu's default max texture size).
 pub const MAX_TEXTURE_SIDE: u32 = 8192;
 
 impl Scene {
+    /// A scene of one model with the defaults of a bare file: the model's own light, else a white
+    /// directional light straight down -Y; its own camera, else one framing the bounds; a
+    /// 1024-texel map and a 960x540 image (960 wide at the camera's aspect ratio).
+    pub fn from_model(path: &std::path::Path, model: Model) -> Scene {
+        let mut image_size = (960, 540);
+        if let Some((_, Some(aspect))) = model.camera {
+            image_size.1 = ((960.0 / aspect).round() as u32).clamp(1, MAX_TEXTURE_SIDE);
+        }
+        let mut scene = Scene {
+            source: path.to_path_buf(),
+            meshes: model.meshes,
+            materials: model.materials,
+            light: model.light.unwrap_or(Light {
+                kind: LightKind::Directional {
+                    direction: Vec3::NEG_Y,
+                },
+                color: Vec3::ONE,
+            }),
+            camera: Scene::framing_camera(Vec3::ZERO, Vec3::ONE),
+            ambient: Vec3::splat(0.08),
+            shadow_map_size: 1024,
+            image_size,
+            seed: 1,
+            bias: Default::default(),
+            dropped_degenerate: model.dropped_degenerate,
+            marks: Vec::new(),
+            particles: Vec::new(),
+            particle_lighting: ParticleLighting::Vertex,
+            fog: None,
+            warnings: model.warnings,
+            load_times: model.load_times,
+        };
+        scene.camera = match model.camera {
+            Some((camera, _)) => camera,
+            None => {
+                let (lo, hi) = scene.bounds();
+                Scene::framing_camera(lo, hi)
+            }
+        };
+        scene
+    }
+
     /// Axis-aligned bounds of all vertices and particle spheres.
     pub fn bounds(&self) -> (Vec3, Vec3) {
         let mut lo = Vec3::splat(f32::INFINITY);

@@ -8,57 +8,19 @@ use std::path::Path;
 use std::time::Instant;
 
 use anyhow::{bail, Context as _, Result};
-use glam::Vec3;
 
-use super::{lint, materials, mtl, Light, LightKind, Material, Mesh, Scene, Vertex};
+use super::{lint, materials, mesh_build, mtl, Material, Mesh, Model, Scene, Vertex};
 
 /// Most triangles one scene may hold (about 1.6 GB of vertices); beyond it the OBJ is refused
 /// before anything is uploaded.
 pub const MAX_TRIANGLES: usize = 50_000_000;
 
-/// Geometry and materials of one OBJ.
-pub struct ObjContents {
-    pub meshes: Vec<Mesh>,
-    pub materials: Vec<Material>,
-    pub dropped_degenerate: usize,
-    pub warnings: Vec<String>,
-    pub load_times: Vec<(String, f64)>,
-}
-
-/// Loads `path` as a bare scene: a white directional light straight down -Y, the shadow map and
-/// camera framing the bounding box.
+/// Loads `path` as a bare scene (`Scene::from_model`'s defaults).
 pub fn load_bare(path: &Path) -> Result<Scene> {
-    let contents = load_obj(path)?;
-    let mut scene = Scene {
-        source: path.to_path_buf(),
-        meshes: contents.meshes,
-        materials: contents.materials,
-        light: Light {
-            kind: LightKind::Directional {
-                direction: Vec3::NEG_Y,
-            },
-            color: Vec3::ONE,
-        },
-        camera: Scene::framing_camera(Vec3::ZERO, Vec3::ONE),
-        ambient: Vec3::splat(0.08),
-        shadow_map_size: 1024,
-        image_size: (960, 540),
-        seed: 1,
-        bias: Default::default(),
-        dropped_degenerate: contents.dropped_degenerate,
-        marks: Vec::new(),
-        particles: Vec::new(),
-        particle_lighting: super::ParticleLighting::Vertex,
-        fog: None,
-        warnings: contents.warnings,
-        load_times: contents.load_times,
-    };
-    let (lo, hi) = scene.bounds();
-    scene.camera = Scene::framing_camera(lo, hi);
-    Ok(scene)
+    Ok(Scene::from_model(path, load_obj(path)?))
 }
 
-pub fn load_obj(path: &Path) -> Result<ObjContents> {
+pub fn load_obj(path: &Path) -> Result<Model> {
     let start = Instant::now();
     let text = std::fs::read_to_string(path)
         .with_context(|| format!("{}: cannot read the OBJ file", path.display()))?;
@@ -148,30 +110,13 @@ pub fn load_obj(path: &Path) -> Result<ObjContents> {
                 },
             })
             .collect();
-        let mut indices = Vec::with_capacity(m.indices.len());
-        for tri in m.indices.chunks_exact(3) {
-            let [a, b, c] = [tri[0] as usize, tri[1] as usize, tri[2] as usize];
-            let (pa, pb, pc) = (
-                Vec3::from(vertices[a].position),
-                Vec3::from(vertices[b].position),
-                Vec3::from(vertices[c].position),
-            );
-            let cross = (pb - pa).cross(pc - pa);
-            let scale = (pb - pa)
-                .length_squared()
-                .max((pc - pa).length_squared())
-                .max(f32::MIN_POSITIVE);
-            if cross.length_squared() <= 1e-14 * scale * scale {
-                dropped += 1;
-                continue;
-            }
-            indices.extend_from_slice(tri);
-        }
+        let (mut indices, dropped_here) = mesh_build::drop_degenerate(&vertices, &m.indices);
+        dropped += dropped_here;
         if indices.is_empty() {
             continue;
         }
         if m.normals.len() != m.positions.len() {
-            (vertices, indices) = flat_shaded(&vertices, &indices);
+            (vertices, indices) = mesh_build::flat_shaded(&vertices, &indices);
         }
         let material = m
             .material_id
@@ -188,7 +133,9 @@ pub fn load_obj(path: &Path) -> Result<ObjContents> {
         bail!("{}: no triangles with non-zero area", path.display());
     }
     let meshes_ms = start.elapsed().as_secs_f64() * 1e3;
-    Ok(ObjContents {
+    Ok(Model {
+        light: None,
+        camera: None,
         meshes,
         materials: out_materials,
         dropped_degenerate: dropped,
@@ -204,24 +151,4 @@ pub fn load_obj(path: &Path) -> Result<ObjContents> {
             ("meshes (degenerates, normals)".into(), meshes_ms),
         ],
     })
-}
-
-/// Faceted geometry for meshes without `vn`: each triangle gets its own three vertices carrying
-/// the face normal (averaging across shared corners would round a box's edges).
-fn flat_shaded(vertices: &[Vertex], indices: &[u32]) -> (Vec<Vertex>, Vec<u32>) {
-    let mut out = Vec::with_capacity(indices.len());
-    for tri in indices.chunks_exact(3) {
-        let p: Vec<Vec3> = tri
-            .iter()
-            .map(|&i| Vec3::from(vertices[i as usize].position))
-            .collect();
-        let n = (p[1] - p[0]).cross(p[2] - p[0]).normalize_or(Vec3::Y);
-        for &i in tri {
-            let mut v = vertices[i as usize];
-            v.normal = n.into();
-            out.push(v);
-        }
-    }
-    let indices = (0..out.len() as u32).collect();
-    (out, indices)
 }

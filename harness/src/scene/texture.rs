@@ -26,6 +26,14 @@ impl Decoded {
         Ok(Self { image })
     }
 
+    /// Decodes an image held in memory (a glTF `bufferView` or `data:` image); `what` names it
+    /// in the error (the file and JSON pointer).
+    pub fn from_bytes(bytes: &[u8], what: &str) -> Result<Self> {
+        let image = image::load_from_memory(bytes)
+            .with_context(|| format!("{what}: cannot decode the image"))?;
+        Ok(Self { image })
+    }
+
     /// True when the image has an alpha channel that is not 255 everywhere.
     pub fn has_varying_alpha(&self) -> bool {
         self.image.color().has_alpha() && self.image.to_rgba8().pixels().any(|p| p[3] != 255)
@@ -81,7 +89,7 @@ pub fn color_texture(path: &Path, decoded: &Decoded) -> TextureImage {
     TextureImage::with_mips(path, w, h, decoded.image.to_rgba8().into_raw(), true)
 }
 
-fn srgb_to_linear(v: u8) -> f32 {
+pub fn srgb_to_linear(v: u8) -> f32 {
     let s = v as f32 / 255.0;
     if s <= 0.04045 {
         s / 12.92

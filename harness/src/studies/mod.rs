@@ -6,6 +6,7 @@ pub mod bench;
 pub mod compare;
 pub mod cssm2_variants;
 pub mod diagnostics;
+pub mod incidence;
 pub mod particles_fog;
 pub mod stress;
 pub mod temporal;

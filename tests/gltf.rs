@@ -1,0 +1,354 @@
+//! glTF 2.0 in the harness (harness/src/scene/gltf/): `scenes/gltf_panes`, written as Blender's
+//! exporter writes a scene, loads with its node transforms, sun and camera, and every material
+//! takes the kit's mapping (docs/materials.md, "glTF materials"): the exact CPU ray cast and
+//! CSSM2 (K_SIGMA standard errors over seeds) give, under each pane, the product the table
+//! gives, computed here by hand from the file's factors. Bad files are refused with the file and
+//! the JSON pointer.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+
+use common::*;
+use cssm::reference::Reference;
+use cssm::scene::caster_class::CasterClass;
+use cssm::scene::{LightKind, Scene};
+use glam::Vec3;
+
+const SEEDS: u32 = 16;
+
+fn panes() -> Scene {
+    load("scenes/gltf_panes/gltf_panes.toml")
+}
+
+/// 1 - alpha (1 - t): a single caster's visibility (eq. 1).
+fn through(t: [f32; 3], alpha: f32) -> Vec3 {
+    Vec3::ONE - alpha * (Vec3::ONE - Vec3::from(t))
+}
+
+/// Floor points (y = 0) and what the file's materials cast on them, by the table's rows.
+fn expectations() -> Vec<(&'static str, Vec3, Vec3)> {
+    // BLEND: t = base colour, alpha = its alpha.
+    let blue = through([0.2, 0.4, 0.9], 0.5);
+    let green = through([0.3, 0.9, 0.3], 0.6);
+    // Thin KHR_materials_transmission: t = factor (1) x base colour.
+    let red = Vec3::new(0.9, 0.3, 0.2);
+    // A closed KHR_materials_volume block: attenuationColor^(thickness / distance) = ^(0.1 / 0.05).
+    let amber = Vec3::new(1.0, 0.6, 0.2).powf(2.0);
+    let yellow = through([0.9, 0.8, 0.1], 0.7);
+    // The fence at x in [4, 8], z in [-2, 2]: uv = ((x - 4) / 4, (z + 2) / 4), repeated twice by
+    // its KHR_texture_transform, 2 x 2 cells per repeat: 1 m cells, solid where the cell
+    // indices' sum is even, holes elsewhere (MASK at 0.5 of alpha 0 or 255).
+    let fence = |x: f32, z: f32| {
+        let cell = |w: f32| ((w * 2.0).rem_euclid(1.0) * 2.0).floor() as i32;
+        let solid = (cell((x - 4.0) / 4.0) + cell((z + 2.0) / 4.0)) % 2 == 0;
+        Vec3::splat(if solid { 0.0 } else { 1.0 })
+    };
+    vec![
+        (
+            "under the red transmission glass",
+            Vec3::new(-4.0, 0.0, 0.2),
+            red,
+        ),
+        (
+            "under the blue BLEND pane only",
+            Vec3::new(-0.5, 0.0, 0.0),
+            blue,
+        ),
+        (
+            "under the blue and green overlap",
+            Vec3::new(0.5, 0.0, -0.3),
+            blue * green,
+        ),
+        (
+            "under the green BLEND pane only",
+            Vec3::new(1.5, 0.0, 0.3),
+            green,
+        ),
+        (
+            "under a solid fence cell",
+            Vec3::new(4.5, 0.0, -1.5),
+            fence(4.5, -1.5),
+        ),
+        (
+            "under a fence hole",
+            Vec3::new(5.5, 0.0, -1.5),
+            fence(5.5, -1.5),
+        ),
+        (
+            "under another fence hole",
+            Vec3::new(4.5, 0.0, 0.5),
+            fence(4.5, 0.5),
+        ),
+        (
+            "under another solid cell",
+            Vec3::new(7.5, 0.0, 1.5),
+            fence(7.5, 1.5),
+        ),
+        (
+            "under the amber volume block",
+            Vec3::new(-4.0, 0.0, -4.0),
+            amber,
+        ),
+        (
+            "under the pane 40 m away",
+            Vec3::new(0.2, 0.0, -40.0),
+            yellow,
+        ),
+        ("open floor", Vec3::new(2.5, 0.0, 5.0), Vec3::ONE),
+    ]
+}
+
+#[test]
+fn the_gltf_scene_loads_with_its_nodes_sun_camera_and_the_mapping_classes() {
+    let scene = panes();
+    // The sun node is rotated -90 degrees about X: its -Z points straight down.
+    let LightKind::Directional { direction } = scene.light.kind else {
+        panic!("the glTF's sun is directional: {:?}", scene.light.kind);
+    };
+    assert!((direction - Vec3::NEG_Y).length() < 1e-5, "{direction}");
+    assert!((scene.camera.position - Vec3::new(0.0, 5.0, 10.0)).length() < 1e-4);
+    assert!((scene.camera.fov_y_deg - 0.6911112f32.to_degrees()).abs() < 1e-3);
+    assert_eq!(
+        scene.image_size,
+        (960, 540),
+        "from the camera's aspect ratio"
+    );
+    let class = |name: &str| {
+        scene
+            .materials
+            .iter()
+            .find(|m| m.name == name)
+            .unwrap_or_else(|| panic!("no material {name}"))
+            .caster_class()
+    };
+    assert_eq!(class("Floor"), CasterClass::Opaque);
+    assert_eq!(
+        class("Fence"),
+        CasterClass::Cutout,
+        "MASK is a binary cut-out"
+    );
+    for name in [
+        "RedGlass",
+        "BlueBlend",
+        "GreenBlend",
+        "AmberBlock",
+        "FarYellow",
+    ] {
+        assert_eq!(class(name), CasterClass::Stochastic, "{name}");
+    }
+    // Node transforms: the fence is scaled 2x about x = 6.
+    let fence = scene.meshes.iter().find(|m| m.name == "Fence").unwrap();
+    let xs: Vec<f32> = fence.vertices.iter().map(|v| v.position[0]).collect();
+    let (lo, hi) = xs
+        .iter()
+        .fold((f32::MAX, f32::MIN), |(a, b), &x| (a.min(x), b.max(x)));
+    assert!(
+        (lo - 4.0).abs() < 1e-5 && (hi - 8.0).abs() < 1e-5,
+        "{lo}..{hi}"
+    );
+}
+
+#[test]
+fn the_exact_reference_gives_the_tables_shadow_under_every_pane() {
+    let scene = panes();
+    let reference = Reference::new(&scene);
+    for (what, p, expected) in expectations() {
+        let v = reference.visibility(p);
+        assert!(
+            (v - expected).abs().max_element() < 1e-4,
+            "{what}: reference {v}, the table gives {expected}"
+        );
+    }
+}
+
+#[test]
+fn cssm2_casts_the_tables_colours_from_the_gltf_as_loaded() {
+    let ctx = context();
+    let scene = panes();
+    let cases = expectations();
+    let points: Vec<Vec3> = cases.iter().map(|c| c.1).collect();
+    let r = probe_up(&ctx, &scene, "cssm2", &points, SEEDS);
+    for (i, (what, _, expected)) in cases.iter().enumerate() {
+        assert_expected(&r, i, *expected, what);
+    }
+}
+
+/// A broken copy of the scene: `edit` changes its JSON text, `bin` its buffer.
+fn broken(
+    name: &str,
+    edit: impl Fn(&mut serde_json::Value),
+    bin: impl Fn(&mut Vec<u8>),
+) -> PathBuf {
+    let src = repo().join("scenes/gltf_panes");
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR"))
+        .join("gltf_bad")
+        .join(name);
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut json: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(src.join("gltf_panes.gltf")).unwrap()).unwrap();
+    edit(&mut json);
+    std::fs::write(dir.join("bad.gltf"), serde_json::to_vec(&json).unwrap()).unwrap();
+    let mut bytes = std::fs::read(src.join("gltf_panes.bin")).unwrap();
+    bin(&mut bytes);
+    std::fs::write(dir.join("gltf_panes.bin"), bytes).unwrap();
+    std::fs::copy(src.join("fence_checker.png"), dir.join("fence_checker.png")).unwrap();
+    dir.join("bad.gltf")
+}
+
+fn refused(path: &Path) -> String {
+    match cssm::scene::config::load(path) {
+        Ok(_) => panic!("{} loaded", path.display()),
+        Err(e) => format!("{e:#}"),
+    }
+}
+
+#[test]
+fn bad_gltf_is_refused_with_the_file_and_the_json_pointer() {
+    let none = |_: &mut Vec<u8>| {};
+    let cases: Vec<(&str, PathBuf, &str)> = vec![
+        (
+            "missing buffer",
+            broken(
+                "missing_buffer",
+                |j| j["buffers"][0]["uri"] = "nowhere.bin".into(),
+                none,
+            ),
+            "bad.gltf: /buffers/0: cannot read",
+        ),
+        (
+            "short buffer",
+            broken("short_buffer", |_| {}, |b| b.truncate(100)),
+            "bad.gltf: /buffers/0: byteLength is",
+        ),
+        (
+            "accessor past its view",
+            broken(
+                "accessor_range",
+                |j| j["accessors"][0]["count"] = 1000.into(),
+                none,
+            ),
+            "bad.gltf: /accessors/0:",
+        ),
+        (
+            "unsupported required extension",
+            broken(
+                "required_extension",
+                |j| j["extensionsRequired"] = serde_json::json!(["KHR_draco_mesh_compression"]),
+                none,
+            ),
+            "bad.gltf: /extensionsRequired/0: requires \"KHR_draco_mesh_compression\"",
+        ),
+        (
+            "a texture index out of range",
+            broken(
+                "texture_index",
+                |j| {
+                    j["materials"][4]["pbrMetallicRoughness"]["baseColorTexture"]["index"] =
+                        9.into()
+                },
+                none,
+            ),
+            "bad.gltf: /materials/4/pbrMetallicRoughness/baseColorTexture/index",
+        ),
+        (
+            "a NaN position",
+            broken(
+                "nan_position",
+                |_| {},
+                |b| b[0..4].copy_from_slice(&f32::NAN.to_le_bytes()),
+            ),
+            "bad.gltf: /meshes/0/primitives/0: POSITION 0 is not finite",
+        ),
+        (
+            "an index past the vertices",
+            broken(
+                "index_range",
+                |_| {},
+                |b| {
+                    // The floor's indices follow its 4 positions, normals and uvs (128 bytes).
+                    b[128..130].copy_from_slice(&999u16.to_le_bytes());
+                },
+            ),
+            "bad.gltf: /meshes/0/primitives/0: index 999 is out of range",
+        ),
+        (
+            "a base colour out of range",
+            broken(
+                "base_color",
+                |j| {
+                    j["materials"][0]["pbrMetallicRoughness"]["baseColorFactor"] =
+                        serde_json::json!([2.0, 0.0, 0.0, 1.0])
+                },
+                none,
+            ),
+            "bad.gltf: /materials/0/pbrMetallicRoughness/baseColorFactor",
+        ),
+    ];
+    for (what, path, expected) in cases {
+        let message = refused(&path);
+        assert!(
+            message.contains(expected),
+            "{what}: {message}\n(expected it to contain {expected:?})"
+        );
+    }
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("gltf_bad");
+    std::fs::write(dir.join("garbage.glb"), b"glTF\x02\x00\x00\x00garbage").unwrap();
+    let message = refused(&dir.join("garbage.glb"));
+    assert!(
+        message.contains("garbage.glb: not a glTF 2.0 file"),
+        "{message}"
+    );
+}
+
+#[test]
+fn a_glb_with_embedded_buffer_and_image_loads_like_the_gltf() {
+    // Pack the scene as Blender's "glTF Binary" would: one BIN chunk holding the buffer and the
+    // PNG behind a bufferView.
+    let src = repo().join("scenes/gltf_panes");
+    let mut json: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(src.join("gltf_panes.gltf")).unwrap()).unwrap();
+    let mut bin = std::fs::read(src.join("gltf_panes.bin")).unwrap();
+    while !bin.len().is_multiple_of(4) {
+        bin.push(0);
+    }
+    let png = std::fs::read(src.join("fence_checker.png")).unwrap();
+    let view = json["bufferViews"].as_array().unwrap().len();
+    json["bufferViews"]
+        .as_array_mut()
+        .unwrap()
+        .push(serde_json::json!({ "buffer": 0, "byteOffset": bin.len(), "byteLength": png.len() }));
+    bin.extend_from_slice(&png);
+    while !bin.len().is_multiple_of(4) {
+        bin.push(0);
+    }
+    json["images"][0] = serde_json::json!({ "bufferView": view, "mimeType": "image/png" });
+    json["buffers"][0] = serde_json::json!({ "byteLength": bin.len() });
+    let mut text = serde_json::to_vec(&json).unwrap();
+    while !text.len().is_multiple_of(4) {
+        text.push(b' ');
+    }
+    let mut glb = Vec::new();
+    glb.extend_from_slice(b"glTF");
+    glb.extend_from_slice(&2u32.to_le_bytes());
+    glb.extend_from_slice(&((12 + 8 + text.len() + 8 + bin.len()) as u32).to_le_bytes());
+    glb.extend_from_slice(&(text.len() as u32).to_le_bytes());
+    glb.extend_from_slice(b"JSON");
+    glb.extend_from_slice(&text);
+    glb.extend_from_slice(&(bin.len() as u32).to_le_bytes());
+    glb.extend_from_slice(b"BIN\0");
+    glb.extend_from_slice(&bin);
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("gltf_glb");
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("panes.glb"), glb).unwrap();
+    let scene =
+        cssm::scene::config::load(&dir.join("panes.glb")).unwrap_or_else(|e| panic!("{e:#}"));
+    let reference = Reference::new(&scene);
+    for (what, p, expected) in expectations() {
+        let v = reference.visibility(p);
+        assert!(
+            (v - expected).abs().max_element() < 1e-4,
+            "{what}: {v} against {expected}"
+        );
+    }
+}
