@@ -7,8 +7,8 @@
 #   2. CSSM2 with and without --tiles 32 on the game-style scenes;
 #   3. the exact deep map against CSSM2;
 #   4. the engines: Bevy's frame with and without the kit (a built cssm-bevy), three.js's
-#      (tests/web/three.mjs, where Node, its packages and Chromium are there), each skipped with
-#      the reason when not.
+#      (tests/web/three.mjs, where Node, its packages and Chromium are there; Chromium runs on
+#      SwiftShader, so those times are a CPU's), each skipped with the reason when not.
 # Refuses a CPU adapter (lavapipe, SwiftShader) unless --allow-cpu. Sized to finish in under 10
 # minutes on a GPU; --quick (small images, one round, 1024^2 maps) is the smoke test for a CPU.
 #
@@ -118,30 +118,40 @@ bevy="${CSSM_BEVY_BIN:-}"
 for candidate in target/release/cssm-bevy target/ci/cssm-bevy; do
   [ -z "$bevy" ] && [ -x "$candidate" ] && bevy="$candidate"
 done
-if [ -n "$bevy" ] && [ -x "$bevy" ]; then
-  echo "gpu_bench: Bevy frame time ($bevy)" >&2
-  { echo '```sh'; echo "$bevy \$TMP/bevy.png"; echo '```'; echo; } >>"$out"
-  if "$bevy" "$work/bevy.png" >"$work/bevy.txt" 2>"$work/bevy.err"; then
-    grep -E "adapter|frame time" "$work/bevy.txt" >>"$out" || cat "$work/bevy.txt" >>"$out"
+# engine NAME PATTERN COMMAND...: runs an engine's frame-time command, appends the command and
+# its lines matching PATTERN (all of its output when none match), or why it failed.
+engine() {
+  local name="$1" pattern="$2"
+  shift 2
+  echo "gpu_bench: $name frame time" >&2
+  { echo '```sh'; echo "${*//$work/\$TMP}"; echo '```'; echo; } >>"$out"
+  if "$@" >"$work/engine.txt" 2>&1; then
+    grep -iE "$pattern" "$work/engine.txt" >>"$out" || cat "$work/engine.txt" >>"$out"
   else
-    echo "Bevy: failed: $(tail -3 "$work/bevy.err" | tr '\n' ' ')" >>"$out"
+    echo "$name: failed: $(tail -3 "$work/engine.txt" | tr '\n' ' ')" >>"$out"
   fi
+  echo >>"$out"
+}
+if [ -n "$bevy" ] && [ -x "$bevy" ]; then
+  engine Bevy "adapter|frame time" "$bevy" "$work/bevy.png"
 else
   echo "Bevy: skipped: no cssm-bevy binary (build it with \`cargo build --profile ci -p cssm-bevy\` and set CSSM_BEVY_BIN)." >>"$out"
+  echo >>"$out"
 fi
-echo >>"$out"
 chromium="$(command -v chromium || command -v chromium-browser || true)"
-if command -v node >/dev/null && [ -f node_modules/playwright-core/package.json ] && [ -n "$chromium" ]; then
-  echo "gpu_bench: three.js frame time" >&2
-  { echo '```sh'; echo "node tests/web/three.mjs --chromium $chromium"; echo '```'; echo; } >>"$out"
-  if node tests/web/three.mjs --chromium "$chromium" >"$work/three.txt" 2>&1; then
-    grep -iE "frame|adapter|renderer" "$work/three.txt" >>"$out" || cat "$work/three.txt" >>"$out"
-  else
-    echo "three.js: failed: $(tail -3 "$work/three.txt" | tr '\n' ' ')" >>"$out"
-  fi
+# The three.js example installs the kit from its `npm pack` tarball (as tests/web.rs does).
+three_ready() {
+  [ -f examples/three/node_modules/cssm-kit/package.json ] && return 0
+  mkdir -p out/npm &&
+    npm pack ./packages/npm --pack-destination out/npm --silent >/dev/null 2>&1 &&
+    npm install --prefix examples/three --no-package-lock --prefer-offline --no-audit --no-fund --silent >/dev/null 2>&1
+}
+if command -v node >/dev/null && [ -f node_modules/playwright-core/package.json ] && [ -n "$chromium" ] && three_ready; then
+  # tests/web/three.mjs runs Chromium on SwiftShader: these times are a CPU's, whatever the machine.
+  engine three.js "frame|adapter|renderer" node tests/web/three.mjs --chromium "$chromium"
 else
-  echo "three.js: skipped: needs node, \`npm ci\` (playwright-core) and chromium." >>"$out"
+  echo "three.js: skipped: needs node, \`npm ci\` (playwright-core), chromium and the example's packages (npm install --prefix examples/three, which needs the registry or npm's cache)." >>"$out"
+  echo >>"$out"
 fi
-echo >>"$out"
 echo "Total: $(( $(date +%s) - started )) s." >>"$out"
 echo "gpu_bench: wrote $out ($(( $(date +%s) - started )) s)" >&2

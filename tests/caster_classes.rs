@@ -12,15 +12,6 @@ use cssm::methods::{self, MethodOptions};
 use cssm::scene::caster_class::CasterClass;
 use cssm::scene::Scene;
 
-fn class(scene: &Scene, name: &str) -> CasterClass {
-    scene
-        .materials
-        .iter()
-        .find(|m| m.name == name)
-        .unwrap_or_else(|| panic!("no material {name}"))
-        .caster_class()
-}
-
 #[test]
 fn the_footprint_not_the_atlas_decides_on_the_atlas_scene() {
     let scene = load("scenes/atlas/atlas.toml");
@@ -36,7 +27,7 @@ fn the_footprint_not_the_atlas_decides_on_the_atlas_scene() {
         ("glass_red", CasterClass::Stochastic),
         ("glass_blue", CasterClass::Stochastic),
     ] {
-        assert_eq!(class(&scene, name), expected, "{name}");
+        assert_eq!(material_class(&scene, name), expected, "{name}");
     }
     let summary = cssm::scene::materials::summary(&scene.materials);
     assert!(
@@ -109,11 +100,14 @@ fn one_fractional_texel_in_the_footprint_makes_a_material_stochastic() {
     mask[12] = 128;
     let path = two_cards("fractional", &mask, 16, (0.0, 0.5), (0.5, 1.0), "");
     let scene = load_path(&path);
-    assert_eq!(class(&scene, "left"), CasterClass::Cutout);
-    assert_eq!(class(&scene, "right"), CasterClass::Stochastic);
+    assert_eq!(material_class(&scene, "left"), CasterClass::Cutout);
+    assert_eq!(material_class(&scene, "right"), CasterClass::Stochastic);
     // A footprint that stops one texel short of the fractional one stays a cut-out.
     let path = two_cards("short", &mask, 16, (0.0, 0.5), (0.5, 12.0 / 16.0), "");
-    assert_eq!(class(&load_path(&path), "right"), CasterClass::Cutout);
+    assert_eq!(
+        material_class(&load_path(&path), "right"),
+        CasterClass::Cutout
+    );
     // A footprint wrapping past u = 1 (repeat) reads the left edge: the
     // covered texels 13-14 with 15 and 0 (holes) are a cut-out, while 13-14 alone are opaque.
     let path = two_cards(
@@ -125,8 +119,8 @@ fn one_fractional_texel_in_the_footprint_makes_a_material_stochastic() {
         "",
     );
     let scene = load_path(&path);
-    assert_eq!(class(&scene, "left"), CasterClass::Cutout);
-    assert_eq!(class(&scene, "right"), CasterClass::Opaque);
+    assert_eq!(material_class(&scene, "left"), CasterClass::Cutout);
+    assert_eq!(material_class(&scene, "right"), CasterClass::Opaque);
 }
 
 #[test]
@@ -135,8 +129,8 @@ fn a_scene_file_forces_a_class_and_refuses_unknown_ones() {
     let extra = "[materials.left]\nclass = \"stochastic\"\n[materials.right]\nclass = \"cutout\"\n";
     let path = two_cards("forced", &mask, 16, (0.0, 0.5), (0.5, 1.0), extra);
     let scene = load_path(&path);
-    assert_eq!(class(&scene, "left"), CasterClass::Stochastic);
-    assert_eq!(class(&scene, "right"), CasterClass::Cutout);
+    assert_eq!(material_class(&scene, "left"), CasterClass::Stochastic);
+    assert_eq!(material_class(&scene, "right"), CasterClass::Cutout);
     let path = two_cards(
         "bad",
         &mask,

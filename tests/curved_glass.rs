@@ -19,8 +19,11 @@ use glam::Vec3;
 const FACETS: usize = 64;
 const T: [f32; 3] = [0.8, 0.4, 0.2];
 
-fn cylinder_scene() -> cssm::scene::Scene {
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("curved_glass");
+/// The cylinder in its own folder per test (tests run in parallel).
+fn cylinder_scene(test: &str) -> cssm::scene::Scene {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR"))
+        .join("curved_glass")
+        .join(test);
     std::fs::create_dir_all(&dir).unwrap();
     let mut obj = String::from("mtllib glass.mtl\no cylinder\nusemtl glass\n");
     for i in 0..FACETS {
@@ -80,7 +83,7 @@ fn facet_points(min_cos: f32) -> Vec<(ProbePoint, Vec3)> {
 
 #[test]
 fn the_reference_and_the_deep_map_give_the_closed_form_on_both_halves() {
-    let scene = cylinder_scene();
+    let scene = cylinder_scene("deep");
     let reference = Reference::new(&scene);
     let cases = facet_points(0.2);
     assert!(cases.len() > 40);
@@ -112,7 +115,7 @@ fn the_reference_and_the_deep_map_give_the_closed_form_on_both_halves() {
 
 #[test]
 fn cssm2_gives_the_closed_form_on_both_halves_within_its_noise() {
-    let scene = cylinder_scene();
+    let scene = cylinder_scene("cssm2");
     let ctx = context();
     // CSSM2's 13 taps reach 7 texels (1.4 cm here): farther from the terminator than the deep map.
     let cases = facet_points(0.4);

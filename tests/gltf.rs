@@ -12,8 +12,9 @@ use std::path::{Path, PathBuf};
 use common::*;
 use cssm::reference::Reference;
 use cssm::scene::caster_class::CasterClass;
+use cssm::scene::gltf::mapping::{texel, AlphaMode, Inputs, Rule, Volume};
 use cssm::scene::{LightKind, Scene};
-use glam::Vec3;
+use glam::{Vec3, Vec4};
 
 const SEEDS: u32 = 16;
 
@@ -114,14 +115,7 @@ fn the_gltf_scene_loads_with_its_nodes_sun_camera_and_the_mapping_classes() {
         (960, 540),
         "from the camera's aspect ratio"
     );
-    let class = |name: &str| {
-        scene
-            .materials
-            .iter()
-            .find(|m| m.name == name)
-            .unwrap_or_else(|| panic!("no material {name}"))
-            .caster_class()
-    };
+    let class = |name: &str| material_class(&scene, name);
     assert_eq!(class("Floor"), CasterClass::Opaque);
     assert_eq!(
         class("Fence"),
@@ -351,4 +345,123 @@ fn a_glb_with_embedded_buffer_and_image_loads_like_the_gltf() {
             "{what}: {v} against {expected}"
         );
     }
+}
+
+#[test]
+fn cssm_materials_prints_the_mapping_engines_compare_against() {
+    let run = std::process::Command::new(env!("CARGO_BIN_EXE_cssm"))
+        .args(["materials", "--json"])
+        .arg(repo().join("scenes/gltf_panes/gltf_panes.gltf"))
+        .output()
+        .unwrap();
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let rows: Vec<serde_json::Value> = String::from_utf8_lossy(&run.stdout)
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    let row = |name: &str| {
+        rows.iter()
+            .find(|r| r["name"] == name)
+            .unwrap_or_else(|| panic!("{name}: {rows:?}"))
+    };
+    // (name, class, t, alpha), by the table from the file's factors.
+    let amber = Vec3::new(1.0, 0.6, 0.2).powf(2.0).powf(0.5);
+    let expected: [(&str, &str, Vec3, f32); 7] = [
+        ("Floor", "opaque", Vec3::ZERO, 1.0),
+        ("RedGlass", "stochastic", Vec3::new(0.9, 0.3, 0.2), 1.0),
+        ("BlueBlend", "stochastic", Vec3::new(0.2, 0.4, 0.9), 0.5),
+        ("GreenBlend", "stochastic", Vec3::new(0.3, 0.9, 0.3), 0.6),
+        ("Fence", "cut-out", Vec3::ZERO, 1.0),
+        ("AmberBlock", "stochastic", amber, 1.0),
+        ("FarYellow", "stochastic", Vec3::new(0.9, 0.8, 0.1), 0.7),
+    ];
+    for (name, class, t, alpha) in expected {
+        let r = row(name);
+        assert_eq!(r["class"], class, "{name}");
+        let got: Vec<f32> = r["transmission"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_f64().unwrap() as f32)
+            .collect();
+        assert!(
+            (Vec3::from_slice(&got) - t).abs().max_element() < 1e-5,
+            "{name}: t {got:?} against {t}"
+        );
+        assert!(
+            (r["alpha"].as_f64().unwrap() as f32 - alpha).abs() < 1e-6,
+            "{name}: alpha {}",
+            r["alpha"]
+        );
+    }
+    assert!(
+        row("Fence")["coverage_texture"].is_string(),
+        "the fence's binarised alpha"
+    );
+}
+
+fn inputs(alpha_mode: AlphaMode, transmission: Option<f32>, volume: Option<Volume>) -> Inputs {
+    Inputs {
+        alpha_mode,
+        transmission,
+        volume,
+    }
+}
+
+/// Every row of docs/materials.md's glTF table, on one base colour.
+#[test]
+fn every_row_of_the_gltf_mapping_table() {
+    let base = Vec4::new(0.9, 0.3, 0.2, 0.4);
+    let opaque = texel(&inputs(AlphaMode::Opaque, None, None), base, 1.0);
+    assert_eq!(opaque, (Vec3::ZERO, 1.0));
+    assert_eq!(
+        texel(&inputs(AlphaMode::Mask(0.5), None, None), base, 1.0),
+        (Vec3::ZERO, 0.0)
+    );
+    assert_eq!(
+        texel(&inputs(AlphaMode::Mask(0.3), None, None), base, 1.0),
+        (Vec3::ZERO, 1.0)
+    );
+    assert_eq!(
+        texel(&inputs(AlphaMode::Blend, None, None), base, 1.0),
+        (Vec3::new(0.9, 0.3, 0.2), 0.4)
+    );
+    let (t, a) = texel(&inputs(AlphaMode::Opaque, Some(0.5), None), base, 0.5);
+    assert!((t - Vec3::new(0.225, 0.075, 0.05)).abs().max_element() < 1e-6 && a == 1.0);
+    // A closed volume: two faces, each the square root of the whole transmittance.
+    let volume = Volume {
+        thickness: 2.0,
+        attenuation_color: Vec3::new(0.5, 1.0, 1.0),
+        attenuation_distance: 1.0,
+    };
+    let (t, _) = texel(
+        &inputs(AlphaMode::Opaque, Some(1.0), Some(volume)),
+        base,
+        1.0,
+    );
+    let whole = Vec3::new(0.9 * 0.25, 0.3, 0.2);
+    assert!((t * t - whole).abs().max_element() < 1e-6, "{t}");
+    // Zero thickness is thin-walled; an infinite distance attenuates nothing.
+    let thin = Volume {
+        thickness: 0.0,
+        ..volume
+    };
+    assert_eq!(
+        Rule::of(&inputs(AlphaMode::Opaque, Some(1.0), Some(thin))),
+        Rule::ThinTransmission
+    );
+    let clear = Volume {
+        attenuation_distance: f32::INFINITY,
+        ..volume
+    };
+    let (t, _) = texel(
+        &inputs(AlphaMode::Opaque, Some(1.0), Some(clear)),
+        base,
+        1.0,
+    );
+    assert!((t * t - Vec3::new(0.9, 0.3, 0.2)).abs().max_element() < 1e-6);
 }

@@ -48,6 +48,16 @@ pub fn load(rel: &str) -> Scene {
     scene::config::load(&repo().join(rel)).unwrap_or_else(|e| panic!("{rel}: {e:#}"))
 }
 
+/// The caster class the plan gives material `name` of `scene`.
+pub fn material_class(scene: &Scene, name: &str) -> cssm::scene::caster_class::CasterClass {
+    scene
+        .materials
+        .iter()
+        .find(|m| m.name == name)
+        .unwrap_or_else(|| panic!("no material {name}"))
+        .caster_class()
+}
+
 /// Probes `points` (no normals: receivers facing the light) in `scene` with `algo` over `seeds`.
 pub fn probe_scene(
     ctx: &GpuContext,

@@ -5,6 +5,7 @@ pub mod accuracy;
 pub mod bench;
 pub mod compare;
 pub mod generate;
+pub mod materials;
 pub mod measure;
 pub mod options;
 pub mod plot;
@@ -23,7 +24,7 @@ use clap::{Parser, Subcommand};
     name = "cssm",
     version,
     about = "Colored Stochastic Shadow Maps (McGuire & Enderton 2011): WGSL kit harness",
-    long_about = "Validates the WGSL kit (naga and Tint), renders OBJ scenes headless with it on \
+    long_about = "Validates the WGSL kit (naga and Tint), renders OBJ and glTF scenes headless with it on \
                   lavapipe or any Vulkan adapter (wgpu's GL backend as the fallback), and measures \
                   its shadows against an exact CPU ray cast.\n\n\
                   With no subcommand, renders scenes/bottles/bottles.toml (the paper's Figure 1) into out/."
@@ -41,6 +42,7 @@ pub enum Command {
     Compare(compare::Args),
     Accuracy(accuracy::Args),
     Bench(bench::Args),
+    Materials(materials::Args),
     Measure(measure::Args),
     Plot(plot::Args),
     Stress(stress::Args),
@@ -59,6 +61,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Some(Command::Compare(a)) => compare::run(a),
         Some(Command::Accuracy(a)) => accuracy::run(a),
         Some(Command::Bench(a)) => bench::run(a),
+        Some(Command::Materials(a)) => materials::run(a),
         Some(Command::Measure(a)) => measure::run(a),
         Some(Command::Plot(a)) => plot::run(a),
         Some(Command::Stress(a)) => stress::run(a),

@@ -102,8 +102,12 @@ pub fn load_gltf(path: &Path) -> Result<Model> {
         );
     }
     let meshes_ms = start.elapsed().as_secs_f64() * 1e3;
-    let mut out_materials: Vec<_> = resolved.materials.into_iter().collect();
-    out_materials.push(materials::default_material());
+    let mut out_materials = resolved.materials;
+    // glTF's default material, for primitives that name none (after the file's own, so their
+    // indices hold), only where one is used.
+    if meshes.iter().any(|m| m.material == out_materials.len()) {
+        out_materials.push(materials::default_material());
+    }
     Ok(Model {
         meshes,
         materials: out_materials,
