@@ -17,6 +17,7 @@
 # $CSSM_BEVY_BIN (default target/ci/cssm-bevy or target/release/cssm-bevy; skipped when absent:
 # a machine without crates.io cannot build Bevy, so build it where you can and carry it).
 set -euo pipefail
+caller="$PWD"
 cd "$(dirname "$0")/.."
 
 allow_cpu=0
@@ -26,7 +27,11 @@ while [ $# -gt 0 ]; do
   case "$1" in
     --allow-cpu) allow_cpu=1 ;;
     --quick) quick=1 ;;
-    --out) out="$2"; shift ;;
+    --out)
+      [ $# -ge 2 ] || { echo "gpu_bench: --out needs a file name" >&2; exit 2; }
+      out="$2"
+      shift
+      ;;
     -h|--help) sed -n '2,20p' "$0"; exit 0 ;;
     *) echo "gpu_bench: unknown option $1 (try --help)" >&2; exit 2 ;;
   esac
@@ -35,7 +40,10 @@ done
 
 export XDG_RUNTIME_DIR="${XDG_RUNTIME_DIR:-/tmp/xdg-runtime-$(id -u)}"
 mkdir -p "$XDG_RUNTIME_DIR" && chmod 700 "$XDG_RUNTIME_DIR"
+# Paths given by the caller are the caller's.
+case "$out" in /*) ;; out/gpu_bench.md) ;; *) out="$caller/$out" ;; esac
 cssm="${CSSM_BIN:-target/release/cssm}"
+case "${CSSM_BIN:-}" in ""|/*) ;; *) cssm="$caller/$CSSM_BIN" ;; esac
 if [ ! -x "$cssm" ]; then
   echo "gpu_bench: building $cssm (cargo build --release)" >&2
   cargo build --release --quiet
@@ -67,6 +75,8 @@ if [ "$quick" = 1 ]; then
 fi
 
 started=$(date +%s)
+final="$out"
+out="$work/results.md"
 {
   echo "# scripts/gpu_bench.sh results"
   echo
@@ -85,7 +95,7 @@ section() {
   local log="$work/section.txt"
   if ! "$@" >"$log" 2>"$work/section.err"; then
     cat "$work/section.err" >&2
-    echo "gpu_bench: '$title' failed" >&2
+    echo "gpu_bench: '$title' failed; no results file written" >&2
     exit 1
   fi
   {
@@ -154,4 +164,5 @@ else
   echo >>"$out"
 fi
 echo "Total: $(( $(date +%s) - started )) s." >>"$out"
-echo "gpu_bench: wrote $out ($(( $(date +%s) - started )) s)" >&2
+mv "$out" "$final"
+echo "gpu_bench: wrote $final ($(( $(date +%s) - started )) s)" >&2

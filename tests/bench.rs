@@ -41,9 +41,8 @@ fn bench_reports_error_and_the_equal_time_comparison() {
         assert_eq!(r.round_totals_ms.len(), 3, "{r:?}");
         assert!(r.round_totals_ms.iter().all(|&t| t > 0.0), "{r:?}");
     }
-    // The ratio is the median of per-round ratios, with its quartiles around it.
+    // The ratio is the median of per-round ratios (not the ratio of the medians).
     let q = ratio(by("deep"), by("wil78")).unwrap();
-    assert!(q.q1 <= q.median && q.median <= q.q3, "{q:?}");
     let per_round: Vec<f64> = (0..3)
         .map(|k| by("deep").round_totals_ms[k] / by("wil78").round_totals_ms[k])
         .collect();

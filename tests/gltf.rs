@@ -267,6 +267,45 @@ fn bad_gltf_is_refused_with_the_file_and_the_json_pointer() {
             "bad.gltf: /meshes/0/primitives/0: index 999 is out of range",
         ),
         (
+            "indices stored as floats",
+            broken(
+                "float_indices",
+                |j| j["accessors"][3]["componentType"] = 5126.into(),
+                none,
+            ),
+            "bad.gltf: /accessors/3: F32 Scalar cannot be read as indices",
+        ),
+        (
+            "texture coordinates as unsigned ints",
+            broken(
+                "uint_uvs",
+                |j| j["accessors"][2]["componentType"] = 5125.into(),
+                none,
+            ),
+            "bad.gltf: /accessors/2: U32 Vec2 cannot be read as texture coordinates",
+        ),
+        (
+            "a percent-encoded URI with a multi-byte character after the %",
+            broken(
+                "percent_uri",
+                |j| j["buffers"][0]["uri"] = "%1\u{fc}.bin".into(),
+                none,
+            ),
+            "bad.gltf: /buffers/0: cannot read",
+        ),
+        (
+            "a spot light's cone past a right angle",
+            broken(
+                "spot_cone",
+                |j| {
+                    j["extensions"]["KHR_lights_punctual"]["lights"][0] = serde_json::json!({
+                        "type": "spot", "spot": { "outerConeAngle": 2.0 } })
+                },
+                none,
+            ),
+            "outerConeAngle",
+        ),
+        (
             "a base colour out of range",
             broken(
                 "base_color",
@@ -464,4 +503,30 @@ fn every_row_of_the_gltf_mapping_table() {
         1.0,
     );
     assert!((t * t - Vec3::new(0.9, 0.3, 0.2)).abs().max_element() < 1e-6);
+}
+
+#[test]
+fn a_mirroring_node_keeps_faceted_normals_facing_out() {
+    // The floor without its normals, mirrored in x: the loader facets it from its winding, which
+    // the mirror reverses (glTF 2.0, 3.7.4), so it must put the winding back.
+    let path = broken(
+        "mirrored",
+        |j| {
+            j["meshes"][0]["primitives"][0]["attributes"]
+                .as_object_mut()
+                .unwrap()
+                .remove("NORMAL");
+            j["nodes"][0]["scale"] = serde_json::json!([-12.0, 1.0, 32.0]);
+        },
+        |_| {},
+    );
+    let scene = cssm::scene::config::load(&path).unwrap_or_else(|e| panic!("{e:#}"));
+    let floor = scene.meshes.iter().find(|m| m.name == "Floor").unwrap();
+    for v in &floor.vertices {
+        assert!(
+            (Vec3::from(v.normal) - Vec3::Y).length() < 1e-5,
+            "{:?}",
+            v.normal
+        );
+    }
 }

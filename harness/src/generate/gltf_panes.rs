@@ -34,7 +34,8 @@ pub const FENCE_REPEAT: f32 = 2.0;
 
 pub fn write(dir: &Path) -> Result<()> {
     let mut bin = Bin::default();
-    let plane = bin.mesh(&plane_vertices(), &[0, 1, 2, 0, 2, 3]);
+    // Counter-clockwise seen from +Y, the side its normals face (glTF's front faces).
+    let plane = bin.mesh(&plane_vertices(), &[0, 2, 1, 0, 3, 2]);
     let (cube_vertices, cube_indices) = cube();
     let cube = bin.mesh(&cube_vertices, &cube_indices);
 
@@ -157,7 +158,8 @@ fn plane_vertices() -> Vec<[f32; 8]> {
         .collect()
 }
 
-/// A closed cube of half size 1, six faces of their own normals.
+/// A closed cube of half size 1, six faces of their own normals, wound counter-clockwise seen
+/// from outside.
 fn cube() -> (Vec<[f32; 8]>, Vec<u16>) {
     let mut vertices = Vec::new();
     let mut indices = Vec::new();
@@ -183,7 +185,13 @@ fn cube() -> (Vec<[f32; 8]>, Vec<u16>) {
                     (t + 1.0) / 2.0,
                 ]);
             }
-            indices.extend([base, base + 1, base + 2, base, base + 2, base + 3]);
+            // Counter-clockwise seen from outside: the corners run +a then +b, whose cross
+            // product is +axis, so the faces on the negative side take them the other way.
+            if sign > 0.0 {
+                indices.extend([base, base + 1, base + 2, base, base + 2, base + 3]);
+            } else {
+                indices.extend([base, base + 2, base + 1, base, base + 3, base + 2]);
+            }
         }
     }
     (vertices, indices)

@@ -77,8 +77,11 @@ fn median(mut v: Vec<f64>) -> f64 {
 /// a cooling one, caches warmed by the method before) fall on every method alike instead of on
 /// whichever ran last. The first method is measured twice, as an A/A arm (`<algo> (A/A)`), whose
 /// ratio to it reads 1 within its spread when nothing but noise separates two arms. Each ratio
-/// is taken per round (same round, adjacent frames) and reported as the median over rounds with
-/// its interquartile range (`ratio`). References and RMSEs run after every timed frame.
+/// is taken per round (both frames from the same round) and reported as the median over rounds
+/// with its interquartile range (`ratio`). References and RMSEs run after every timed frame.
+/// The rotation keeps the cyclic order, so each arm always follows the same arm, and the A/A arm
+/// runs just before its twin: it sees less drift than two arms farther apart, so its spread is a
+/// lower bound on the noise (a shuffled or Latin-square order per round would spread both).
 pub fn bench_scene(
     ctx: &GpuContext,
     scene: &Scene,

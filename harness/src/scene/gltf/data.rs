@@ -84,12 +84,13 @@ pub fn read_uri(dir: &Path, uri: &str, here: &str) -> Result<(Vec<u8>, Option<Pa
 /// glTF URIs are percent-encoded (`my%20texture.png`).
 fn percent_decode(uri: &str) -> String {
     let bytes = uri.as_bytes();
+    let hex = |b: u8| (b as char).to_digit(16);
     let mut out = Vec::with_capacity(bytes.len());
     let mut i = 0;
     while i < bytes.len() {
         if bytes[i] == b'%' && i + 2 < bytes.len() {
-            if let Ok(v) = u8::from_str_radix(&uri[i + 1..i + 3], 16) {
-                out.push(v);
+            if let (Some(h), Some(l)) = (hex(bytes[i + 1]), hex(bytes[i + 2])) {
+                out.push((h * 16 + l) as u8);
                 i += 3;
                 continue;
             }
@@ -128,36 +129,90 @@ fn base64(text: &str) -> Result<Vec<u8>> {
     Ok(out)
 }
 
-/// Checks that every byte an accessor reads lies inside its buffer view and the view inside its
-/// buffer (the readers would stop short or panic otherwise), and that its floats are finite.
-pub fn check_accessor(file: &Path, a: &gltf::Accessor, buffers: &[Vec<u8>]) -> Result<()> {
+/// What the loader reads an accessor as; each reader accepts only some layouts (the `gltf`
+/// crate's readers panic on the others), so they are checked first.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Semantic {
+    /// POSITION, NORMAL: float VEC3.
+    Vec3,
+    /// TEXCOORD_n: float, or normalized unsigned byte or short, VEC2.
+    TexCoord,
+    /// Indices: unsigned byte, short or int SCALAR.
+    Indices,
+}
+
+/// Checks that an accessor has the layout its `semantic` needs, at least one element, a stride
+/// no smaller than its element, and that every byte it reads lies inside its buffer view and the
+/// view inside its buffer (the readers would stop short or panic otherwise).
+pub fn check_accessor(
+    file: &Path,
+    a: &gltf::Accessor,
+    semantic: Semantic,
+    buffers: &[Vec<u8>],
+) -> Result<()> {
+    use gltf::accessor::{DataType as D, Dimensions as N};
     let here = at(file, &format!("/accessors/{}", a.index()));
-    let element = a.size();
-    if let Some(view) = a.view() {
-        let buffer = &buffers[view.buffer().index()];
-        let view_end = view.offset() + view.length();
-        if view_end > buffer.len() {
-            bail!(
-                "{}: bytes {}..{view_end} lie past the end of buffer {} ({} bytes)",
-                at(file, &format!("/bufferViews/{}", view.index())),
-                view.offset(),
-                view.buffer().index(),
-                buffer.len()
-            );
+    let (t, n) = (a.data_type(), a.dimensions());
+    let ok = match semantic {
+        Semantic::Vec3 => t == D::F32 && n == N::Vec3,
+        Semantic::TexCoord => {
+            n == N::Vec2 && (t == D::F32 || (matches!(t, D::U8 | D::U16) && a.normalized()))
         }
-        let stride = view.stride().unwrap_or(element);
-        if a.count() > 0 {
-            let last = a.offset() + stride * (a.count() - 1) + element;
-            if last > view.length() {
-                bail!(
-                    "{here}: {} elements of {element} bytes (stride {stride}) from offset {} need {last} bytes, but bufferView {} has {}",
-                    a.count(),
-                    a.offset(),
-                    view.index(),
-                    view.length()
-                );
+        Semantic::Indices => matches!(t, D::U8 | D::U16 | D::U32) && n == N::Scalar,
+    };
+    if !ok {
+        bail!(
+            "{here}: {t:?} {n:?}{} cannot be read as {}",
+            if a.normalized() { " (normalized)" } else { "" },
+            match semantic {
+                Semantic::Vec3 => "a position or normal (float VEC3)",
+                Semantic::TexCoord =>
+                    "texture coordinates (float, or normalized unsigned byte or short, VEC2)",
+                Semantic::Indices => "indices (unsigned byte, short or int SCALAR)",
             }
-        }
+        );
+    }
+    if a.count() == 0 {
+        bail!("{here}: count is 0");
+    }
+    if a.sparse().is_some() {
+        bail!("{here}: sparse accessors are not read by the harness");
+    }
+    let Some(view) = a.view() else {
+        bail!("{here}: no bufferView (the harness reads no all-zero accessors)");
+    };
+    let element = a.size();
+    let buffer = &buffers[view.buffer().index()];
+    let view_end = view.offset().checked_add(view.length());
+    if view_end.is_none_or(|end| end > buffer.len()) {
+        bail!(
+            "{}: bytes from {} ({} of them) lie past the end of buffer {} ({} bytes)",
+            at(file, &format!("/bufferViews/{}", view.index())),
+            view.offset(),
+            view.length(),
+            view.buffer().index(),
+            buffer.len()
+        );
+    }
+    let stride = view.stride().unwrap_or(element);
+    if stride < element {
+        bail!(
+            "{}: byteStride {stride} is less than the {element}-byte element of {here}",
+            at(file, &format!("/bufferViews/{}", view.index()))
+        );
+    }
+    let last = stride
+        .checked_mul(a.count() - 1)
+        .and_then(|x| x.checked_add(a.offset()))
+        .and_then(|x| x.checked_add(element));
+    if last.is_none_or(|last| last > view.length()) {
+        bail!(
+            "{here}: {} elements of {element} bytes (stride {stride}) from offset {} do not fit bufferView {} ({} bytes)",
+            a.count(),
+            a.offset(),
+            view.index(),
+            view.length()
+        );
     }
     Ok(())
 }

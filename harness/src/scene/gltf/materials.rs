@@ -176,10 +176,12 @@ pub fn resolve_all(
             let ok = v.thickness.is_finite()
                 && v.thickness >= 0.0
                 && v.attenuation_color.is_finite()
+                && v.attenuation_color.min_element() >= 0.0
+                && v.attenuation_color.max_element() <= 1.0
                 && !v.attenuation_distance.is_nan()
                 && v.attenuation_distance > 0.0;
             if !ok {
-                bail!("{here}/extensions/KHR_materials_volume: thicknessFactor {}, attenuationColor {}, attenuationDistance {}: expected a finite thickness >= 0, a finite colour and a distance > 0", v.thickness, v.attenuation_color, v.attenuation_distance);
+                bail!("{here}/extensions/KHR_materials_volume: thicknessFactor {}, attenuationColor {}, attenuationDistance {}: expected a finite thickness >= 0, a colour in [0, 1] and a distance > 0", v.thickness, v.attenuation_color, v.attenuation_distance);
             }
         }
         let inputs = Inputs {
@@ -201,6 +203,7 @@ pub fn resolve_all(
         let alpha_varies = decoded.as_ref().is_some_and(|d| d.has_varying_alpha());
         let (alpha, alpha_map) = match (alpha_mode, &base_info) {
             (AlphaMode::Opaque, _) => (1.0, None),
+            (AlphaMode::Mask(c), _) if c <= 0.0 => (1.0, None),
             (AlphaMode::Mask(c), Some(info)) if alpha_varies => {
                 // The factor scales every texel's alpha before the test: fold it into the cutoff.
                 let cutoff = if factor.w > 0.0 {
@@ -232,7 +235,7 @@ pub fn resolve_all(
                 .is_some_and(|t| t.transmission_texture().is_some()));
         let mean_rgb = decoded
             .as_ref()
-            .map(|d| mean_linear_rgb(d))
+            .map(|d| mean_linear_rgb(d, |a| mapping::coverage(alpha_mode, factor.w * a)))
             .unwrap_or(Vec3::ONE);
         let mean_tr = match transmission.as_ref().and_then(|t| t.transmission_texture()) {
             Some(info) => {
@@ -314,7 +317,8 @@ fn transform(
         return ([sx, sy, ox, oy], None, set);
     }
     // KHR_texture_transform: uv' = T(offset) R(rotation) S(scale) uv, with R's columns
-    // (cos, -sin) and (sin, cos) (the extension's reference GLSL).
+    // (cos, -sin) and (sin, cos): the extension's worked example (offset [0, 1], rotation pi/2,
+    // scale 0.5 maps the image to its lower-left quadrant) and three.js's reading.
     let (s, c) = r.sin_cos();
     let m = Affine2::from_mat2_translation(
         Mat2::from_cols(Vec2::new(c, -s), Vec2::new(s, c)) * Mat2::from_diagonal(Vec2::new(sx, sy)),
@@ -328,13 +332,13 @@ fn mean_alpha(d: &Decoded) -> f32 {
     a.iter().map(|&x| x as f32).sum::<f32>() / (255.0 * a.len().max(1) as f32)
 }
 
-/// The mean linear colour of level 0, weighted by alpha (the light a ray through the covered
-/// part sees on average).
-fn mean_linear_rgb(d: &Decoded) -> Vec3 {
+/// The mean linear colour of level 0 weighted by each texel's coverage (`coverage` of its
+/// alpha, by the material's mode): the light a ray through the covered part sees on average.
+fn mean_linear_rgb(d: &Decoded, coverage: impl Fn(f32) -> f32) -> Vec3 {
     let rgba = d.image.to_rgba8();
     let (mut sum, mut weight) = (Vec3::ZERO, 0.0f32);
     for p in rgba.pixels() {
-        let w = p[3] as f32 / 255.0;
+        let w = coverage(p[3] as f32 / 255.0);
         sum += w * Vec3::new(
             texture::srgb_to_linear(p[0]),
             texture::srgb_to_linear(p[1]),

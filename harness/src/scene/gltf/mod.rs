@@ -166,7 +166,7 @@ impl Walk<'_> {
             self.camera(&here, &camera, world);
         }
         if let Some(light) = node.light() {
-            self.light(&here, &light, world);
+            self.light(&here, &light, world)?;
         }
         for child in node.children() {
             self.node(&child, world, depth + 1)?;
@@ -200,11 +200,18 @@ impl Walk<'_> {
             };
             let uv_set = self.materials.uv_set.get(material).copied().unwrap_or(0);
             let uv_bake = self.materials.uv_bake.get(material).copied().flatten();
-            for (_, accessor) in primitive.attributes() {
-                data::check_accessor(self.file, &accessor, self.buffers)?;
+            // Only what is read is checked: a file may carry attributes the harness ignores.
+            use gltf::mesh::Semantic as S;
+            for (semantic, accessor) in primitive.attributes() {
+                let kind = match semantic {
+                    S::Positions | S::Normals => data::Semantic::Vec3,
+                    S::TexCoords(set) if set == uv_set => data::Semantic::TexCoord,
+                    _ => continue,
+                };
+                data::check_accessor(self.file, &accessor, kind, self.buffers)?;
             }
             if let Some(indices) = primitive.indices() {
-                data::check_accessor(self.file, &indices, self.buffers)?;
+                data::check_accessor(self.file, &indices, data::Semantic::Indices, self.buffers)?;
             }
             let reader = primitive.reader(|b| Some(&self.buffers[b.index()][..]));
             let positions: Vec<[f32; 3]> = reader
@@ -267,6 +274,14 @@ impl Walk<'_> {
                     }
                 })
                 .collect();
+            // A mirroring transform reverses the winding (glTF 2.0, 3.7.4): put it back, so
+            // that faceted normals point out.
+            let mut indices = indices;
+            if world.determinant() < 0.0 {
+                for tri in indices.chunks_exact_mut(3) {
+                    tri.swap(1, 2);
+                }
+            }
             let (mut indices, dropped) = mesh_build::drop_degenerate(&vertices, &indices);
             self.dropped += dropped;
             if indices.is_empty() {
@@ -304,8 +319,15 @@ impl Walk<'_> {
             .normalize_or(Vec3::NEG_Z);
         let up = world.transform_vector3(Vec3::Y).normalize_or(Vec3::Y);
         let (fov_y_deg, aspect) = match camera.projection() {
-            gltf::camera::Projection::Perspective(p) => {
+            gltf::camera::Projection::Perspective(p) if p.yfov().is_finite() && p.yfov() > 0.0 => {
                 (p.yfov().to_degrees().clamp(1.0, 170.0), p.aspect_ratio())
+            }
+            gltf::camera::Projection::Perspective(p) => {
+                self.warnings.push(format!(
+                    "{here}: yfov {} is not a positive angle; the camera takes 45 degrees",
+                    p.yfov()
+                ));
+                (45.0, p.aspect_ratio())
             }
             gltf::camera::Projection::Orthographic(_) => {
                 self.warnings.push(format!(
@@ -328,13 +350,33 @@ impl Walk<'_> {
     /// The first directional or spot light in node order (lights point down their local -Z).
     /// The harness's light is relative (visibility times L), so L is the light's colour and its
     /// intensity (lux or candela) is not used.
-    fn light(&mut self, here: &str, light: &gltf::khr_lights_punctual::Light, world: Mat4) {
+    fn light(
+        &mut self,
+        here: &str,
+        light: &gltf::khr_lights_punctual::Light,
+        world: Mat4,
+    ) -> Result<()> {
         use gltf::khr_lights_punctual::Kind;
+        let color = Vec3::from(light.color());
+        if !color.is_finite() || color.min_element() < 0.0 {
+            bail!(
+                "{here}: KHR_lights_punctual light {}: color {color} must be finite and >= 0",
+                light.index()
+            );
+        }
         let direction = world
             .transform_vector3(Vec3::NEG_Z)
             .normalize_or(Vec3::NEG_Y);
         let kind = match light.kind() {
             Kind::Directional => LightKind::Directional { direction },
+            Kind::Spot {
+                outer_cone_angle, ..
+            } if !(outer_cone_angle > 0.0 && outer_cone_angle <= std::f32::consts::FRAC_PI_2) => {
+                bail!(
+                    "{here}: KHR_lights_punctual light {}: outerConeAngle {outer_cone_angle} is outside (0, pi/2]",
+                    light.index()
+                );
+            }
             Kind::Spot {
                 outer_cone_angle, ..
             } => LightKind::Spot {
@@ -346,19 +388,17 @@ impl Walk<'_> {
                 self.warnings.push(format!(
                     "{here}: a point light; the harness casts from one directional or spot light, so it is ignored"
                 ));
-                return;
+                return Ok(());
             }
         };
         if self.light.is_some() {
             self.warnings.push(format!(
                 "{here}: a second shadow-casting light; the harness casts from the first only"
             ));
-            return;
+            return Ok(());
         }
-        self.light = Some(Light {
-            kind,
-            color: Vec3::from(light.color()),
-        });
+        self.light = Some(Light { kind, color });
+        Ok(())
     }
 }
 
