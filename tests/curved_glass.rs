@@ -81,6 +81,22 @@ fn facet_points(min_cos: f32) -> Vec<(ProbePoint, Vec3)> {
         .collect()
 }
 
+/// `algo` at the cases' points (with their normals) over `seeds` seeds, at the scene's map size.
+fn probe_facets(
+    ctx: &cssm::gpu::GpuContext,
+    scene: &cssm::scene::Scene,
+    algo: &str,
+    cases: &[(ProbePoint, Vec3)],
+    seeds: u32,
+) -> cssm::receivers::probe::ProbeResult {
+    let points: Vec<ProbePoint> = cases.iter().map(|c| c.0).collect();
+    let options = cssm::methods::MethodOptions {
+        shadow_map_size: scene.shadow_map_size,
+        ..Default::default()
+    };
+    probe_points(ctx, scene, algo, &options, &points, seeds)
+}
+
 #[test]
 fn the_reference_and_the_deep_map_give_the_closed_form_on_both_halves() {
     let scene = cylinder_scene("deep");
@@ -96,12 +112,7 @@ fn the_reference_and_the_deep_map_give_the_closed_form_on_both_halves() {
         );
     }
     let ctx = context();
-    let points: Vec<ProbePoint> = cases.iter().map(|c| c.0).collect();
-    let options = cssm::methods::MethodOptions {
-        shadow_map_size: scene.shadow_map_size,
-        ..Default::default()
-    };
-    let r = probe_points(&ctx, &scene, "deep", &options, &points, 1);
+    let r = probe_facets(&ctx, &scene, "deep", &cases, 1);
     for (i, (p, expected)) in cases.iter().enumerate() {
         let v = r.mean[i];
         assert!(
@@ -119,12 +130,7 @@ fn cssm2_gives_the_closed_form_on_both_halves_within_its_noise() {
     let ctx = context();
     // CSSM2's 13 taps reach 7 texels (1.4 cm here): farther from the terminator than the deep map.
     let cases = facet_points(0.4);
-    let points: Vec<ProbePoint> = cases.iter().map(|c| c.0).collect();
-    let options = cssm::methods::MethodOptions {
-        shadow_map_size: scene.shadow_map_size,
-        ..Default::default()
-    };
-    let r = probe_points(&ctx, &scene, "cssm2", &options, &points, 16);
+    let r = probe_facets(&ctx, &scene, "cssm2", &cases, 16);
     for (i, (_, expected)) in cases.iter().enumerate() {
         assert_expected_binomial(&r, i, *expected, 13.0, "a facet of the glass cylinder");
     }

@@ -51,10 +51,6 @@ fn card(name: &str, body: &str, scene_extra: &str) -> (PathBuf, Scene) {
     (d, scene)
 }
 
-fn material<'a>(scene: &'a Scene, name: &str) -> &'a cssm::scene::Material {
-    scene.materials.iter().find(|m| m.name == name).unwrap()
-}
-
 /// Floor points under the card at these x (z = 0), probed with CSSM2.
 fn probe_at(scene: &Scene, xs: &[f32]) -> cssm::receivers::probe::ProbeResult {
     let ctx = context();

@@ -142,11 +142,7 @@ fn scrub_pine_needles_cast_partial_neutral_shadows_and_the_jpeg_bark_loads() {
         .unwrap();
     let texture = bark.albedo_map.as_ref().expect("Piney.jpg decodes");
     assert!(texture.width > 16 && texture.height > 16);
-    let needles = scene
-        .materials
-        .iter()
-        .find(|m| m.name == "SoftPine2")
-        .unwrap();
+    let needles = material(&scene, "SoftPine2");
     assert!(
         needles.alpha_map.is_some(),
         "needle coverage from map_Kd's alpha"
@@ -244,11 +240,7 @@ fn flight_helmet_gltf_loads_as_distributed_and_the_exact_map_beats_black_lenses(
         };
         assert_eq!(m.caster_class(), expected, "{}", m.name);
     }
-    let lenses = scene
-        .materials
-        .iter()
-        .find(|m| m.name == "LensesMat")
-        .unwrap();
+    let lenses = material(&scene, "LensesMat");
     assert!(
         lenses.alpha_map.is_some(),
         "coverage from the base colour's alpha"

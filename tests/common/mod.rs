@@ -48,14 +48,18 @@ pub fn load(rel: &str) -> Scene {
     scene::config::load(&repo().join(rel)).unwrap_or_else(|e| panic!("{rel}: {e:#}"))
 }
 
-/// The caster class the plan gives material `name` of `scene`.
-pub fn material_class(scene: &Scene, name: &str) -> cssm::scene::caster_class::CasterClass {
+/// Material `name` of `scene`.
+pub fn material<'a>(scene: &'a Scene, name: &str) -> &'a cssm::scene::Material {
     scene
         .materials
         .iter()
         .find(|m| m.name == name)
         .unwrap_or_else(|| panic!("no material {name}"))
-        .caster_class()
+}
+
+/// The caster class the plan gives material `name` of `scene`.
+pub fn material_class(scene: &Scene, name: &str) -> cssm::scene::caster_class::CasterClass {
+    material(scene, name).caster_class()
 }
 
 /// Probes `points` (no normals: receivers facing the light) in `scene` with `algo` over `seeds`.

@@ -35,8 +35,7 @@ pub struct Inputs {
 }
 
 /// Which row of the table a material takes.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
-#[serde(rename_all = "kebab-case")]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Rule {
     Opaque,
     Mask,

@@ -24,8 +24,6 @@ pub struct Resolved {
     /// Per material: a `KHR_texture_transform` with a rotation, baked into the vertices' UVs
     /// (the kit's transform is a scale and an offset).
     pub uv_bake: Vec<Option<Affine2>>,
-    /// Per material: the mapping's row and inputs, for `cssm materials`.
-    pub rules: Vec<(Rule, Inputs)>,
     pub images_decoded: usize,
     pub textures_built: usize,
 }
@@ -133,7 +131,6 @@ pub fn resolve_all(
         materials: Vec::new(),
         uv_set: Vec::new(),
         uv_bake: Vec::new(),
-        rules: Vec::new(),
         images_decoded: 0,
         textures_built: 0,
     };
@@ -288,7 +285,6 @@ pub fn resolve_all(
         });
         out.uv_set.push(uv_set);
         out.uv_bake.push(bake);
-        out.rules.push((rule, inputs));
     }
     out.images_decoded = images.decoded.len();
     out.textures_built = images.built.len();

@@ -18,7 +18,8 @@ use super::obj::MAX_TRIANGLES;
 use super::{mesh_build, Camera, Light, LightKind, Mesh, Model, Scene, Vertex};
 use data::at;
 
-/// The extensions whose meaning the harness reads; a file that requires any other is refused.
+/// The extensions the harness understands (it reads all but `KHR_materials_ior`, which changes no
+/// shadow); a file that requires any other is refused.
 pub const SUPPORTED_EXTENSIONS: [&str; 5] = [
     "KHR_materials_transmission",
     "KHR_materials_volume",
