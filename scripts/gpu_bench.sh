@@ -149,18 +149,20 @@ else
   echo >>"$out"
 fi
 chromium="$(command -v chromium || command -v chromium-browser || true)"
-# The three.js example installs the kit from its `npm pack` tarball (as tests/web.rs does).
+# The three.js example installs the kit from its `npm pack` tarball and bundles it with esbuild
+# (as tests/web.rs does); its test needs the harness for the reference.
 three_ready() {
-  [ -f examples/three/node_modules/cssm-kit/package.json ] && return 0
   mkdir -p out/npm &&
     npm pack ./packages/npm --pack-destination out/npm --silent >/dev/null 2>&1 &&
-    npm install --prefix examples/three --no-package-lock --prefer-offline --no-audit --no-fund --silent >/dev/null 2>&1
+    rm -rf examples/three/node_modules/cssm-kit &&
+    npm install --prefix examples/three --no-package-lock --prefer-offline --no-audit --no-fund --silent >/dev/null 2>&1 &&
+    npm run build --prefix examples/three --silent >/dev/null 2>&1
 }
 if command -v node >/dev/null && [ -f node_modules/playwright-core/package.json ] && [ -n "$chromium" ] && three_ready; then
   # tests/web/three.mjs runs Chromium on SwiftShader: these times are a CPU's, whatever the machine.
-  engine three.js "frame|adapter|renderer" node tests/web/three.mjs --chromium "$chromium"
+  engine three.js "time|backend" node tests/web/three.mjs --chromium "$chromium" --cssm "$cssm"
 else
-  echo "three.js: skipped: needs node, \`npm ci\` (playwright-core), chromium and the example's packages (npm install --prefix examples/three, which needs the registry or npm's cache)." >>"$out"
+  echo "three.js: skipped: needs node, \`npm ci\` (playwright-core, esbuild), chromium and the example's packages (npm install --prefix examples/three, which needs the registry or npm's cache)." >>"$out"
   echo >>"$out"
 fi
 echo "Total: $(( $(date +%s) - started )) s." >>"$out"

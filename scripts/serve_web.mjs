@@ -5,8 +5,8 @@
 // for tests) picks a free port; the line "serving http://127.0.0.1:N/" says which.
 // For the page's ?linker=wesl it also serves the WESL package written by
 // `cargo run --release -- wesl --out DIR --user examples/web/*.wgsl harness/wgsl/probe_points.wgsl`
-// at /wesl/ (DIR: out/wesl by default), the wesl-js linker at /node_modules/wesl/dist/, and for
-// examples/three/ its three.js build and the kit package (the only parts of node_modules served).
+// at /wesl/ (DIR: out/wesl by default) and the wesl-js linker at /node_modules/wesl/dist/ (the only
+// part of node_modules served).
 import { createServer } from 'node:http';
 import { readFile, realpath, stat } from 'node:fs/promises';
 import { extname, join, resolve, sep } from 'node:path';
@@ -23,16 +23,16 @@ const types = {
   '.obj': 'text/plain; charset=utf-8',
   '.mtl': 'text/plain; charset=utf-8',
   '.png': 'image/png',
+  '.gltf': 'model/gltf+json',
+  '.glb': 'model/gltf-binary',
+  '.bin': 'application/octet-stream',
+  '.toml': 'text/plain; charset=utf-8',
 };
 
 const linker = join(root, 'node_modules', 'wesl', 'dist');
-/** The only parts of a node_modules folder served: the wesl-js linker, and the three.js
- * example's two packages (examples/three/README.md). */
-const modules = [
-  linker,
-  join(root, 'examples', 'three', 'node_modules', 'three', 'build'),
-  join(root, 'examples', 'three', 'node_modules', 'cssm-kit'),
-];
+/** The only part of a node_modules folder served: the wesl-js linker (the three.js example is
+ * one bundle, examples/three/dist/main.js: examples/three/README.md). */
+const modules = [linker];
 
 /** Longest request path served (a longer one is refused before it reaches the file system). */
 const MAX_PATH = 1024;

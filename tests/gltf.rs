@@ -77,7 +77,7 @@ fn expectations() -> Vec<(&'static str, Vec3, Vec3)> {
             fence(5.5, -1.5),
         ),
         (
-            "under another fence hole",
+            "under a third solid cell",
             Vec3::new(4.5, 0.0, 0.5),
             fence(4.5, 0.5),
         ),

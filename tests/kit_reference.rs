@@ -68,3 +68,21 @@ fn the_web_examples_struct_layouts_are_nagas() {
     assert_eq!(parsed["ShadowPassUniforms"]["members"]["seed"], 80);
     check(reference_doc::WEB_LAYOUTS_PATH, &text);
 }
+
+#[test]
+fn the_three_nodes_shaders_are_generated_from_the_wgsl() {
+    let text = cssm::kit::three::module_js().expect("the three.js node's shaders generate");
+    // Both forms of both functions, the GLSL from naga (its texel fetch), not a copy of the WGSL.
+    for name in ["cssm_three_visibility", "cssm_three_translucent"] {
+        assert!(text.contains(&format!("  {name}: {{")), "{name} is missing");
+    }
+    assert!(
+        text.contains("texelFetch("),
+        "the GLSL lookup has no texelFetch"
+    );
+    assert!(
+        !text.contains("void main("),
+        "the GLSL carries its entry point"
+    );
+    check(cssm::kit::three::MODULE_PATH, &text);
+}

@@ -145,9 +145,15 @@ fn every_module_validates_with_naga_and_emits_all_backends() {
         match validate::naga_check_composed(&composed) {
             Ok(report) => {
                 let last = name.rsplit('+').next().unwrap();
-                let is_pass = kit::header(last)
-                    .map(|h| h.kind == kit::ModuleKind::Pass)
-                    .unwrap_or(true);
+                // A kit file by its header; an external one (an example's, cssm-kit/three's node
+                // functions) by the same header parser over its own text.
+                let header = kit::header(last).ok().or_else(|| {
+                    validate::EXTERNAL_SHADERS
+                        .iter()
+                        .find(|e| e.name == last)
+                        .and_then(|e| kit::parse_header(last, e.text).ok())
+                });
+                let is_pass = header.is_none_or(|h| h.kind == kit::ModuleKind::Pass);
                 if is_pass {
                     assert!(
                         !report.entry_points.is_empty(),

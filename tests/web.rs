@@ -77,22 +77,24 @@ fn the_page_server_serves_nothing_outside_what_it_should() {
     );
 }
 
-/// The kit inside three.js r187 (examples/three): the kit's npm package packed with `npm pack`
-/// and installed from its tarball with three 0.187.0 into the example, then the example's
-/// measurements in headless Chromium (tests/web/three.mjs): each pane's transmission under it,
-/// their product under both, the open floor lit, the box's shadow black, the lit glass faces
-/// unshadowed, on three.js's WebGPU backend. Needs Chromium and `npm ci`, like the web example.
+/// cssm-kit/three in three.js r187 (examples/three, tests/web/three.mjs): the kit's npm package
+/// packed with `npm pack`, installed from its tarball with three 0.187.0 and esbuild into the
+/// example, bundled by esbuild as a user's app, then the example's self test in headless
+/// Chromium on three.js's WebGPU and WebGL2 backends, against the harness's exact reference on
+/// scenes/gltf_panes (this binary's `cssm probe --algo reference`) and its `cssm materials`.
+/// Needs Chromium and `npm ci`, like the web example.
 #[test]
-fn the_three_example_casts_coloured_shadows_in_headless_chromium() {
+fn cssm_kit_three_matches_the_harness_reference_in_headless_chromium() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let chromium = chromium();
     let installed = root
         .join("node_modules/playwright-core/package.json")
         .exists()
-        && root.join("node_modules/three/package.json").exists();
+        && root.join("node_modules/three/package.json").exists()
+        && root.join("node_modules/esbuild/package.json").exists();
     let (Some(chromium), true) = (chromium, installed) else {
         cssm::testing::skip(&format!(
-            "the three.js test needs Chromium ({chromium:?}) and npm ci's playwright-core and three (installed: {installed}); scripts/setup.sh --browser"
+            "the three.js test needs Chromium ({chromium:?}) and npm ci's playwright-core, three and esbuild (installed: {installed}); scripts/setup.sh --browser"
         ));
         return;
     };
@@ -100,6 +102,10 @@ fn the_three_example_casts_coloured_shadows_in_headless_chromium() {
         let output = Command::new(program)
             .args(args)
             .current_dir(root)
+            .env(
+                "XDG_RUNTIME_DIR",
+                std::env::var_os("XDG_RUNTIME_DIR").unwrap_or("/tmp".into()),
+            )
             .output()
             .unwrap_or_else(|e| panic!("{program} runs: {e}"));
         let text = format!(
@@ -119,7 +125,10 @@ fn the_three_example_casts_coloured_shadows_in_headless_chromium() {
         "npm",
         &["pack", "./packages/npm", "--pack-destination", "out/npm"],
     );
-    // three from npm's cache (npm ci fetched it for the repository), the kit from its tarball.
+    // The tarball's version does not change with its contents: npm would keep an older install.
+    let _ = std::fs::remove_dir_all(root.join("examples/three/node_modules/cssm-kit"));
+    // three and esbuild from npm's cache (npm ci fetched them for the repository), the kit from
+    // its tarball.
     run(
         "npm",
         &[
@@ -132,7 +141,17 @@ fn the_three_example_casts_coloured_shadows_in_headless_chromium() {
             "--no-fund",
         ],
     );
-    let out = run("node", &["tests/web/three.mjs", "--chromium", chromium]);
+    run("npm", &["run", "build", "--prefix", "examples/three"]);
+    let out = run(
+        "node",
+        &[
+            "tests/web/three.mjs",
+            "--chromium",
+            chromium,
+            "--cssm",
+            env!("CARGO_BIN_EXE_cssm"),
+        ],
+    );
     eprintln!("{out}");
     assert!(out.contains("three: every check passed"), "{out}");
 }

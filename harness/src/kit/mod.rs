@@ -13,6 +13,7 @@ pub mod reference_doc;
 pub mod reflect;
 pub mod stbn;
 pub mod surface;
+pub mod three;
 pub mod validate;
 pub mod wesl;
 

@@ -113,26 +113,7 @@ pub fn naga_check_composed(composed: &Composed) -> Result<NagaReport> {
             (naga::back::glsl::Version::new_gles(310), "es310"),
             (naga::back::glsl::Version::Desktop(450), "core450"),
         ] {
-            let options = naga::back::glsl::Options {
-                version,
-                ..Default::default()
-            };
-            let pipeline = naga::back::glsl::PipelineOptions {
-                shader_stage: *stage,
-                entry_point: entry.clone(),
-                multiview: None,
-            };
-            let mut glsl = String::new();
-            naga::back::glsl::Writer::new(
-                &mut glsl,
-                &module,
-                &info,
-                &options,
-                &pipeline,
-                naga::proc::BoundsCheckPolicies::default(),
-            )
-            .and_then(|mut w| w.write())
-            .with_context(|| {
+            let glsl = naga_glsl(&module, &info, version, *stage, entry).with_context(|| {
                 format!("{name}: naga GLSL {tag} output failed for entry point {entry}")
             })?;
             outputs.push((format!("{stem}.{entry}.{tag}.glsl"), glsl));
@@ -143,6 +124,36 @@ pub fn naga_check_composed(composed: &Composed) -> Result<NagaReport> {
         entry_points,
         outputs,
     })
+}
+
+/// naga's GLSL of one entry point of a validated module whose overrides are processed.
+pub fn naga_glsl(
+    module: &naga::Module,
+    info: &naga::valid::ModuleInfo,
+    version: naga::back::glsl::Version,
+    stage: naga::ShaderStage,
+    entry: &str,
+) -> Result<String> {
+    let options = naga::back::glsl::Options {
+        version,
+        ..Default::default()
+    };
+    let pipeline = naga::back::glsl::PipelineOptions {
+        shader_stage: stage,
+        entry_point: entry.to_string(),
+        multiview: None,
+    };
+    let mut glsl = String::new();
+    naga::back::glsl::Writer::new(
+        &mut glsl,
+        module,
+        info,
+        &options,
+        &pipeline,
+        naga::proc::BoundsCheckPolicies::default(),
+    )
+    .and_then(|mut w| w.write())?;
+    Ok(glsl)
 }
 
 /// A WGSL file of the repository outside `wgsl/` (an example's), validated like the kit: composed
@@ -173,6 +184,17 @@ pub const EXTERNAL_SHADERS: &[ExternalShader] = &[
     ExternalShader {
         name: "examples/web/accumulate.wgsl",
         text: include_str!("../../../examples/web/accumulate.wgsl"),
+        composes_with: &[],
+    },
+    // cssm-kit/three's node functions (kit/three.rs generates their wgslFn and glslFn forms).
+    ExternalShader {
+        name: "packages/npm/three/cssm_three_visibility.wgsl",
+        text: include_str!("../../../packages/npm/three/cssm_three_visibility.wgsl"),
+        composes_with: &[],
+    },
+    ExternalShader {
+        name: "packages/npm/three/cssm_three_translucent.wgsl",
+        text: include_str!("../../../packages/npm/three/cssm_three_translucent.wgsl"),
         composes_with: &[],
     },
 ];
