@@ -30,6 +30,8 @@ async function viewer() {
 
   /** Two copies of the glTF (one per shadow kind), framed and lit. */
   function show(gltf) {
+    // The previous model's kit node (its map and casters) goes with it.
+    for (const h of halves ?? []) h.scene.traverse((o) => o.shadow?.shadowNode?.dispose?.());
     halves = ['kit', 'three'].map((kind) => {
       const scene = new THREE.Scene();
       scene.add(kind === 'kit' ? gltf.scene : gltf.scene.clone(true));

@@ -245,7 +245,9 @@ export async function runTests(backend) {
   probe.dispose();
   result.cases.push(...(await instancedSheet(renderer, result)));
   result.times.cost = await cost(renderer);
-  result.cases.push(...(await reversedDepth(backend, reference)));
+  const reversed = await reversedDepth(backend, reference);
+  if (reversed.length === 0) result.notes.push('reversedDepthBuffer: this backend has no reversed depth buffer here, not tested');
+  result.cases.push(...reversed);
   spotProbe.dispose();
   csmProbe.dispose();
   renderer.dispose();
@@ -259,6 +261,7 @@ export async function runTests(backend) {
  * with three.js's own (shadowMap.transmitted), 512 x 512.
  */
 async function instancedSheet(renderer, result) {
+  renderer.shadowMap.transmitted = true; // three.js's own, for the timing, as in cost()
   const t = [0.9, 0.5, 0.2];
   const alpha = 0.6;
   const build = (kit) => {
@@ -299,6 +302,7 @@ async function instancedSheet(renderer, result) {
   probe.dispose();
   result.times.instanced = `10,000 instanced panes, 512 x 512, 1024^2 map: ${await compare(renderer, [kit, build(false)], 512, 512)}`;
   kit.light.shadow.shadowNode.dispose();
+  renderer.shadowMap.transmitted = false;
   return cases;
 }
 

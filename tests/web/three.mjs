@@ -149,8 +149,13 @@ try {
       console.log(`${ok ? 'ok  ' : 'FAIL'} material ${h.name}: three.js ${m ? `${m.cls} (${m.rule}) t ${f(m.t)} alpha ${m.alpha.toFixed(3)}` : 'missing'}, harness ${h.class} t ${f(t)} alpha ${h.alpha.toFixed(3)}`);
       failed ||= !ok;
     }
-    const disposed = result.texturesAfterDispose === result.texturesBefore;
-    console.log(`${disposed ? 'ok  ' : 'FAIL'} dispose(): textures ${result.texturesBefore} before the node, ${result.texturesWithNode} with it, ${result.texturesAfterDispose} after dispose()`);
+    for (const note of result.notes ?? []) console.log(`note ${note}`);
+    if (backend === 'webgpu' && !result.cases.some((c) => c.group.includes('reversedDepthBuffer'))) {
+      console.log('FAIL reversedDepthBuffer was not tested on WebGPU');
+      failed = true;
+    }
+    const disposed = result.texturesAfterDispose === result.texturesBefore && result.texturesWithNode === result.texturesBefore + 2;
+    console.log(`${disposed ? 'ok  ' : 'FAIL'} dispose(): textures ${result.texturesBefore} before the node, ${result.texturesWithNode} with it (its map and depth: 2 more), ${result.texturesAfterDispose} after dispose()`);
     failed ||= !disposed;
     for (const [what, ms] of Object.entries(result.times ?? {})) console.log(`time ${what}: ${ms}`);
     const first = (list) => list.slice(0, 10).map((e) => e.slice(0, 400)).join('\n');

@@ -27,8 +27,8 @@ const NODE_FUNCTIONS: &[NodeFunction] = &[
     NodeFunction {
         name: "cssm_three_visibility",
         entry: "@group(0) @binding(0) var cssm_three_map: texture_2d<f32>;
-@fragment fn cssm_three_entry(@location(0) light_clip: vec4f, @location(1) bias: f32) -> @location(0) vec4f {
-    return vec4f(cssm_three_visibility(cssm_three_map, light_clip, bias), 1.0);
+@fragment fn cssm_three_entry(@location(0) light_clip: vec4f, @location(1) dx: vec4f, @location(2) dy: vec4f, @location(3) bias: f32) -> @location(0) vec4f {
+    return vec4f(cssm_three_visibility(cssm_three_map, light_clip, dx, dy, bias), 1.0);
 }",
     },
     NodeFunction {

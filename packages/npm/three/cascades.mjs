@@ -4,8 +4,8 @@
 // with a CssmShadowNode for each cascade in place of its ShadowNode. Its per-cascade bias scale
 // (bias x (i + 1)) is kept too.
 import { CSMShadowNode } from 'three/addons/csm/CSMShadowNode.js';
-import { vec4 } from 'three/tsl';
-import { CssmShadowNode } from './shadow_node.mjs';
+import { Fn, vec4 } from 'three/tsl';
+import { CssmShadowNode, assignShadowPositionDerivatives } from './shadow_node.mjs';
 
 export class CssmCascadedShadowNode extends CSMShadowNode {
   static get type() {
@@ -30,10 +30,23 @@ export class CssmCascadedShadowNode extends CSMShadowNode {
       // Each cascade's map follows its own clone of light.shadow (CSMShadowNode's: camera, bias x
       // (i + 1)); intensity and normalBias are read live from light.shadow itself.
       const cssm = new CssmShadowNode(lw, { shadow: lw.shadow, intensityOf: this.light.shadow, ...options });
+      cssm.derivativesFromParent = true;
       this._cssmNodes ??= [];
       this._cssmNodes[i] = cssm;
       return vec4(cssm, 1);
     });
+  }
+
+  /** CSMShadowNode's setup, with the receiver's screen derivatives taken first: its cascades are
+   * selected inside a branch on the view depth, where derivatives are undefined (and Tint, which
+   * three.js lets check derivative uniformity on Firefox, refuses them). */
+  setup(builder) {
+    const select = super.setup(builder);
+    return Fn(() => {
+      this.setupShadowPosition(builder);
+      assignShadowPositionDerivatives();
+      return select;
+    })();
   }
 
   dispose() {

@@ -14,7 +14,7 @@ import { Discard, Fn, exp2, float, log2, max, reference, sqrt, vec3, vec4, verte
 
 /** The rules, in the order they are tried: the first that matches a material is its row. */
 export const RULES = [
-  { rule: 'hidden', cls: 'none', when: 'visible or colorWrite false, or AdditiveBlending (adds light, blocks none)', t: '-', alpha: '-' },
+  { rule: 'hidden', cls: 'none', when: 'visible false, or transparent with AdditiveBlending (adds light, blocks none)', t: '-', alpha: '-' },
   { rule: 'castShadowNode', cls: 'stochastic', when: 'material.castShadowNode set', t: 'castShadowNode.rgb', alpha: 'castShadowNode.a' },
   { rule: 'volume', cls: 'stochastic', when: 'transmission > 0 and thickness > 0 (KHR_materials_volume)', t: 'sqrt(transmission x transmissionMap.r x base x attenuationColor^(thickness x thicknessMap.g / attenuationDistance)) per face', alpha: 'coverage' },
   { rule: 'transmission', cls: 'stochastic', when: 'transmission > 0 (KHR_materials_transmission, thin)', t: 'transmission x transmissionMap.r x base', alpha: 'coverage' },
@@ -26,7 +26,8 @@ export const RULES = [
 
 /** The rule (a row of RULES) that `material` takes now. */
 export function casterRule(material) {
-  if (material.visible === false || material.colorWrite === false || (material.transparent && material.blending === AdditiveBlending)) return 'hidden';
+  // colorWrite false still casts, as in three.js's own shadow pass (an invisible shadow caster).
+  if (material.visible === false || (material.transparent && material.blending === AdditiveBlending)) return 'hidden';
   if (material.castShadowNode?.isNode) return 'castShadowNode';
   if (material.transmission > 0) return material.thickness > 0 ? 'volume' : 'transmission';
   if (material.transparent) return material.blending === MultiplyBlending ? 'multiply' : 'blend';
@@ -72,6 +73,14 @@ export function casterClass(material) {
 /** three.js's own shadow-pass face rule for materials without a shadowSide (Renderer._shadowSide). */
 const SHADOW_SIDE = { [FrontSide]: BackSide, [BackSide]: FrontSide, [DoubleSide]: DoubleSide };
 
+/** The caster's faces now: the source's shadowSide, else three.js's own shadow-pass rule for
+ * opaque and cut-out casters, both faces for translucent ones (a pane is crossed once from either
+ * side; a closed volume twice, its two faces each the square root). */
+export function casterSide(source, rule) {
+  if (source.shadowSide != null) return source.shadowSide;
+  return rule === 'opaque' || rule === 'cutout' ? SHADOW_SIDE[source.side] : DoubleSide;
+}
+
 /** MIN blending with One factors, colour and alpha (WebGPU requires One for min and max). */
 function minBlending(material) {
   material.blending = CustomBlending;
@@ -93,7 +102,7 @@ export function casterMaterial(source, rule, { lightDepth, translucent, seed, po
   const z = lightDepth();
   // base colour and its alpha, per texel, as three.js's own materials read them.
   const base = Fn(() => {
-    let rgb = ref('color', 'color');
+    let rgb = source.color?.isColor ? ref('color', 'color') : vec3(1);
     let a = ref('opacity', 'float');
     if (source.map?.isTexture) {
       const texel = ref('map', 'texture');
@@ -151,11 +160,18 @@ export function casterMaterial(source, rule, { lightDepth, translucent, seed, po
     m.transparent = true;
     m.depthWrite = false;
     m.forceSinglePass = true;
-    minBlending(m);
   }
+  // Every caster MIN-blends (the map clears to 1 in every channel), so the map does not depend on
+  // the order three.js draws them in: its lists sort by the source material, which need not agree
+  // with the rule (a castShadowNode on an opaque material, a transmissionNode without
+  // transmission). Opaque and cut-out casters also write depth, for the translucent ones' test.
+  minBlending(m);
   m.depthTest = true;
-  const translucentRule = rule !== 'opaque' && rule !== 'cutout';
-  m.side = source.shadowSide ?? (translucentRule ? DoubleSide : SHADOW_SIDE[source.side]);
+  m.side = casterSide(source, rule);
+  // Displacement, as three.js's shadow pass carries it over.
+  m.displacementMap = source.displacementMap ?? null;
+  m.displacementScale = source.displacementScale ?? 1;
+  m.displacementBias = source.displacementBias ?? 0;
   // The caster keeps the source's vertex stage (skinning, morphs and instancing come from the
   // object, as in three.js's own shadow pass).
   const position = source.castShadowPositionNode ?? source.positionNode;

@@ -13,8 +13,8 @@
 // never drawn; a render-object function puts each caster's material (casters.mjs) in place of
 // its own, so nothing in the scene is swapped or traversed.
 import { HalfFloatType, Matrix4, NearestFilter, Node, NodeUpdateType, RGBAFormat, RenderTarget, RendererUtils, ShadowBaseNode, WebGLCoordinateSystem } from 'three/webgpu';
-import { Fn, glsl, glslFn, mix, nodeObject, normalWorld, positionWorld, reference, renderGroup, shadowPositionWorld, textureLoad, uniform, vec3, vec4, wgsl, wgslFn } from 'three/tsl';
-import { casterMaterial, casterRule } from './casters.mjs';
+import { Fn, dFdx, dFdy, glsl, glslFn, mix, nodeObject, normalWorld, positionWorld, property, reference, renderGroup, shadowPositionWorld, textureLoad, uniform, vec3, vec4, wgsl, wgslFn } from 'three/tsl';
+import { casterMaterial, casterRule, casterSide } from './casters.mjs';
 import { NODE_FUNCTIONS } from './shaders.generated.mjs';
 
 const { resetRendererAndSceneState, restoreRendererAndSceneState } = RendererUtils;
@@ -66,6 +66,18 @@ function kitProjection(camera, out) {
 let _state;
 const _projection = new Matrix4();
 
+/**
+ * The screen derivatives of the receiver's shadow position, taken where control flow is uniform
+ * (a node's setup, or a cascade node's before it selects a cascade) and read by every lookup, so
+ * the lookup itself may run inside a branch.
+ */
+export const shadowPositionDx = /*@__PURE__*/ property('vec3', 'cssmShadowPositionDx');
+export const shadowPositionDy = /*@__PURE__*/ property('vec3', 'cssmShadowPositionDy');
+export function assignShadowPositionDerivatives() {
+  shadowPositionDx.assign(dFdx(shadowPositionWorld));
+  shadowPositionDy.assign(dFdy(shadowPositionWorld));
+}
+
 export class CssmShadowNode extends ShadowBaseNode {
   static get type() {
     return 'CssmShadowNode';
@@ -93,7 +105,10 @@ export class CssmShadowNode extends ShadowBaseNode {
     this.shadowMap = null;
     this.isCssmShadowNode = true;
     this._node = null;
-    this._casters = new Map(); // source material -> { version, rule, material }
+    this._casters = new WeakMap(); // source material -> { version, rule, material, onDispose }
+    this._sources = new Set(); // the keys of _casters, for dispose()
+    /** Set by a cascade node, which takes the derivatives before it branches. */
+    this.derivativesFromParent = false;
     this._cameraFrameId = new WeakMap();
     this._renderObject = this._renderObject.bind(this);
     this._translucent = null;
@@ -106,6 +121,7 @@ export class CssmShadowNode extends ShadowBaseNode {
     if (builder.renderer.shadowMap.enabled === false) return;
     return Fn(() => {
       this.setupShadowPosition(builder);
+      if (!this.derivativesFromParent) assignShadowPositionDerivatives();
       if (this._node === null) this._node = this.setupShadow(builder);
       let node = this._node;
       if (builder.material.receivedShadowNode) node = builder.material.receivedShadowNode(node);
@@ -141,6 +157,8 @@ export class CssmShadowNode extends ShadowBaseNode {
     const lit = visibility({
       shadow_map: this._webgl ? nodeObject(new GlslSampler(textureLoad(this.shadowMap.texture))) : textureLoad(this.shadowMap.texture),
       light_clip: this.lightFromWorld.mul(vec4(position, 1)),
+      light_clip_dx: this.lightFromWorld.mul(vec4(shadowPositionDx, 0)),
+      light_clip_dy: this.lightFromWorld.mul(vec4(shadowPositionDy, 0)),
       depth_bias: this.depthBias.sub(bias),
     });
     shadow.needsUpdate = true;
@@ -165,18 +183,22 @@ export class CssmShadowNode extends ShadowBaseNode {
         seed: this.seed,
         positionWorld,
       });
-      entry = { version: source.version, rule, material };
-      this._casters.set(source, entry);
-      if (entry.onDispose === undefined) {
-        // A disposed source takes its caster with it.
-        entry.onDispose = () => {
+      let onDispose = entry?.onDispose;
+      if (onDispose === undefined) {
+        // A disposed source takes its caster with it (one listener per source).
+        onDispose = () => {
           this._casters.get(source)?.material?.dispose();
           this._casters.delete(source);
-          source.removeEventListener('dispose', entry.onDispose);
+          this._sources.delete(source);
+          source.removeEventListener('dispose', onDispose);
         };
-        source.addEventListener('dispose', entry.onDispose);
+        source.addEventListener('dispose', onDispose);
+        this._sources.add(source);
       }
+      entry = { version: source.version, rule, material, onDispose };
+      this._casters.set(source, entry);
     }
+    if (entry.material !== null) entry.material.side = casterSide(source, entry.rule);
     return entry.material;
   }
 
@@ -241,11 +263,13 @@ export class CssmShadowNode extends ShadowBaseNode {
 
   /** Frees the map and every caster material (the renderer's info.memory returns to its count). */
   dispose() {
-    for (const [source, entry] of this._casters) {
-      entry.material?.dispose();
-      if (entry.onDispose) source.removeEventListener('dispose', entry.onDispose);
+    for (const source of this._sources) {
+      const entry = this._casters.get(source);
+      entry?.material?.dispose();
+      if (entry?.onDispose) source.removeEventListener('dispose', entry.onDispose);
+      this._casters.delete(source);
     }
-    this._casters.clear();
+    this._sources.clear();
     this.shadowMap?.dispose();
     if (this.shadow.map === this.shadowMap) this.shadow.map = null;
     this.shadowMap = null;
