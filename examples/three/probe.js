@@ -131,6 +131,17 @@ class FloorProbe {
   }
 }
 
+/** A white floor `size` metres across and a sun 10 m straight above it: the small test scenes. */
+function floorAndSun(size) {
+  const scene = new THREE.Scene();
+  const floor = new THREE.Mesh(new THREE.PlaneGeometry(size, size).rotateX(-Math.PI / 2), new THREE.MeshStandardMaterial({ color: 0xffffff, roughness: 1 }));
+  floor.receiveShadow = true;
+  const light = new THREE.DirectionalLight(0xffffff, 3);
+  light.position.set(0, 10, 0);
+  scene.add(floor, light, light.target);
+  return { scene, light };
+}
+
 /** `light` casting the kit's shadow over `scene` (framed on it), its map `size`^2, seen by the
  * light on layer 1 too. */
 function withKit(light, scene, size) {
@@ -239,11 +250,33 @@ export async function runTests(backend) {
   const spotProbe = new FloorProbe(renderer, spotPoints);
   const spotted = await spotProbe.visibility(scene, spot.shadow);
   reference.spot.forEach((r, k) => result.cases.push({ group: 'spot light', ...r, ...spotted[k] }));
+  // 5. Two kit lights at once, the sun (a new node) and the spot, each shader holding both
+  // lookups: each light's visibility with the other's intensity at 0.
+  light.visible = true;
+  const sunNode = cssmShadow(light);
+  light.shadow.shadowNode = sunNode;
+  const sunIntensity = light.intensity;
+  const spotIntensity = spot.intensity;
+  spot.intensity = 0;
+  const both = await spotProbe.visibility(scene, light.shadow);
+  spot.intensity = spotIntensity;
+  light.intensity = 0;
+  const bothSpot = await spotProbe.visibility(scene, spot.shadow);
+  light.intensity = sunIntensity;
+  const sunAt = (p) => reference.sun.find((r) => r.point.every((v, c) => v === p[c]));
+  reference.spot.forEach((r, k) => {
+    const sunRef = sunAt(r.point);
+    if (sunRef) result.cases.push({ group: 'two kit lights at once: the sun', ...sunRef, ...both[k] });
+    result.cases.push({ group: 'two kit lights at once: the spot', ...r, ...bothSpot[k] });
+  });
+  sunNode.dispose();
+  light.shadow.shadowNode = undefined;
   spot.shadow.shadowNode.dispose();
   scene.remove(spot, spot.target);
   light.visible = true;
   probe.dispose();
   result.cases.push(...(await instancedSheet(renderer, result)));
+  result.cases.push(...(await spriteCloud(renderer)));
   result.times.cost = await cost(renderer);
   const reversed = await reversedDepth(backend, reference);
   if (reversed.length === 0) result.notes.push('reversedDepthBuffer: this backend has no reversed depth buffer here, not tested');
@@ -265,10 +298,7 @@ async function instancedSheet(renderer, result) {
   const t = [0.9, 0.5, 0.2];
   const alpha = 0.6;
   const build = (kit) => {
-    const scene = new THREE.Scene();
-    const floor = new THREE.Mesh(new THREE.PlaneGeometry(14, 14).rotateX(-Math.PI / 2), new THREE.MeshStandardMaterial({ color: 0xffffff, roughness: 1 }));
-    floor.receiveShadow = true;
-    scene.add(floor);
+    const { scene, light } = floorAndSun(14);
     const glass = new THREE.MeshStandardMaterial({ color: new THREE.Color(...t), transparent: true, opacity: alpha, side: THREE.DoubleSide });
     const sheet = new THREE.InstancedMesh(new THREE.PlaneGeometry(0.1, 0.1).rotateX(-Math.PI / 2), glass, 10000);
     const m = new THREE.Matrix4();
@@ -276,9 +306,6 @@ async function instancedSheet(renderer, result) {
     sheet.castShadow = true;
     sheet.layers.set(1);
     scene.add(sheet);
-    const light = new THREE.DirectionalLight(0xffffff, 3);
-    light.position.set(0, 10, 0);
-    scene.add(light, light.target);
     if (kit) withKit(light, scene, 1024);
     else {
       light.castShadow = true;
@@ -304,6 +331,41 @@ async function instancedSheet(renderer, result) {
   kit.light.shadow.shadowNode.dispose();
   renderer.shadowMap.transmitted = false;
   return cases;
+}
+
+/**
+ * Particles: two overlapping Sprites (SpriteNodeMaterial, transparent, 2 m across), 2 and 3 m
+ * above a floor, lit from straight above: the billboards face the light in its map, as the kit's
+ * particle casters do, so the floor under one sees 1 - alpha (1 - t) and under both the product.
+ */
+async function spriteCloud(renderer) {
+  const { scene, light } = floorAndSun(12);
+  const puffs = [
+    { t: [0.9, 0.4, 0.3], alpha: 0.5, x: -0.5, y: 2 },
+    { t: [0.3, 0.5, 0.9], alpha: 0.7, x: 0.5, y: 3 },
+  ];
+  for (const p of puffs) {
+    const sprite = new THREE.Sprite(new THREE.SpriteNodeMaterial({ color: new THREE.Color(...p.t), opacity: p.alpha, transparent: true }));
+    sprite.scale.set(2, 2, 1);
+    sprite.position.set(p.x, p.y, 0);
+    sprite.castShadow = true;
+    sprite.layers.set(1);
+    scene.add(sprite);
+  }
+  withKit(light, scene, 1024);
+  const through = (p) => p.t.map((c) => 1 - p.alpha * (1 - c));
+  const [a, b] = puffs.map(through);
+  const points = [
+    ['under the lower sprite only', [-1.1, 0, 0], a],
+    ['under both sprites', [0, 0, 0], a.map((v, c) => v * b[c])],
+    ['under the upper sprite only', [1.1, 0, 0], b],
+    ['open floor beside them', [4, 0, 4], [1, 1, 1]],
+  ];
+  const probe = new FloorProbe(renderer, points.map((p) => p[1]));
+  const v = await probe.visibility(scene, light.shadow);
+  probe.dispose();
+  light.shadow.shadowNode.dispose();
+  return points.map(([name, point, expected], k) => ({ group: 'particles (Sprites)', name, point, expected, ...v[k] }));
 }
 
 /**

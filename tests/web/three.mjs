@@ -9,7 +9,10 @@
 //   block, the fence's solid cells and holes, the pane 40 m away, the open floor;
 // - the same sun through the glTF's camera with 4 cascades (CSMShadowNode with the kit's node):
 //   near panes and the pane 40 m away;
-// - a spot light over the blue and green panes (the reference with the same light);
+// - a spot light over the blue and green panes (the reference with the same light), then the sun
+//   and the spot with a kit node each at once;
+// - a reversedDepthBuffer renderer (required on WebGPU); 10,000 instanced panes and two
+//   overlapping sprites (their expected values computed from their materials in the page);
 // each a mean over 16 seeds within 5 standard errors over the seeds plus 0.03 (the half-float
 // image, the 13-tap filter's reach at a 3 x 3 pixel window's edge and the depth bias);
 // - every material's class, t and alpha (casterClass) equal to `cssm materials --json`'s;

@@ -9,7 +9,7 @@
 // (reference() nodes: a colour or opacity changed later reaches the shadow without a rebuild;
 // adding or removing a map needs `material.needsUpdate = true`, as for three.js's own shaders).
 // base = color x map.rgb (x vertex colour), a = opacity x map.a x alphaMap.g.
-import { AdditiveBlending, BackSide, CustomBlending, DoubleSide, FrontSide, MinEquation, MultiplyBlending, NodeMaterial, OneFactor } from 'three/webgpu';
+import { AdditiveBlending, BackSide, CustomBlending, DoubleSide, FrontSide, MinEquation, MultiplyBlending, NodeMaterial, OneFactor, SpriteNodeMaterial } from 'three/webgpu';
 import { Discard, Fn, exp2, float, log2, max, reference, sqrt, vec3, vec4, vertexColor } from 'three/tsl';
 
 /** The rules, in the order they are tried: the first that matches a material is its row. */
@@ -91,15 +91,23 @@ function minBlending(material) {
 /**
  * The caster material for `source` under `rule`, drawing into a map whose light depth is
  * `lightDepth` (a node of positionWorld), with the translucent decision `translucent({ world_position, z,
- * transmission, coverage, seed })` and frame seed `seed`.
+ * transmission, coverage, seed })` and frame seed `seed`. For a Sprite (`sprite`: its billboard
+ * faces the map's camera, the light, as the kit's particle casters face it) the light depth is
+ * the fragment's own (`spriteDepth`), since three.js's positionWorld of a sprite is its quad
+ * before the billboard turn.
  */
-export function casterMaterial(source, rule, { lightDepth, translucent, seed, positionWorld }) {
-  const m = new NodeMaterial();
+export function casterMaterial(source, rule, { lightDepth, spriteDepth, translucent, seed, positionWorld, sprite = false }) {
+  const m = sprite ? new SpriteNodeMaterial() : new NodeMaterial();
   m.name = `cssm caster (${rule}) of ${source.name || source.type}`;
   m.fog = false;
   m.lights = false;
+  if (sprite) {
+    m.rotation = source.rotation ?? 0;
+    m.sizeAttenuation = source.sizeAttenuation ?? true;
+    for (const k of ['rotationNode', 'scaleNode']) if (source[k]?.isNode) m[k] = source[k];
+  }
   const ref = (property, type) => reference(property, type, source);
-  const z = lightDepth();
+  const z = sprite ? spriteDepth() : lightDepth();
   // base colour and its alpha, per texel, as three.js's own materials read them.
   const base = Fn(() => {
     let rgb = source.color?.isColor ? ref('color', 'color') : vec3(1);
@@ -176,5 +184,6 @@ export function casterMaterial(source, rule, { lightDepth, translucent, seed, po
   // object, as in three.js's own shadow pass).
   const position = source.castShadowPositionNode ?? source.positionNode;
   if (position?.isNode) m.positionNode = position;
+  if (sprite) m.side = DoubleSide;
   return m;
 }

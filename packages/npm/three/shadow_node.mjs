@@ -13,7 +13,7 @@
 // never drawn; a render-object function puts each caster's material (casters.mjs) in place of
 // its own, so nothing in the scene is swapped or traversed.
 import { HalfFloatType, Matrix4, NearestFilter, Node, NodeUpdateType, RGBAFormat, RenderTarget, RendererUtils, ShadowBaseNode, WebGLCoordinateSystem } from 'three/webgpu';
-import { Fn, dFdx, dFdy, glsl, glslFn, mix, nodeObject, normalWorld, positionWorld, property, reference, renderGroup, shadowPositionWorld, textureLoad, uniform, vec3, vec4, wgsl, wgslFn } from 'three/tsl';
+import { Fn, dFdx, dFdy, depth, float, glsl, glslFn, mix, nodeObject, normalWorld, positionWorld, property, reference, renderGroup, shadowPositionWorld, textureLoad, uniform, vec3, vec4, wgsl, wgslFn } from 'three/tsl';
 import { casterMaterial, casterRule, casterSide } from './casters.mjs';
 import { NODE_FUNCTIONS } from './shaders.generated.mjs';
 
@@ -105,7 +105,7 @@ export class CssmShadowNode extends ShadowBaseNode {
     this.shadowMap = null;
     this.isCssmShadowNode = true;
     this._node = null;
-    this._casters = new WeakMap(); // source material -> { version, rule, material, onDispose }
+    this._casters = new WeakMap(); // source material -> { onDispose, mesh, sprite: { version, rule, material } }
     this._sources = new Set(); // the keys of _casters, for dispose()
     /** Set by a cascade node, which takes the derivatives before it branches. */
     this.derivativesFromParent = false;
@@ -113,6 +113,7 @@ export class CssmShadowNode extends ShadowBaseNode {
     this._renderObject = this._renderObject.bind(this);
     this._translucent = null;
     this._webgl = false;
+    this._reversed = false;
     this.updateBeforeType = NodeUpdateType.RENDER;
   }
 
@@ -133,6 +134,7 @@ export class CssmShadowNode extends ShadowBaseNode {
     const { renderer } = builder;
     const { shadow } = this;
     this._webgl = !renderer.backend.isWebGPUBackend;
+    this._reversed = renderer.reversedDepthBuffer === true;
     this.shadowMap = new RenderTarget(shadow.mapSize.width, shadow.mapSize.height, {
       type: HalfFloatType,
       format: RGBAFormat,
@@ -171,43 +173,61 @@ export class CssmShadowNode extends ShadowBaseNode {
     return clip.z.div(clip.w);
   }
 
-  /** The caster material for `source` now: built once per material version and rule. */
-  _caster(source) {
+  /** A sprite fragment's light depth: its window depth, in the kit's convention (three.js's
+   * [0, 1] on both backends, reversed with reversedDepthBuffer). */
+  _spriteDepth() {
+    return this._reversed ? float(1).sub(depth) : depth;
+  }
+
+  /** The caster material for `source` now, for a mesh or a sprite: built once per material
+   * version and rule. */
+  _caster(source, sprite) {
+    let held = this._casters.get(source);
+    if (held === undefined) {
+      // One dispose listener per source: a disposed source takes its casters with it.
+      const onDispose = () => this._forget(source);
+      source.addEventListener('dispose', onDispose);
+      held = { onDispose, mesh: null, sprite: null };
+      this._casters.set(source, held);
+      this._sources.add(source);
+    }
+    const kind = sprite ? 'sprite' : 'mesh';
     const rule = casterRule(source);
-    let entry = this._casters.get(source);
-    if (entry === undefined || entry.version !== source.version || entry.rule !== rule) {
+    let entry = held[kind];
+    if (entry === null || entry.version !== source.version || entry.rule !== rule) {
       entry?.material?.dispose();
       const material = rule === 'hidden' ? null : casterMaterial(source, rule, {
         lightDepth: () => this._lightDepth(),
+        spriteDepth: () => this._spriteDepth(),
         translucent: this._translucent,
         seed: this.seed,
         positionWorld,
+        sprite,
       });
-      let onDispose = entry?.onDispose;
-      if (onDispose === undefined) {
-        // A disposed source takes its caster with it (one listener per source).
-        onDispose = () => {
-          this._casters.get(source)?.material?.dispose();
-          this._casters.delete(source);
-          this._sources.delete(source);
-          source.removeEventListener('dispose', onDispose);
-        };
-        source.addEventListener('dispose', onDispose);
-        this._sources.add(source);
-      }
-      entry = { version: source.version, rule, material, onDispose };
-      this._casters.set(source, entry);
+      entry = { version: source.version, rule, material };
+      held[kind] = entry;
     }
-    if (entry.material !== null) entry.material.side = casterSide(source, entry.rule);
+    if (entry.material !== null && !sprite) entry.material.side = casterSide(source, entry.rule);
     return entry.material;
   }
 
+  /** Drops `source`'s casters and its dispose listener. */
+  _forget(source) {
+    const held = this._casters.get(source);
+    if (held === undefined) return;
+    held.mesh?.material?.dispose();
+    held.sprite?.material?.dispose();
+    source.removeEventListener('dispose', held.onDispose);
+    this._casters.delete(source);
+    this._sources.delete(source);
+  }
+
   _renderObject(object, scene, camera, geometry, material, group, lightsNode, clippingContext, passId) {
-    // The kit's mesh casters only: points, lines and sprites are not drawn with a mesh caster's
-    // vertex stage (docs/engines.md says what particles need). A transmissive or double-sided
-    // transparent source comes twice (a back-side pass first): its caster is double-sided already.
-    if (object.castShadow !== true || !object.isMesh || passId === 'backSide') return;
-    const caster = this._caster(material);
+    // Meshes, and sprites as billboards facing the light (the kit's particle casters); points
+    // (one pixel on WebGPU) and lines cast nothing. A transmissive or double-sided transparent
+    // source comes twice (a back-side pass first): its caster is double-sided already.
+    if (object.castShadow !== true || !(object.isMesh || object.isSprite) || passId === 'backSide') return;
+    const caster = this._caster(material, object.isSprite === true);
     if (caster === null) return;
     const { renderer } = this._frame;
     object.onBeforeShadow(renderer, object, camera, this.shadow.camera, geometry, caster, group);
@@ -263,13 +283,7 @@ export class CssmShadowNode extends ShadowBaseNode {
 
   /** Frees the map and every caster material (the renderer's info.memory returns to its count). */
   dispose() {
-    for (const source of this._sources) {
-      const entry = this._casters.get(source);
-      entry?.material?.dispose();
-      if (entry?.onDispose) source.removeEventListener('dispose', entry.onDispose);
-      this._casters.delete(source);
-    }
-    this._sources.clear();
+    for (const source of [...this._sources]) this._forget(source);
     this.shadowMap?.dispose();
     if (this.shadow.map === this.shadowMap) this.shadow.map = null;
     this.shadowMap = null;
