@@ -6,6 +6,7 @@
 // colour). Each half's frame time is on screen. ?webgl2 runs three.js's WebGL2 backend.
 // With ?test=webgpu|webgl2 it runs the self test instead (probe.js; tests/web/three.mjs).
 import * as THREE from 'three/webgpu';
+import { texture } from 'three/tsl';
 import { GLTFLoader } from 'three/addons/loaders/GLTFLoader.js';
 import { cssmShadow, fitShadowCamera } from 'cssm-kit/three';
 
@@ -23,18 +24,22 @@ async function viewer() {
   renderer.shadowMap.enabled = true;
   renderer.shadowMap.transmitted = true; // three.js's own half: its one-layer colour
   renderer.toneMapping = THREE.AgXToneMapping;
-  renderer.setScissorTest(true);
-  /** Waits for the GPU's work so far (each half's frame time is to the end of its work). */
-  const finish = () => (renderer.backend.isWebGPUBackend ? renderer.backend.device.queue.onSubmittedWorkDone() : renderer.getContext().finish());
+  // Each half is drawn into its own target and waited for by reading one pixel back (the frame
+  // time of each is to the end of its GPU work, as tests/web/three.mjs times them), then shown.
+  const targets = [0, 1].map(() => new THREE.RenderTarget(width, height, { depthBuffer: true }));
+  const blits = targets.map((t) => new THREE.QuadMesh(new THREE.MeshBasicNodeMaterial({ colorNode: texture(t.texture) })));
   let halves = null;
 
-  /** Two copies of the glTF (one per shadow kind), framed and lit. */
-  function show(gltf) {
+  /** The glTF loaded twice (one copy per shadow kind: materials shared between a scene with the
+   * kit's node and one with three.js's own shadows stalled WebGPU here), framed and lit. */
+  async function show(load) {
+    const copies = await Promise.all([load(), load()]);
     // The previous model's kit node (its map and casters) goes with it.
     for (const h of halves ?? []) h.scene.traverse((o) => o.shadow?.shadowNode?.dispose?.());
-    halves = ['kit', 'three'].map((kind) => {
+    halves = ['kit', 'three'].map((kind, k) => {
+      const gltf = copies[k];
       const scene = new THREE.Scene();
-      scene.add(kind === 'kit' ? gltf.scene : gltf.scene.clone(true));
+      scene.add(gltf.scene);
       scene.background = new THREE.Color(0x202020);
       let light = null;
       scene.traverse((o) => {
@@ -48,8 +53,12 @@ async function viewer() {
       }
       scene.add(new THREE.HemisphereLight(0xffffff, 0x404040, 0.4));
       scene.updateMatrixWorld(true);
-      // Exporters write physical intensities (a sun of hundreds of lux): exposure for about 3.
-      renderer.toneMappingExposure = Math.min(1, 3 / light.intensity);
+      // Exporters write physical intensities (a sun of hundreds of lux): every light scaled so
+      // that this one is 3, as the halves go through 8-bit targets before the tone mapping.
+      const scale = Math.min(1, 3 / light.intensity);
+      scene.traverse((o) => {
+        if (o.isLight) o.intensity *= scale;
+      });
       light.castShadow = true;
       light.shadow.mapSize.set(2048, 2048);
       fitShadowCamera(light, scene);
@@ -68,11 +77,13 @@ async function viewer() {
       camera.updateProjectionMatrix();
       return { kind, scene, camera, ms: [] };
     });
-    log.textContent = `${params.get('model') ?? 'model'}: left cssm-kit/three, right three.js shadowMap.transmitted`;
+    log.textContent = 'left cssm-kit/three, right three.js shadowMap.transmitted';
   }
 
   const loader = new GLTFLoader();
-  loader.load(params.get('model') ?? '/scenes/gltf_panes/gltf_panes.gltf', show, undefined, (e) => (log.textContent = `cannot load: ${e.message ?? e}`));
+  const fail = (e) => (log.textContent = `cannot load: ${e.message ?? e}`);
+  const url = params.get('model') ?? '/scenes/gltf_panes/gltf_panes.gltf';
+  show(() => loader.loadAsync(url)).catch(fail);
   document.body.addEventListener('dragover', (e) => e.preventDefault());
   document.body.addEventListener('drop', async (e) => {
     e.preventDefault();
@@ -83,19 +94,26 @@ async function viewer() {
     const urls = new Map(files.map((f) => [f.name, URL.createObjectURL(f)]));
     const manager = new THREE.LoadingManager();
     manager.setURLModifier((url) => urls.get(decodeURIComponent(url.split('/').pop())) ?? url);
-    new GLTFLoader(manager).load(urls.get(main.name), show, undefined, (err) => (log.textContent = `cannot load ${main.name}: ${err.message ?? err}`));
+    show(() => new GLTFLoader(manager).loadAsync(urls.get(main.name))).catch(fail);
   });
 
   const draw = async () => {
     if (halves) {
       for (const [k, h] of halves.entries()) {
         const start = performance.now();
-        renderer.setViewport(k * width, 0, width, height);
-        renderer.setScissor(k * width, 0, width, height);
+        renderer.setRenderTarget(targets[k]);
         renderer.render(h.scene, h.camera);
-        await finish();
+        renderer.setRenderTarget(null);
+        await renderer.readRenderTargetPixelsAsync(targets[k], 0, 0, 1, 1);
         h.ms.push(performance.now() - start);
         if (h.ms.length > 30) h.ms.shift();
+      }
+      // Shown once both are timed (a canvas draw between the two stalled the second read-back
+      // on WebGPU here).
+      for (const k of [0, 1]) {
+        renderer.setViewport(k * width, 0, width, height);
+        renderer.setScissor(k * width, 0, width, height);
+        blits[k].render(renderer);
       }
       const median = (a) => [...a].sort((x, y) => x - y)[Math.floor(a.length / 2)].toFixed(1);
       log.textContent = halves.map((h) => `${h.kind === 'kit' ? 'cssm-kit/three' : 'three.js transmitted'}: ${median(h.ms)} ms`).join('   |   ');
