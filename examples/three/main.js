@@ -34,8 +34,17 @@ async function viewer() {
    * kit's node and one with three.js's own shadows stalled WebGPU here), framed and lit. */
   async function show(load) {
     const copies = await Promise.all([load(), load()]);
-    // The previous model's kit node (its map and casters) goes with it.
-    for (const h of halves ?? []) h.scene.traverse((o) => o.shadow?.shadowNode?.dispose?.());
+    // The previous model goes: its kit node (map and casters), geometries, materials, textures.
+    for (const h of halves ?? []) {
+      h.scene.traverse((o) => {
+        o.shadow?.shadowNode?.dispose?.();
+        o.geometry?.dispose();
+        for (const m of [o.material ?? []].flat()) {
+          for (const v of Object.values(m)) if (v?.isTexture) v.dispose();
+          m.dispose();
+        }
+      });
+    }
     halves = ['kit', 'three'].map((kind, k) => {
       const gltf = copies[k];
       const scene = new THREE.Scene();
@@ -51,7 +60,6 @@ async function viewer() {
         light.position.set(1, 4, 2);
         scene.add(light, light.target);
       }
-      scene.add(new THREE.HemisphereLight(0xffffff, 0x404040, 0.4));
       scene.updateMatrixWorld(true);
       // Exporters write physical intensities (a sun of hundreds of lux): every light scaled so
       // that this one is 3, as the halves go through 8-bit targets before the tone mapping.
@@ -59,12 +67,14 @@ async function viewer() {
       scene.traverse((o) => {
         if (o.isLight) o.intensity *= scale;
       });
+      scene.add(new THREE.HemisphereLight(0xffffff, 0x404040, 0.4));
       light.castShadow = true;
       light.shadow.mapSize.set(2048, 2048);
       fitShadowCamera(light, scene);
       if (kind === 'kit') light.shadow.shadowNode = cssmShadow(light);
       const box = new THREE.Box3().setFromObject(scene);
-      const camera = gltf.cameras?.[0]?.clone() ?? new THREE.PerspectiveCamera(45, width / height, 0.01, 1000);
+      // The glTF's own camera (each copy has its own, under its node), else one framing the model.
+      const camera = gltf.cameras?.[0] ?? new THREE.PerspectiveCamera(45, width / height, 0.01, 1000);
       if (!gltf.cameras?.length) {
         const size = box.getSize(new THREE.Vector3()).length();
         const center = box.getCenter(new THREE.Vector3());

@@ -436,8 +436,10 @@ async function reversedDepth(backend, reference) {
   const v = await probe.visibility(scene, light.shadow);
   probe.dispose();
   light.shadow.shadowNode.dispose();
+  // The sprites too: their light depth is their fragments' own.
+  const sprites = (await spriteCloud(renderer)).map((c) => ({ ...c, group: 'particles (Sprites), reversedDepthBuffer' }));
   renderer.dispose();
-  return refs.map((r, k) => ({ group: 'sun, one map, reversedDepthBuffer', ...r, ...v[k] }));
+  return [...refs.map((r, k) => ({ group: 'sun, one map, reversedDepthBuffer', ...r, ...v[k] })), ...sprites];
 }
 
 /** Visibility at floor points through a perspective camera (cascades are per view). */

@@ -11,7 +11,7 @@
 //   near panes and the pane 40 m away;
 // - a spot light over the blue and green panes (the reference with the same light), then the sun
 //   and the spot with a kit node each at once;
-// - a reversedDepthBuffer renderer (required on WebGPU); 10,000 instanced panes and two
+// - a reversedDepthBuffer renderer, the sun and the sprites (required on WebGPU); 10,000 instanced panes and two
 //   overlapping sprites (their expected values computed from their materials in the page);
 // each a mean over 16 seeds within 5 standard errors over the seeds plus 0.03 (the half-float
 // image, the 13-tap filter's reach at a 3 x 3 pixel window's edge and the depth bias);

@@ -102,9 +102,10 @@ export function casterMaterial(source, rule, { lightDepth, spriteDepth, transluc
   m.fog = false;
   m.lights = false;
   if (sprite) {
-    m.rotation = source.rotation ?? 0;
+    // The rotation live, as the source's own sprite reads it (a changed rotation bumps no version).
+    m.rotationNode = source.rotationNode?.isNode ? source.rotationNode : reference('rotation', 'float', source);
     m.sizeAttenuation = source.sizeAttenuation ?? true;
-    for (const k of ['rotationNode', 'scaleNode']) if (source[k]?.isNode) m[k] = source[k];
+    if (source.scaleNode?.isNode) m.scaleNode = source.scaleNode;
   }
   const ref = (property, type) => reference(property, type, source);
   const z = sprite ? spriteDepth() : lightDepth();

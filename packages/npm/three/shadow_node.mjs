@@ -13,7 +13,7 @@
 // never drawn; a render-object function puts each caster's material (casters.mjs) in place of
 // its own, so nothing in the scene is swapped or traversed.
 import { HalfFloatType, Matrix4, NearestFilter, Node, NodeUpdateType, RGBAFormat, RenderTarget, RendererUtils, ShadowBaseNode, WebGLCoordinateSystem } from 'three/webgpu';
-import { Fn, dFdx, dFdy, depth, float, glsl, glslFn, mix, nodeObject, normalWorld, positionWorld, property, reference, renderGroup, shadowPositionWorld, textureLoad, uniform, vec3, vec4, wgsl, wgslFn } from 'three/tsl';
+import { Fn, dFdx, dFdy, depth, glsl, glslFn, mix, nodeObject, normalWorld, positionWorld, property, reference, renderGroup, shadowPositionWorld, textureLoad, uniform, vec3, vec4, wgsl, wgslFn } from 'three/tsl';
 import { casterMaterial, casterRule, casterSide } from './casters.mjs';
 import { NODE_FUNCTIONS } from './shaders.generated.mjs';
 
@@ -113,7 +113,6 @@ export class CssmShadowNode extends ShadowBaseNode {
     this._renderObject = this._renderObject.bind(this);
     this._translucent = null;
     this._webgl = false;
-    this._reversed = false;
     this.updateBeforeType = NodeUpdateType.RENDER;
   }
 
@@ -134,7 +133,6 @@ export class CssmShadowNode extends ShadowBaseNode {
     const { renderer } = builder;
     const { shadow } = this;
     this._webgl = !renderer.backend.isWebGPUBackend;
-    this._reversed = renderer.reversedDepthBuffer === true;
     this.shadowMap = new RenderTarget(shadow.mapSize.width, shadow.mapSize.height, {
       type: HalfFloatType,
       format: RGBAFormat,
@@ -173,10 +171,12 @@ export class CssmShadowNode extends ShadowBaseNode {
     return clip.z.div(clip.w);
   }
 
-  /** A sprite fragment's light depth: its window depth, in the kit's convention (three.js's
-   * [0, 1] on both backends, reversed with reversedDepthBuffer). */
+  /** A sprite fragment's light depth: three.js's `depth` node, computed from the billboarded
+   * view position with the map camera's near and far (ViewportDepthNode.setup): forward [0, 1],
+   * z / w for a perspective camera, on both backends and with reversedDepthBuffer too, which is
+   * the kit's convention. */
   _spriteDepth() {
-    return this._reversed ? float(1).sub(depth) : depth;
+    return depth;
   }
 
   /** The caster material for `source` now, for a mesh or a sprite: built once per material
