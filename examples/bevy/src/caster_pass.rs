@@ -1,7 +1,8 @@
-//! The translucent caster pass: the glass entities extracted with their meshes, transforms and
-//! transmissions, drawn each frame into the coloured map (cleared to 1.0, MIN-blended: the
-//! paper's CSSM2 steps 7-8) before any camera renders, from the first directional light's
-//! cascade 0 (Bevy's reverse-Z matrix turned into the kit's forward depth).
+//! The translucent caster pass: the kit's casters (the entities [`crate::auto`] marked) extracted
+//! with their meshes, transforms and transmissions, drawn each frame into each cascade's
+//! coloured map (cleared to 1.0, MIN-blended: the paper's CSSM2 steps 7-8) before any camera
+//! renders, from the shadow-casting directional light's cascades for the first active 3D camera
+//! (Bevy's reverse-Z matrices turned into the kit's forward depth).
 
 use std::collections::HashMap;
 
@@ -18,7 +19,8 @@ use bevy::render::renderer::{RenderContext, RenderDevice, RenderGraph, RenderQue
 use bevy::render::texture::GpuImage;
 use bevy::render::{Extract, ExtractSchedule, Render, RenderApp, RenderSystems};
 
-use crate::{shaders, CssmCaster, CssmSettings, CssmShadowMap};
+use crate::auto::KitCaster;
+use crate::{shaders, CssmSettings, CssmShadowMap, MAX_CASCADES};
 
 /// `CssmPass` of caster.wgsl.
 #[derive(ShaderType, Clone, Default)]
@@ -45,9 +47,9 @@ struct ExtractedCaster {
 /// What the pass draws this frame (render world).
 #[derive(Resource, Default)]
 struct CssmFrame {
-    /// Cascade 0 of the shadow-casting directional light for the 3D camera, in the kit's forward
-    /// depth; `None`: no such light or camera.
-    light_from_world: Option<Mat4>,
+    /// The cascades of the shadow-casting directional light for the 3D camera, in the kit's
+    /// forward depth (at most [`MAX_CASCADES`]); empty: no such light or camera.
+    light_from_world: Vec<Mat4>,
     casters: Vec<ExtractedCaster>,
 }
 
@@ -60,7 +62,9 @@ struct CasterPipeline {
 
 #[derive(Resource, Default)]
 struct CasterBuffers {
-    pass: UniformBuffer<PassUniform>,
+    /// One per cascade.
+    passes: DynamicUniformBuffer<PassUniform>,
+    pass_offsets: Vec<u32>,
     draws: DynamicUniformBuffer<DrawUniform>,
     offsets: Vec<u32>,
     bind_group: Option<BindGroup>,
@@ -95,28 +99,15 @@ fn forward_depth(reverse_z: Mat4) -> Mat4 {
     ) * reverse_z
 }
 
-/// A glass entity: its mesh, transform, marker, visibility and whichever material carries its
-/// colour.
-type CasterQuery = (
-    &'static Mesh3d,
-    &'static GlobalTransform,
-    &'static CssmCaster,
-    &'static InheritedVisibility,
-    Option<&'static MeshMaterial3d<StandardMaterial>>,
-    Option<&'static MeshMaterial3d<crate::CssmMaterial>>,
-);
-
 fn extract_casters(
     mut frame: ResMut<CssmFrame>,
     lights: Extract<Query<(&DirectionalLight, &Cascades)>>,
     cameras: Extract<Query<(Entity, &Camera), With<Camera3d>>>,
-    casters: Extract<Query<CasterQuery>>,
-    standard: Extract<Res<Assets<StandardMaterial>>>,
-    extended: Extract<Res<Assets<crate::CssmMaterial>>>,
+    casters: Extract<Query<(&Mesh3d, &GlobalTransform, &KitCaster, &InheritedVisibility)>>,
     mut warned: Local<bool>,
 ) {
-    // The map is drawn for the one directional light with shadow maps (the receivers find the
-    // same light among Bevy's by its shadow flag) and cascade 0 of the one active 3D camera
+    // The maps are drawn for the one directional light with shadow maps (the receivers find the
+    // same light among Bevy's by its shadow flag) and the cascades of the first active 3D camera
     // (Bevy also computes cascades for 2D cameras: the receivers read the 3D camera's).
     let shadowed: Vec<&Cascades> = lights
         .iter()
@@ -136,32 +127,28 @@ fn extract_casters(
         );
         *warned = true;
     }
-    frame.light_from_world = match (shadowed.first(), active.first()) {
-        (Some(cascades), Some(camera)) => cascades
-            .cascades
-            .get(camera)
-            .and_then(|c| c.first())
-            .map(|c| forward_depth(c.clip_from_world)),
-        _ => None,
-    };
+    frame.light_from_world.clear();
+    if let (Some(cascades), Some(camera)) = (shadowed.first(), active.first()) {
+        if let Some(list) = cascades.cascades.get(camera) {
+            frame.light_from_world.extend(
+                list.iter()
+                    .take(MAX_CASCADES)
+                    .map(|c| forward_depth(c.clip_from_world)),
+            );
+        }
+    }
     frame.casters.clear();
-    for (mesh, transform, caster, visible, std_mat, ext_mat) in &casters {
-        // Hidden glass casts nothing (Bevy's shadow pass skips hidden meshes too).
-        if !visible.get() {
+    for (mesh, transform, caster, visible) in &casters {
+        // Hidden glass casts nothing (Bevy's shadow pass skips hidden meshes too), nor does a
+        // surface that blocks no light.
+        if !visible.get() || caster.alpha <= 0.0 {
             continue;
         }
-        let base = std_mat
-            .and_then(|m| standard.get(&m.0))
-            .or_else(|| ext_mat.and_then(|m| extended.get(&m.0)).map(|m| &m.base))
-            .map(|m| m.base_color.to_linear());
-        let Some(t) = caster.transmission.or(base) else {
-            continue;
-        };
         frame.casters.push(ExtractedCaster {
             mesh: mesh.id(),
             draw: DrawUniform {
                 world_from_local: transform.to_matrix(),
-                transmission: Vec4::new(t.red, t.green, t.blue, t.alpha),
+                transmission: caster.t.extend(caster.alpha),
             },
         });
     }
@@ -173,7 +160,7 @@ fn init_pipeline(mut commands: Commands) {
         &BindGroupLayoutEntries::sequential(
             ShaderStages::VERTEX_FRAGMENT,
             (
-                uniform_buffer::<PassUniform>(false),
+                uniform_buffer::<PassUniform>(true),
                 uniform_buffer::<DrawUniform>(true),
             ),
         ),
@@ -265,13 +252,21 @@ fn prepare_buffers(
 ) {
     let settings = settings.map(|s| s.clone()).unwrap_or_default();
     let buffers = &mut *buffers;
-    buffers.pass.set(PassUniform {
-        light_from_world: frame.light_from_world.unwrap_or(Mat4::IDENTITY),
-        seed: settings.seed,
-        one_for_all: settings.one_for_all as u32,
-        ..default()
-    });
-    buffers.pass.write_buffer(&device, &queue);
+    buffers.passes.clear();
+    buffers.pass_offsets.clear();
+    for light_from_world in &frame.light_from_world {
+        let offset = buffers.passes.push(&PassUniform {
+            light_from_world: *light_from_world,
+            seed: settings.seed,
+            one_for_all: settings.one_for_all as u32,
+            ..default()
+        });
+        buffers.pass_offsets.push(offset);
+    }
+    if frame.light_from_world.is_empty() {
+        buffers.passes.push(&PassUniform::default());
+    }
+    buffers.passes.write_buffer(&device, &queue);
     buffers.draws.clear();
     buffers.offsets.clear();
     for caster in &frame.casters {
@@ -283,7 +278,7 @@ fn prepare_buffers(
         buffers.draws.push(&DrawUniform::default());
     }
     buffers.draws.write_buffer(&device, &queue);
-    let (Some(pass), Some(draws)) = (buffers.pass.binding(), buffers.draws.binding()) else {
+    let (Some(pass), Some(draws)) = (buffers.passes.binding(), buffers.draws.binding()) else {
         buffers.bind_group = None;
         return;
     };
@@ -311,61 +306,63 @@ fn caster_pass(
     if settings.is_some_and(|s| !s.enabled) {
         return;
     }
-    let Some(target) = map.and_then(|m| images.get(&m.image)) else {
+    let (Some(map), Some(bind_group)) = (map, &buffers.bind_group) else {
         return;
     };
-    let mut pass = ctx
-        .command_encoder()
-        .begin_render_pass(&RenderPassDescriptor {
-            label: Some("cssm_translucent_casters"),
-            color_attachments: &[Some(RenderPassColorAttachment {
-                view: &target.texture_view,
-                depth_slice: None,
-                resolve_target: None,
-                ops: Operations {
-                    // The kit's maps start at the far plane: no occluder in any channel.
-                    load: LoadOp::Clear(LinearRgba::WHITE.into()),
-                    store: StoreOp::Store,
-                },
-            })],
-            ..default()
-        });
-    let (Some(bind_group), Some(_)) = (&buffers.bind_group, frame.light_from_world) else {
-        return;
-    };
-    for (caster, offset) in frame.casters.iter().zip(&buffers.offsets) {
-        let Some(mesh) = meshes.get(caster.mesh) else {
+    for (k, pass_offset) in buffers.pass_offsets.iter().enumerate() {
+        let Some(target) = images.get(&map.cascades[k]) else {
             continue;
         };
-        let Some(render_pipeline) = pipeline
-            .by_layout
-            .get(&mesh.layout)
-            .and_then(|id| cache.get_render_pipeline(*id))
-        else {
-            continue;
-        };
-        let Some(vertices) = allocator.mesh_vertex_slice(&caster.mesh) else {
-            continue;
-        };
-        pass.set_pipeline(render_pipeline);
-        pass.set_bind_group(0, bind_group, &[*offset]);
-        pass.set_vertex_buffer(0, *vertices.buffer.slice(..));
-        match &mesh.buffer_info {
-            RenderMeshBufferInfo::Indexed {
-                count,
-                index_format,
-            } => {
-                let Some(indices) = allocator.mesh_index_slice(&caster.mesh) else {
-                    continue;
-                };
-                pass.set_index_buffer(*indices.buffer.slice(..), *index_format);
-                pass.draw_indexed(
-                    indices.range.start..indices.range.start + count,
-                    vertices.range.start as i32,
-                    0..1,
-                );
+        let mut pass = ctx
+            .command_encoder()
+            .begin_render_pass(&RenderPassDescriptor {
+                label: Some("cssm_translucent_casters"),
+                color_attachments: &[Some(RenderPassColorAttachment {
+                    view: &target.texture_view,
+                    depth_slice: None,
+                    resolve_target: None,
+                    ops: Operations {
+                        // The kit's maps start at the far plane: no occluder in any channel.
+                        load: LoadOp::Clear(LinearRgba::WHITE.into()),
+                        store: StoreOp::Store,
+                    },
+                })],
+                ..default()
+            });
+        for (caster, offset) in frame.casters.iter().zip(&buffers.offsets) {
+            let Some(mesh) = meshes.get(caster.mesh) else {
+                continue;
+            };
+            let Some(render_pipeline) = pipeline
+                .by_layout
+                .get(&mesh.layout)
+                .and_then(|id| cache.get_render_pipeline(*id))
+            else {
+                continue;
+            };
+            let Some(vertices) = allocator.mesh_vertex_slice(&caster.mesh) else {
+                continue;
+            };
+            pass.set_pipeline(render_pipeline);
+            pass.set_bind_group(0, bind_group, &[*pass_offset, *offset]);
+            pass.set_vertex_buffer(0, *vertices.buffer.slice(..));
+            match &mesh.buffer_info {
+                RenderMeshBufferInfo::Indexed {
+                    count,
+                    index_format,
+                } => {
+                    let Some(indices) = allocator.mesh_index_slice(&caster.mesh) else {
+                        continue;
+                    };
+                    pass.set_index_buffer(*indices.buffer.slice(..), *index_format);
+                    pass.draw_indexed(
+                        indices.range.start..indices.range.start + count,
+                        vertices.range.start as i32,
+                        0..1,
+                    );
+                }
+                RenderMeshBufferInfo::NonIndexed => pass.draw(vertices.range.clone(), 0..1),
             }
-            RenderMeshBufferInfo::NonIndexed => pass.draw(vertices.range.clone(), 0..1),
         }
     }
 }

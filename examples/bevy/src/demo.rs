@@ -5,11 +5,9 @@
 use bevy::camera::Hdr;
 use bevy::camera::RenderTarget;
 use bevy::core_pipeline::tonemapping::Tonemapping;
-use bevy::light::{CascadeShadowConfigBuilder, GlobalAmbientLight};
+use bevy::light::GlobalAmbientLight;
 use bevy::prelude::*;
 use bevy::render::view::Msaa;
-
-use crate::{CssmCaster, CssmMaterial, CssmReceiver, CssmShadowMap};
 
 /// A horizontal glass pane: a square `size` wide centred at `centre`.
 #[derive(Clone, Copy, Debug)]
@@ -57,15 +55,13 @@ pub fn on_floor(p: Vec3) -> Vec3 {
 pub fn spawn(
     commands: &mut Commands,
     meshes: &mut Assets<Mesh>,
-    materials: &mut Assets<CssmMaterial>,
-    map: &CssmShadowMap,
+    materials: &mut Assets<StandardMaterial>,
     target: Option<Handle<Image>>,
 ) {
     commands.insert_resource(GlobalAmbientLight {
         brightness: 0.0,
         ..default()
     });
-    let receiver = |base: StandardMaterial| CssmReceiver::material(base, map);
     let matte = |c: Color| StandardMaterial {
         base_color: c,
         perceptual_roughness: 1.0,
@@ -92,23 +88,22 @@ pub fn spawn(
                     .expect("a plane has UVs"),
             ),
         ),
-        MeshMaterial3d(materials.add(receiver(floor))),
+        MeshMaterial3d(materials.add(floor)),
     ));
     commands.spawn((
         Mesh3d(meshes.add(Cuboid::from_size(BOX_SIZE))),
-        MeshMaterial3d(materials.add(receiver(matte(Color::srgb(0.8, 0.8, 0.8))))),
+        MeshMaterial3d(materials.add(matte(Color::srgb(0.8, 0.8, 0.8)))),
         Transform::from_translation(BOX_CENTRE),
     ));
     for pane in [RED, BLUE] {
-        // Bevy's glass: its colour is the transmission, its alpha the coverage. It receives the
-        // kit's shadows too (its lit face must stay lit), and CssmCaster makes it a
-        // NotShadowCaster, so Bevy's shadow pass no longer casts it as opaque.
-        let glass = crate::glass(pane.colour);
+        // Bevy's glass: its colour is the transmission, its alpha the coverage (the mapping's
+        // `blend` row). Nothing per entity: the plugin finds it a caster (and a
+        // NotShadowCaster, so Bevy's shadow pass no longer casts it as opaque) and a receiver
+        // (its lit face must stay lit).
         commands.spawn((
             Mesh3d(meshes.add(Plane3d::default().mesh().size(pane.size, pane.size))),
-            MeshMaterial3d(materials.add(receiver(glass))),
+            MeshMaterial3d(materials.add(crate::glass(pane.colour))),
             Transform::from_translation(pane.centre),
-            CssmCaster::default(),
         ));
     }
     commands.spawn((
@@ -118,13 +113,6 @@ pub fn spawn(
             ..default()
         },
         Transform::from_translation(TO_LIGHT).looking_at(Vec3::ZERO, Vec3::Y),
-        // One cascade over the whole view: the kit's receivers read cascade 0.
-        CascadeShadowConfigBuilder {
-            num_cascades: 1,
-            maximum_distance: 12.0,
-            ..default()
-        }
-        .build(),
     ));
     let mut camera = commands.spawn((
         Camera3d::default(),

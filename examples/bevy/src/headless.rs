@@ -14,7 +14,7 @@ use bevy::window::{ExitCondition, WindowPlugin};
 
 use cssm::plot::image_io::f16_to_f32;
 
-use crate::{demo, CssmMaterial, CssmPlugin, CssmSettings, CssmShadowMap};
+use crate::{demo, CssmPlugin, CssmSettings};
 
 /// Linear HDR radiance, row-major from the top-left pixel.
 #[derive(Clone, Debug)]
@@ -52,8 +52,8 @@ impl DemoApp {
             width,
             height,
             map_size,
-            |commands, meshes, materials, map, target| {
-                demo::spawn(commands, meshes, materials, map, Some(target))
+            |commands, meshes, materials, target| {
+                demo::spawn(commands, meshes, materials, Some(target))
             },
         )
     }
@@ -66,16 +66,42 @@ impl DemoApp {
         spawn: impl FnOnce(
             &mut Commands,
             &mut Assets<Mesh>,
-            &mut Assets<CssmMaterial>,
-            &CssmShadowMap,
+            &mut Assets<StandardMaterial>,
             Handle<Image>,
         ),
+    ) -> Self {
+        Self::with_world(width, height, map_size, None, |world, target| {
+            world.resource_scope(|world, mut meshes: Mut<Assets<Mesh>>| {
+                world.resource_scope(|world, mut materials: Mut<Assets<StandardMaterial>>| {
+                    let mut commands = world.commands();
+                    spawn(&mut commands, &mut meshes, &mut materials, target);
+                });
+            });
+        })
+    }
+
+    /// The same with assets read from `assets` (Bevy's `AssetPlugin::file_path`) and a scene
+    /// that `setup` makes in the world (a glTF through the asset server: its camera must be
+    /// pointed at the given image, e.g. by a system `setup` adds).
+    pub fn with_world(
+        width: u32,
+        height: u32,
+        map_size: u32,
+        assets: Option<String>,
+        setup: impl FnOnce(&mut World, Handle<Image>),
     ) -> Self {
         assert!(
             width.is_multiple_of(32),
             "rows of Rgba16Float must fill 256-byte copy rows"
         );
         let mut app = App::new();
+        let asset_plugin = match assets {
+            Some(file_path) => AssetPlugin {
+                file_path,
+                ..default()
+            },
+            None => AssetPlugin::default(),
+        };
         app.add_plugins(
             DefaultPlugins
                 .set(WindowPlugin {
@@ -84,6 +110,7 @@ impl DemoApp {
                     close_when_requested: false,
                     ..default()
                 })
+                .set(asset_plugin)
                 .set(RenderPlugin {
                     // Every pipeline ready in the frame that asks for it: frame N shows state N.
                     synchronous_pipeline_compilation: true,
@@ -91,35 +118,28 @@ impl DemoApp {
                 })
                 .disable::<PipelinedRenderingPlugin>(),
         )
-        .add_plugins(CssmPlugin { map_size });
+        .add_plugins(CssmPlugin {
+            map_size,
+            ..default()
+        });
         let received = Arc::new(Mutex::new(Received::default()));
         let sink = received.clone();
         let world = app.world_mut();
         let mut image = Image::new_target_texture(width, height, TextureFormat::Rgba16Float, None);
-        image.asset_usage = RenderAssetUsages::RENDER_WORLD;
+        // Kept in the main world too: a camera pointed at it later (a glTF's, once loaded)
+        // reads its size there.
+        image.asset_usage = RenderAssetUsages::default();
         image.texture_descriptor.usage |= TextureUsages::COPY_SRC;
         let target = world.resource_mut::<Assets<Image>>().add(image);
-        let map = world.resource::<CssmShadowMap>().clone();
-        world.resource_scope(|world, mut meshes: Mut<Assets<Mesh>>| {
-            world.resource_scope(|world, mut materials: Mut<Assets<CssmMaterial>>| {
-                let mut commands = world.commands();
-                spawn(
-                    &mut commands,
-                    &mut meshes,
-                    &mut materials,
-                    &map,
-                    target.clone(),
-                );
-                commands.spawn(Readback::texture(target)).observe(
-                    move |event: On<ReadbackComplete>| {
-                        let mut r = sink.lock().unwrap();
-                        r.count += 1;
-                        r.last = event.data.clone();
-                    },
-                );
+        setup(world, target.clone());
+        world
+            .spawn(Readback::texture(target))
+            .observe(move |event: On<ReadbackComplete>| {
+                let mut r = sink.lock().unwrap();
+                r.count += 1;
+                r.last = event.data.clone();
             });
-            world.flush();
-        });
+        world.flush();
         app.finish();
         app.cleanup();
         let mut demo = Self {
@@ -186,7 +206,19 @@ impl DemoApp {
     /// Where `world` lands in the image (pixels from the top-left), through Bevy's own camera.
     pub fn pixel(&mut self, world: Vec3) -> Option<Vec2> {
         let mut q = self.app.world_mut().query::<(&Camera, &GlobalTransform)>();
-        let (camera, transform) = q.single(self.app.world()).ok()?;
-        camera.world_to_viewport(transform, world).ok()
+        let (camera, transform) = match q.single(self.app.world()) {
+            Ok(c) => c,
+            Err(e) => {
+                eprintln!("cssm-bevy: no single camera: {e}");
+                return None;
+            }
+        };
+        match camera.world_to_viewport(transform, world) {
+            Ok(p) => Some(p),
+            Err(e) => {
+                eprintln!("cssm-bevy: {world} not in view: {e:?}");
+                None
+            }
+        }
     }
 }

@@ -1,19 +1,21 @@
 //! CSSM2 coloured shadows from Bevy's own glass: the CSSM WGSL kit (McGuire & Enderton 2011,
 //! "Colored Stochastic Shadow Maps") inside Bevy 0.19.
 //!
-//! Add [`CssmPlugin`]; give each glass entity (a `Mesh3d` with a `StandardMaterial` or
-//! [`CssmMaterial`], `AlphaMode::Blend`, its base colour the transmission and its alpha the
-//! coverage) a [`CssmCaster`], which also makes it a [`NotShadowCaster`] so that Bevy's own
-//! shadow pass stops casting it as opaque; give the receivers a [`CssmMaterial`]
-//! (`ExtendedMaterial<StandardMaterial, CssmReceiver>`, built with [`CssmReceiver::new`]). The
-//! plugin renders the glass into its own Rgba16Float map from the first cascade of the
-//! directional light with shadow maps, for the 3D camera, each frame (one such light and one
-//! active 3D camera); the receivers multiply that light's term (Bevy's shadow of the opaque
-//! casters included) by the kit's coloured visibility.
+//! Add [`CssmPlugin`] and nothing else: the plugin finds the translucent casters from their
+//! `StandardMaterial`s as they load (glTF scenes included; the mapping is [`classify::RULES`]),
+//! makes them `NotShadowCaster`s so that Bevy's shadow pass stops casting them black, draws them
+//! into one Rgba16Float map per cascade of the shadow-casting directional light (Bevy's own
+//! cascades, for the first active 3D camera), and makes every lit `StandardMaterial` a receiver
+//! ([`CssmMaterial`], swapped in with the source kept in [`CssmSource`]) whose directional term
+//! is weighted by the kit's coloured visibility, with Bevy's cascade selection and blending.
+//! Opt out per entity with [`NotCssmCaster`] and [`NotCssmReceiver`]; force a caster's colour
+//! with [`CssmCaster`].
 //!
 //! Every shader is composed from the kit's files by the `cssm-kit` crate, never copied.
 
+mod auto;
 mod caster_pass;
+pub mod classify;
 pub mod demo;
 pub mod headless;
 mod receiver;
@@ -27,17 +29,34 @@ use bevy::prelude::*;
 use bevy::render::extract_resource::{ExtractResource, ExtractResourcePlugin};
 use bevy::render::render_resource::{TextureFormat, TextureUsages};
 
+pub use auto::CssmSource;
 pub use receiver::{CssmMaterial, CssmReceiver, CssmReceiverParams};
 
-/// Marks a translucent caster. Its transmission and coverage come from its material's base
-/// colour (linear RGB and alpha) unless `transmission` overrides them. Requires
-/// [`NotShadowCaster`]: Bevy's shadow pass would otherwise cast the glass as opaque.
-#[derive(Component, Clone, Copy, Debug, Default)]
+/// The most cascades the kit draws for a light: Bevy's `MAX_CASCADES_PER_LIGHT` on native
+/// targets (bevy_pbr 0.19.1 src/render/light.rs:228; WebGL2 has 1).
+pub const MAX_CASCADES: usize = 4;
+
+/// Forces an entity to be a translucent caster of the kit (the plugin finds glass by itself:
+/// this is the override). `transmission` sets t (rgb) and coverage (a); `None` keeps the
+/// mapping's, or the base colour and its alpha where the mapping leaves the material to Bevy's
+/// pass. Requires [`NotShadowCaster`]: Bevy's shadow pass would otherwise cast it as opaque.
+#[derive(Component, Clone, Copy, Debug, Default, Reflect)]
+#[reflect(Component)]
 #[require(NotShadowCaster)]
 pub struct CssmCaster {
     /// rgb: transmission, a: coverage; `None` reads the material's base colour.
     pub transmission: Option<LinearRgba>,
 }
+
+/// Leaves an entity to Bevy's own shadow pass (the kit does not cast it, whatever its material).
+#[derive(Component, Clone, Copy, Debug, Default, Reflect)]
+#[reflect(Component)]
+pub struct NotCssmCaster;
+
+/// Keeps an entity's `StandardMaterial` as it is (it receives Bevy's shadows only).
+#[derive(Component, Clone, Copy, Debug, Default, Reflect)]
+#[reflect(Component)]
+pub struct NotCssmReceiver;
 
 /// Bevy glass as the plugin reads it: `colour` is the linear transmission (rgb) and coverage
 /// (alpha), blended, both faces drawn, matte.
@@ -54,7 +73,8 @@ pub fn glass(colour: LinearRgba) -> StandardMaterial {
 }
 
 /// The plugin's settings (a resource; change it at any time).
-#[derive(Resource, Clone, Debug, ExtractResource)]
+#[derive(Resource, Clone, Debug, ExtractResource, Reflect)]
+#[reflect(Resource)]
 pub struct CssmSettings {
     /// The kit's shadows on (`false`: Bevy's lighting unchanged, the map still drawn).
     pub enabled: bool,
@@ -62,8 +82,9 @@ pub struct CssmSettings {
     pub seed: u32,
     /// One xi for the three channels (the kit's default: noise in brightness, not in hue).
     pub one_for_all: bool,
-    /// The constant light-depth bias of the lookup (shadow_space.wgsl): two Rgba16Float steps
-    /// near the far plane, 2^-10, for cascade 0's depth range.
+    /// The constant light-depth bias of the lookup (shadow_space.wgsl), in each cascade's own
+    /// [0, 1] depth: two Rgba16Float steps near the far plane, 2^-10 (the map's precision, so
+    /// the same for every cascade).
     pub depth_bias: f32,
 }
 
@@ -78,45 +99,55 @@ impl Default for CssmSettings {
     }
 }
 
-/// The coloured shadow map the plugin draws (Rgba16Float, `size` squared): the handle a
-/// [`CssmReceiver`] binds.
+/// The coloured shadow maps the plugin draws, one per cascade (Rgba16Float, `size` squared):
+/// the handles a [`CssmReceiver`] binds.
 #[derive(Resource, Clone, Debug, ExtractResource)]
 pub struct CssmShadowMap {
-    pub image: Handle<Image>,
+    pub cascades: [Handle<Image>; MAX_CASCADES],
     pub size: u32,
 }
 
 /// Adds the translucent caster pass, the receiver material and the settings.
 pub struct CssmPlugin {
-    /// Side of the coloured map in texels (Bevy's `DirectionalLightShadowMap` is 2048 by
-    /// default; the kit's 13 taps reach 7 texels).
+    /// Side of each cascade's coloured map in texels (Bevy's `DirectionalLightShadowMap` is
+    /// 2048 by default; the kit's 13 taps reach 7 texels).
     pub map_size: u32,
+    /// Swap every lit `StandardMaterial` for a receiver (`false`: only the [`CssmMaterial`]s
+    /// you make receive the coloured shadows).
+    pub auto_receivers: bool,
 }
 
 impl Default for CssmPlugin {
     fn default() -> Self {
-        Self { map_size: 1024 }
+        Self {
+            map_size: 1024,
+            auto_receivers: true,
+        }
     }
 }
 
 impl Plugin for CssmPlugin {
     fn build(&self, app: &mut App) {
         shaders::register(app);
-        let mut map = Image::new_target_texture(
-            self.map_size,
-            self.map_size,
-            TextureFormat::Rgba16Float,
-            None,
-        );
-        map.asset_usage = RenderAssetUsages::RENDER_WORLD;
-        map.texture_descriptor.usage =
-            TextureUsages::RENDER_ATTACHMENT | TextureUsages::TEXTURE_BINDING;
-        let image = app.world_mut().resource_mut::<Assets<Image>>().add(map);
+        let cascades = std::array::from_fn(|_| {
+            let mut map = Image::new_target_texture(
+                self.map_size,
+                self.map_size,
+                TextureFormat::Rgba16Float,
+                None,
+            );
+            map.asset_usage = RenderAssetUsages::RENDER_WORLD;
+            map.texture_descriptor.usage =
+                TextureUsages::RENDER_ATTACHMENT | TextureUsages::TEXTURE_BINDING;
+            app.world_mut().resource_mut::<Assets<Image>>().add(map)
+        });
         app.insert_resource(CssmShadowMap {
-            image,
+            cascades,
             size: self.map_size,
         })
         .init_resource::<CssmSettings>()
+        .init_resource::<auto::Receivers>()
+        .register_type::<CssmSettings>()
         .add_plugins((
             MaterialPlugin::<CssmMaterial>::default(),
             ExtractResourcePlugin::<CssmSettings>::default(),
@@ -124,8 +155,14 @@ impl Plugin for CssmPlugin {
         ))
         .add_systems(
             PostUpdate,
-            receiver::sync_receivers.before(bevy::asset::AssetEventSystems),
-        );
+            (auto::sync_receivers_to_sources, receiver::sync_receivers)
+                .chain()
+                .before(bevy::asset::AssetEventSystems),
+        )
+        .add_systems(PostUpdate, auto::mark_casters);
+        if self.auto_receivers {
+            app.add_systems(PostUpdate, auto::make_receivers);
+        }
         caster_pass::build(app);
     }
 }

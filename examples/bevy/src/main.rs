@@ -50,8 +50,8 @@ fn main() {
             // The scene's aspect at the demo's width (rows of 32-pixel multiples for readback).
             let (w, h) = scene.image_size;
             let height = ((WIDTH as f32 * h as f32 / w as f32 / 32.0).round() as u32).max(1) * 32;
-            DemoApp::with_scene(WIDTH, height, map_size, |c, m, mat, map, target| {
-                cssm_bevy::scene_file::spawn(scene, c, m, mat, map, target)
+            DemoApp::with_scene(WIDTH, height, map_size, |c, m, mat, target| {
+                cssm_bevy::scene_file::spawn(scene, c, m, mat, target)
             })
         }
     };

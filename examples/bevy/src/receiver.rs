@@ -1,5 +1,5 @@
-//! The receiver material: `StandardMaterial` extended with the coloured map and the lookup's
-//! parameters (extension bindings from 100, Bevy's convention).
+//! The receiver material: `StandardMaterial` extended with the coloured maps (one per cascade)
+//! and the lookup's parameters (extension bindings from 100, Bevy's convention).
 
 use bevy::pbr::{ExtendedMaterial, MaterialExtension};
 use bevy::prelude::*;
@@ -8,8 +8,9 @@ use bevy::shader::ShaderRef;
 
 use crate::{shaders, CssmSettings, CssmShadowMap};
 
-/// A receiver of the kit's coloured shadows: Bevy's PBR material, its first directional light's
-/// term weighted by CSSM2's visibility.
+/// A receiver of the kit's coloured shadows: Bevy's PBR material, its shadow-casting directional
+/// light's term weighted by CSSM2's visibility (the plugin swaps one in for every lit
+/// `StandardMaterial`; make your own with [`CssmReceiver::material`]).
 pub type CssmMaterial = ExtendedMaterial<StandardMaterial, CssmReceiver>;
 
 /// The lookup's parameters, as `receiver.wgsl`'s `CssmReceiverParams`.
@@ -23,9 +24,16 @@ pub struct CssmReceiverParams {
 
 #[derive(Asset, AsBindGroup, Reflect, Debug, Clone)]
 pub struct CssmReceiver {
+    /// Cascade k's map (`CssmShadowMap::cascades`).
     #[texture(100)]
-    pub shadow_map: Handle<Image>,
-    #[uniform(101)]
+    pub cascade0: Handle<Image>,
+    #[texture(101)]
+    pub cascade1: Handle<Image>,
+    #[texture(102)]
+    pub cascade2: Handle<Image>,
+    #[texture(103)]
+    pub cascade3: Handle<Image>,
+    #[uniform(104)]
     pub params: CssmReceiverParams,
 }
 
@@ -33,8 +41,12 @@ impl CssmReceiver {
     /// A receiver of `map` with the default settings (the plugin keeps its parameters equal to
     /// [`CssmSettings`]).
     pub fn new(map: &CssmShadowMap) -> Self {
+        let [cascade0, cascade1, cascade2, cascade3] = map.cascades.clone();
         Self {
-            shadow_map: map.image.clone(),
+            cascade0,
+            cascade1,
+            cascade2,
+            cascade3,
             params: params(&CssmSettings::default()),
         }
     }

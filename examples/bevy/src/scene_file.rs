@@ -1,7 +1,7 @@
 //! A harness scene file (`scenes/*.toml`, read by the `cssm` crate: the OBJ, its MTL materials
 //! with the harness's conventions and overrides, the light and the camera) spawned as Bevy
-//! entities: stochastic casters become Bevy glass with a `CssmCaster`, everything else
-//! `CssmMaterial` receivers. Albedo textures are not loaded (each material's Kd colour is used),
+//! entities: stochastic casters become Bevy glass with a `CssmCaster` (the harness's t and alpha),
+//! everything else plain `StandardMaterial`s (the plugin makes them receivers). Albedo textures are not loaded (each material's Kd colour is used),
 //! and cut-outs cast as opaque: a check of the plugin on real models, not a scene importer.
 
 use anyhow::{bail, Result};
@@ -15,7 +15,7 @@ use bevy::render::view::Msaa;
 use cssm::scene::caster_class::CasterClass;
 use cssm::scene::{LightKind, Scene};
 
-use crate::{CssmCaster, CssmMaterial, CssmReceiver, CssmShadowMap};
+use crate::CssmCaster;
 
 /// Illuminance of the scene's light per unit of its colour: with Bevy's default exposure a
 /// white diffuse floor facing it renders near 1.
@@ -47,8 +47,7 @@ pub fn spawn(
     scene: &Scene,
     commands: &mut Commands,
     meshes: &mut Assets<Mesh>,
-    materials: &mut Assets<CssmMaterial>,
-    map: &CssmShadowMap,
+    materials: &mut Assets<StandardMaterial>,
     target: Handle<Image>,
 ) {
     // The scene's ambient term as Bevy's ambient light (cd/m^2 against the default exposure of
@@ -93,8 +92,10 @@ pub fn spawn(
             let glass = crate::glass(LinearRgba::new(t.x, t.y, t.z, m.alpha));
             commands.spawn((
                 Mesh3d(handle),
-                MeshMaterial3d(materials.add(CssmReceiver::material(glass, map))),
-                CssmCaster::default(),
+                MeshMaterial3d(materials.add(glass)),
+                CssmCaster {
+                    transmission: Some(LinearRgba::new(t.x, t.y, t.z, m.alpha)),
+                },
             ));
         } else {
             let opaque = StandardMaterial {
@@ -105,10 +106,7 @@ pub fn spawn(
                 cull_mode: None,
                 ..default()
             };
-            commands.spawn((
-                Mesh3d(handle),
-                MeshMaterial3d(materials.add(CssmReceiver::material(opaque, map))),
-            ));
+            commands.spawn((Mesh3d(handle), MeshMaterial3d(materials.add(opaque))));
         }
     }
     let LightKind::Directional { direction } = scene.light.kind else {
@@ -130,8 +128,8 @@ pub fn spawn(
             ..default()
         },
         Transform::from_translation(-g(direction)).looking_at(Vec3::ZERO, Vec3::Y),
+        // Bevy's default cascades, out to the whole scene.
         CascadeShadowConfigBuilder {
-            num_cascades: 1,
             maximum_distance: (hi - lo).length().max((eye - at).length()),
             ..default()
         }

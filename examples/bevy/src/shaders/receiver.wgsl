@@ -2,11 +2,12 @@
 // receiver.wgsl (cssm-bevy): the fragment shader of ExtendedMaterial<StandardMaterial,
 // CssmReceiver>: Bevy's PBR lighting, then the shadow-casting directional light's term
 // re-weighted by the coloured visibility of CSSM2's 13-tap lookup (cssm2_lookup.wgsl; McGuire &
-// Enderton 2011 sec. 3.3-3.4, eq. 2-4). Bevy's own shadow (its opaque casters) stays in that term, so the
-// light reaching the receiver is Bevy's scalar shadow times the kit's colour.
+// Enderton 2011 sec. 3.3-3.4, eq. 2-4) in the cascade Bevy's own lookup picks, blended with the
+// next across their overlap as Bevy blends. Bevy's own shadow (its opaque casters) stays in that
+// term, so the light reaching the receiver is Bevy's scalar shadow times the kit's colour.
 // requires: shadow_space.wgsl shadow_jitter.wgsl cssm2_lookup.wgsl
-// conventions: the kit's (shadow_space.wgsl); Bevy's cascade 0 is reverse-Z, used here as 1 - z,
-//   as the caster pass wrote it. Forward shading only (a deferred pass has no hook for the term).
+// conventions: the kit's (shadow_space.wgsl); Bevy's cascades are reverse-Z, used here as w - z,
+//   as the caster pass wrote them. Forward shading only (a deferred pass has no hook for the term).
 
 #import bevy_pbr::{
     pbr_fragment::pbr_input_from_standard_material,
@@ -27,7 +28,7 @@
 #endif
 
 struct CssmReceiverParams {
-    // The kit's constant bias in light depth (shadow_space.wgsl), over cascade 0's depth range.
+    // The kit's constant bias in light depth (shadow_space.wgsl), in each cascade's [0, 1] depth.
     depth_bias: f32,
     // 0: Bevy's lighting unchanged (the plugin's "off" switch, and the test's reference frame).
     enabled: u32,
@@ -35,8 +36,12 @@ struct CssmReceiverParams {
     pad1: u32,
 }
 
-@group(#{MATERIAL_BIND_GROUP}) @binding(100) var cssm_shadow_map: texture_2d<f32>;
-@group(#{MATERIAL_BIND_GROUP}) @binding(101) var<uniform> cssm_receiver: CssmReceiverParams;
+// Cascade k's map (the plugin draws one per cascade, at most MAX_CASCADES_PER_LIGHT = 4).
+@group(#{MATERIAL_BIND_GROUP}) @binding(100) var cssm_cascade0: texture_2d<f32>;
+@group(#{MATERIAL_BIND_GROUP}) @binding(101) var cssm_cascade1: texture_2d<f32>;
+@group(#{MATERIAL_BIND_GROUP}) @binding(102) var cssm_cascade2: texture_2d<f32>;
+@group(#{MATERIAL_BIND_GROUP}) @binding(103) var cssm_cascade3: texture_2d<f32>;
+@group(#{MATERIAL_BIND_GROUP}) @binding(104) var<uniform> cssm_receiver: CssmReceiverParams;
 
 // The first shadow-casting directional light: the one the plugin draws the map for (it refuses
 // scenes with more than one). Bevy sorts its directional lights, those without shadows first
@@ -50,6 +55,57 @@ fn cssm_light() -> u32 {
         }
     }
     return n;
+}
+
+// The kit's shadow coordinate of `world` in cascade k of light i: Bevy's reverse-Z cascade
+// matrix (bevy_light 0.19.1 cascade.rs) with its depth turned forward, z' = w - z.
+fn cssm_cascade_coord(i: u32, k: u32, world: vec4f) -> vec3f {
+    let c = view_bindings::lights.directional_lights[i].cascades[k].clip_from_world * world;
+    return shadow_coord_from_light_clip(vec4f(c.xy, c.w - c.z, c.w));
+}
+
+// The kit's visibility in cascade k. The lookup's footprint is the pixel's world-space steps
+// (taken once, in uniform control flow) carried into the cascade: exact, as its projection is
+// orthographic (affine).
+fn cssm_cascade_visibility(i: u32, k: u32, world: vec4f, dw_dx: vec3f, dw_dy: vec3f) -> vec3f {
+    let s = cssm_cascade_coord(i, k, world);
+    let ds_dx = cssm_cascade_coord(i, k, world + vec4f(dw_dx, 0.0)) - s;
+    let ds_dy = cssm_cascade_coord(i, k, world + vec4f(dw_dy, 0.0)) - s;
+    let g = shadow_depth_gradient(ds_dx, ds_dy);
+    let bias = cssm_receiver.depth_bias;
+    switch k {
+        case 0u: { return cssm2_visibility_grad(cssm_cascade0, s, ds_dx.xy, ds_dy.xy, g, bias); }
+        case 1u: { return cssm2_visibility_grad(cssm_cascade1, s, ds_dx.xy, ds_dy.xy, g, bias); }
+        case 2u: { return cssm2_visibility_grad(cssm_cascade2, s, ds_dx.xy, ds_dy.xy, g, bias); }
+        default: { return cssm2_visibility_grad(cssm_cascade3, s, ds_dx.xy, ds_dy.xy, g, bias); }
+    }
+}
+
+// Bevy's fetch_directional_shadow (bevy_pbr 0.19.1 shadows.wgsl:224) with the kit's visibility:
+// the cascade by view depth, mixed with the next one across Bevy's overlap.
+fn cssm_directional_visibility(i: u32, world: vec4f, dw_dx: vec3f, dw_dy: vec3f) -> vec3f {
+    let light = &view_bindings::lights.directional_lights[i];
+    let view_z = dot(vec4f(
+        view_bindings::view.view_from_world[0].z,
+        view_bindings::view.view_from_world[1].z,
+        view_bindings::view.view_from_world[2].z,
+        view_bindings::view.view_from_world[3].z
+    ), world);
+    let k = shadows::get_cascade_index(i, view_z);
+    if (k >= (*light).num_cascades) {
+        return vec3f(1.0);
+    }
+    var visibility = cssm_cascade_visibility(i, k, world, dw_dx, dw_dy);
+    let next = k + 1u;
+    if (next < (*light).num_cascades) {
+        let this_far = (*light).cascades[k].far_bound;
+        let next_near = (1.0 - (*light).cascades_overlap_proportion) * this_far;
+        if (-view_z >= next_near) {
+            visibility = mix(visibility, cssm_cascade_visibility(i, next, world, dw_dx, dw_dy),
+                (-view_z - next_near) / (this_far - next_near));
+        }
+    }
+    return visibility;
 }
 
 // Light `i`'s direct term as apply_pbr_lighting computes it (bevy_pbr/src/render/
@@ -105,14 +161,11 @@ fn cssm_directional_term(p: PbrInput, i: u32) -> vec3f {
 
 @fragment
 fn fragment(in: VertexOutput, @builtin(front_facing) is_front: bool) -> FragmentOutput {
-    // The shadow coordinate and its derivatives first, in uniform control flow (the light index
-    // is uniform: it depends on the view's lights only).
+    // The world position's screen derivatives first, in uniform control flow (the cascade is
+    // chosen per fragment, after).
+    let dw_dx = dpdx(in.world_position.xyz);
+    let dw_dy = dpdy(in.world_position.xyz);
     let light = cssm_light();
-    let cascade = view_bindings::lights.directional_lights[min(light, max(view_bindings::lights.n_directional_lights, 1u) - 1u)].cascades[0];
-    let c = cascade.clip_from_world * in.world_position;
-    let s = shadow_coord_from_light_clip(vec4f(c.xy, c.w - c.z, c.w));
-    let ds_dx = dpdx(s);
-    let ds_dy = dpdy(s);
 
     var p = pbr_input_from_standard_material(in, is_front);
     p.material.base_color = alpha_discard(p.material, p.material.base_color);
@@ -124,8 +177,7 @@ fn fragment(in: VertexOutput, @builtin(front_facing) is_front: bool) -> Fragment
         out.color = apply_pbr_lighting(p);
         if (cssm_receiver.enabled != 0u && light < view_bindings::lights.n_directional_lights
                 && (p.flags & MESH_FLAGS_SHADOW_RECEIVER_BIT) != 0u) {
-            let visibility = cssm2_visibility_grad(cssm_shadow_map, s, ds_dx.xy, ds_dy.xy,
-                shadow_depth_gradient(ds_dx, ds_dy), cssm_receiver.depth_bias);
+            let visibility = cssm_directional_visibility(light, p.world_position, dw_dx, dw_dy);
             let direct = cssm_directional_term(p, light);
             out.color = vec4f(out.color.rgb + view_bindings::view.exposure * (visibility - 1.0) * direct,
                 out.color.a);

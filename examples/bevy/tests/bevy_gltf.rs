@@ -1,0 +1,357 @@
+//! A glTF scene as an exporter writes it, loaded by Bevy's own glTF loader and spawned with
+//! `WorldAssetRoot`, with `CssmPlugin` and nothing per entity: the plugin finds its glass, makes
+//! its materials receivers and casts in every cascade of Bevy's defaults.
+//!
+//! The scene is `scenes/gltf_panes` (transmission glass, `BLEND` panes overlapping, a `MASK`
+//! checker fence, a volume block and a pane 40 m away, its own sun straight down and its own
+//! camera). The expected colours are the harness's exact reference (`cssm::reference`, a CPU
+//! ray cast through the same file read by the harness's own glTF loader, independent of Bevy), at
+//! floor points named by what lies above them (the three.js test's points, tests/web/three.mjs).
+//!
+//! The kit's term is measured as a ratio: the frame with the kit's shadows over the frame without
+//! (same Bevy lighting, same pixels; the glass is a `NotShadowCaster` in both), so Bevy's shading
+//! cancels and the kit's visibility remains. The fence is Bevy's own (a cut-out): its holes and
+//! solid cells are read in the kit's frame against the open floor beside them.
+
+use std::path::PathBuf;
+
+use bevy::camera::{Hdr, RenderTarget};
+use bevy::core_pipeline::tonemapping::Tonemapping;
+use bevy::gltf::{GltfAssetLabel, GltfMaterialName};
+use bevy::light::{GlobalAmbientLight, NotShadowCaster};
+use bevy::prelude::*;
+use bevy::render::view::Msaa;
+use bevy::world_serialization::WorldAssetRoot;
+use cssm_bevy::classify::{classify, CasterClass};
+use cssm_bevy::headless::{DemoApp, Frame};
+use cssm_bevy::CssmSource;
+
+const WIDTH: u32 = 512;
+const HEIGHT: u32 = 288;
+const SEEDS: u32 = 16;
+/// Frames read back after a change before one is kept (tests/bevy_glass.rs says why).
+const SETTLE: u64 = 4;
+
+fn scenes() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../scenes")
+}
+
+/// The image the glTF's camera renders into.
+#[derive(Resource)]
+struct Target(Handle<Image>);
+
+/// A loaded camera or light the test has set up.
+#[derive(Component)]
+struct Configured;
+
+type NewCamera = (With<Camera3d>, Without<Configured>);
+
+/// What a user's game does for any shadow at all, not for the kit: a glTF light loads without
+/// shadows (bevy_gltf 0.19.1 loader/mod.rs:1760, `..Default::default()`). The camera goes to the
+/// test's image, linear (no tone mapping, no MSAA), on black, without ambient light.
+fn configure_loaded(
+    mut commands: Commands,
+    target: Res<Target>,
+    mut cameras: Query<(Entity, &mut Camera, &mut Projection), NewCamera>,
+    mut lights: Query<(Entity, &mut DirectionalLight), Without<Configured>>,
+) {
+    for (entity, mut camera, mut projection) in &mut cameras {
+        camera.clear_color = ClearColorConfig::Custom(Color::BLACK);
+        // Bevy 0.19.1's camera_system recomputes a camera's target size when the camera is added,
+        // its projection changes or its image changes, not when its RenderTarget does
+        // (bevy_render src/camera.rs:386): a camera re-targeted after it was added says so.
+        projection.set_changed();
+        commands.entity(entity).insert((
+            RenderTarget::Image(target.0.clone().into()),
+            Hdr,
+            Tonemapping::None,
+            Msaa::Off,
+            Configured,
+        ));
+    }
+    for (entity, mut light) in &mut lights {
+        light.shadow_maps_enabled = true;
+        commands.entity(entity).insert(Configured);
+    }
+}
+
+/// The mean over a (2r + 1)^2 patch.
+fn patch(frame: &Frame, at: Vec2, r: i32) -> Vec3 {
+    let mut sum = Vec3::ZERO;
+    for dy in -r..=r {
+        for dx in -r..=r {
+            let p = frame.at((at.x as i32 + dx) as u32, (at.y as i32 + dy) as u32);
+            sum += Vec3::new(p[0], p[1], p[2]);
+        }
+    }
+    sum / ((2 * r + 1) * (2 * r + 1)) as f32
+}
+
+struct Point {
+    name: &'static str,
+    world: Vec3,
+    /// Pixels either side: 0 far away, where the floor is seen at a grazing angle.
+    radius: i32,
+}
+
+const fn point(name: &'static str, x: f32, z: f32, radius: i32) -> Point {
+    Point {
+        name,
+        world: Vec3::new(x, 0.0, z),
+        radius,
+    }
+}
+
+fn harness_scene() -> cssm::scene::Scene {
+    let path = scenes().join("gltf_panes/gltf_panes.toml");
+    cssm::scene::config::load(&path).unwrap_or_else(|e| panic!("{}: {e:#}", path.display()))
+}
+
+/// The harness's exact visibility at each point, from its own read of the glTF.
+fn reference(scene: &cssm::scene::Scene, points: &[Point]) -> Vec<Vec3> {
+    let reference = cssm::reference::Reference::new(scene);
+    points
+        .iter()
+        .map(|p| {
+            let v = reference.visibility(glam30::Vec3::from_array(p.world.to_array()));
+            Vec3::from_array(v.to_array())
+        })
+        .collect()
+}
+
+fn loaded_app() -> DemoApp {
+    let mut demo = DemoApp::with_world(
+        WIDTH,
+        HEIGHT,
+        2048,
+        Some(scenes().to_string_lossy().into_owned()),
+        |world, target| {
+            world.insert_resource(Target(target));
+            world.insert_resource(GlobalAmbientLight {
+                brightness: 0.0,
+                ..default()
+            });
+            let scene = world
+                .resource::<AssetServer>()
+                .load(GltfAssetLabel::Scene(0).from_asset("gltf_panes/gltf_panes.gltf"));
+            world.spawn(WorldAssetRoot(scene));
+        },
+    );
+    demo.app.add_systems(Update, configure_loaded);
+    // Loading: until the five translucent materials are the kit's casters and every mesh a
+    // receiver (the glTF has seven meshes: floor, fence and five of glass).
+    for _ in 0..600 {
+        demo.app.update();
+        let world = demo.app.world_mut();
+        let casters = world
+            .query_filtered::<(), (With<Mesh3d>, With<NotShadowCaster>)>()
+            .iter(world)
+            .count();
+        let receivers = world
+            .query_filtered::<(), (With<Mesh3d>, With<CssmSource>)>()
+            .iter(world)
+            .count();
+        let configured = world
+            .query_filtered::<(), (With<Camera3d>, With<Configured>)>()
+            .iter(world)
+            .count();
+        if casters == 5 && receivers == 7 && configured == 1 {
+            // A few frames more: the camera's new target and transform take effect.
+            demo.frame(SETTLE);
+            return demo;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    }
+    panic!("gltf_panes did not load into 5 kit casters and 7 receivers in 600 updates");
+}
+
+/// The plugin's mapping (on the `StandardMaterial`s Bevy's loader built) gives each material the
+/// class, t and alpha the harness's mapping gives it (on its own read of the file).
+fn check_mapping(demo: &mut DemoApp, scene: &cssm::scene::Scene) {
+    let world = demo.app.world_mut();
+    let mut seen = Vec::new();
+    let mut query = world.query::<(&GltfMaterialName, &CssmSource)>();
+    let loaded: Vec<(String, StandardMaterial)> = query
+        .iter(world)
+        .map(|(name, source)| {
+            let materials = world.resource::<Assets<StandardMaterial>>();
+            (
+                name.0.clone(),
+                materials
+                    .get(&source.0)
+                    .expect("a source is loaded")
+                    .clone(),
+            )
+        })
+        .collect();
+    for (name, material) in loaded {
+        let harness = scene
+            .materials
+            .iter()
+            .find(|m| m.name == name)
+            .unwrap_or_else(|| panic!("the harness has material {name}"));
+        let (row, class) = classify(&material, None);
+        let rule = cssm_bevy::classify::RULES[row].name;
+        let harness_class = harness.caster_class();
+        let ok = match class {
+            CasterClass::Kit { t, alpha } => {
+                harness_class == cssm::scene::caster_class::CasterClass::Stochastic
+                    && (t - Vec3::from_array(harness.transmission.to_array()))
+                        .abs()
+                        .max_element()
+                        < 1e-4
+                    && (alpha - harness.alpha).abs() < 1e-4
+            }
+            CasterClass::Bevy => {
+                harness_class != cssm::scene::caster_class::CasterClass::Stochastic
+            }
+            CasterClass::None => false,
+        };
+        eprintln!(
+            "{name:>12}: {rule} {class:?}; harness {} t {} alpha {}{}",
+            harness_class.label(),
+            harness.transmission,
+            harness.alpha,
+            if ok { "" } else { "  DIFFERENT" }
+        );
+        assert!(ok, "{name}: the plugin's mapping and the harness's differ");
+        seen.push(name);
+    }
+    seen.sort();
+    seen.dedup();
+    assert_eq!(
+        seen.len(),
+        7,
+        "every material of gltf_panes was compared: {seen:?}"
+    );
+}
+
+#[test]
+fn a_loaded_gltf_casts_coloured_shadows_in_every_cascade_with_nothing_per_entity() {
+    let mut demo = loaded_app();
+    eprintln!("adapter: {}", demo.adapter());
+    let scene = harness_scene();
+    check_mapping(&mut demo, &scene);
+    let kit_points = [
+        point("under the red transmission glass", -4.0, 0.2, 2),
+        point("under the blue BLEND pane only", -0.5, 0.0, 2),
+        point("under the blue and green overlap", 0.5, -0.3, 2),
+        point("under the green BLEND pane only", 1.5, 0.3, 2),
+        point("under the amber volume block", -4.0, -4.0, 1),
+        point("under the pane 40 m away", 0.2, -40.0, 0),
+        point("open floor", 2.5, -2.5, 2),
+    ];
+    let expected = reference(&scene, &kit_points);
+    let fence = [
+        point("under a solid fence cell", 4.5, -1.5, 1),
+        point("under a fence hole", 5.5, -1.5, 1),
+        point("under a third solid fence cell", 4.5, 0.5, 1),
+        point("under a second fence hole", 5.5, 0.5, 1),
+    ];
+    let fence_open = point("open floor beside the fence", 3.0, 1.5, 1);
+    let mut pixel = |p: &Point| {
+        let at = demo
+            .pixel(p.world)
+            .unwrap_or_else(|| panic!("{} is in view", p.name));
+        let r = p.radius as f32 + 1.0;
+        assert!(
+            at.x >= r && at.y >= r && at.x < WIDTH as f32 - r && at.y < HEIGHT as f32 - r,
+            "{} at {at} is inside the image",
+            p.name
+        );
+        at
+    };
+    let kit_pixels: Vec<Vec2> = kit_points.iter().map(&mut pixel).collect();
+    let fence_pixels: Vec<Vec2> = fence.iter().map(&mut pixel).collect();
+    let fence_open_pixel = pixel(&fence_open);
+    // The far pane's shadow lies past Bevy's second cascade (its default bounds, the light's own
+    // CascadeShadowConfig): the plugin casts beyond cascade 0.
+    {
+        let world = demo.app.world_mut();
+        let bounds = world
+            .query::<&bevy::light::CascadeShadowConfig>()
+            .single(world)
+            .expect("the glTF's sun")
+            .bounds
+            .clone();
+        let transform = world
+            .query_filtered::<&GlobalTransform, With<Camera3d>>()
+            .single(world)
+            .expect("the glTF's camera");
+        let depth = -(transform.to_matrix().inverse() * kit_points[5].world.extend(1.0)).z;
+        eprintln!("cascade bounds {bounds:?}; the far pane's shadow at view depth {depth:.1} m");
+        assert_eq!(bounds.len(), 4, "Bevy's default: 4 cascades");
+        assert!(
+            depth > bounds[1],
+            "the far pane's shadow is in cascade 2 or 3"
+        );
+    }
+
+    demo.settings().enabled = false;
+    let bevy_only = demo.frame(SETTLE);
+    demo.settings().enabled = true;
+    let mut ratios = vec![Vec::new(); kit_points.len()];
+    let mut last = None;
+    for seed in 0..SEEDS {
+        demo.settings().seed = seed;
+        let frame = demo.frame(SETTLE);
+        for (i, (p, at)) in kit_points.iter().zip(&kit_pixels).enumerate() {
+            ratios[i].push(patch(&frame, *at, p.radius) / patch(&bevy_only, *at, p.radius));
+        }
+        last = Some(frame);
+    }
+    let kit = last.expect("frames were read");
+
+    let mut failures = Vec::new();
+    for ((p, samples), expected) in kit_points.iter().zip(&ratios).zip(&expected) {
+        let n = samples.len() as f32;
+        let mean = samples.iter().copied().sum::<Vec3>() / n;
+        let var = samples
+            .iter()
+            .map(|s| (*s - mean) * (*s - mean))
+            .sum::<Vec3>()
+            / (n - 1.0);
+        let se = (var / n).powf(0.5);
+        // 5 standard errors over the seeds, plus 0.03 for the 13-tap filter's reach over a
+        // pane's edge and 16 seeds estimating the standard error loosely (the three.js test's
+        // bound, tests/web/three.mjs).
+        let bound = se * 5.0 + Vec3::splat(0.03);
+        let ok = (mean - *expected).abs().cmple(bound).all();
+        eprintln!(
+            "{:>36}: {mean:.3} expected {expected:.3} (bound {bound:.3}){}",
+            p.name,
+            if ok { "" } else { "  FAIL" }
+        );
+        if !ok {
+            failures.push(p.name);
+        }
+    }
+    // The fence is Bevy's own cut-out shadow, in the kit's frame too.
+    let open = patch(&kit, fence_open_pixel, fence_open.radius);
+    assert!(
+        open.min_element() > 0.05,
+        "the floor beside the fence is lit: {open}"
+    );
+    for (p, at) in fence.iter().zip(&fence_pixels) {
+        let v = patch(&kit, *at, p.radius) / open;
+        let solid = p.name.contains("solid");
+        let ok = if solid {
+            v.max_element() < 0.05
+        } else {
+            (v - Vec3::ONE).abs().max_element() < 0.1
+        };
+        eprintln!(
+            "{:>36}: {v:.3} of the open floor, expected {}{}",
+            p.name,
+            if solid { "0" } else { "1" },
+            if ok { "" } else { "  FAIL" }
+        );
+        if !ok {
+            failures.push(p.name);
+        }
+    }
+    assert!(
+        failures.is_empty(),
+        "points off their expected colour: {failures:?}"
+    );
+}
