@@ -6,7 +6,7 @@
 #   1. Table 1: the sample scenes and the game, wil78, gos04, end10, cssm1, cssm2, auto;
 #   2. CSSM2 with and without --tiles 32 on the game-style scenes;
 #   3. the exact deep map against CSSM2;
-#   4. the engines: Bevy's frame with and without the kit (a built cssm-bevy), three.js's
+#   4. the engines: Bevy's frame with and without the kit (a built cssm-bevy-demo), three.js's
 #      (tests/web/three.mjs, where Node, its packages and Chromium are there; Chromium runs on
 #      SwiftShader, so those times are a CPU's), each skipped with the reason when not.
 # Refuses a CPU adapter (lavapipe, SwiftShader) unless --allow-cpu. Sized to finish in under 10
@@ -14,7 +14,7 @@
 #
 # Usage: scripts/gpu_bench.sh [--allow-cpu] [--quick] [--out FILE]
 # Binaries: $CSSM_BIN (default target/release/cssm, built with cargo when absent) and
-# $CSSM_BEVY_BIN (default target/ci/cssm-bevy or target/release/cssm-bevy; skipped when absent:
+# $CSSM_BEVY_BIN (default target/ci/cssm-bevy-demo or target/release/cssm-bevy-demo; skipped when absent:
 # a machine without crates.io cannot build Bevy, so build it where you can and carry it).
 set -euo pipefail
 caller="$PWD"
@@ -125,7 +125,7 @@ section "The exact deep map against CSSM2" \
 echo "## Engines" >>"$out"
 echo >>"$out"
 bevy="${CSSM_BEVY_BIN:-}"
-for candidate in target/release/cssm-bevy target/ci/cssm-bevy; do
+for candidate in target/release/cssm-bevy-demo target/ci/cssm-bevy-demo; do
   [ -z "$bevy" ] && [ -x "$candidate" ] && bevy="$candidate"
 done
 # engine NAME PATTERN COMMAND...: runs an engine's frame-time command, appends the command and
@@ -145,7 +145,7 @@ engine() {
 if [ -n "$bevy" ] && [ -x "$bevy" ]; then
   engine Bevy "adapter|frame time" "$bevy" "$work/bevy.png"
 else
-  echo "Bevy: skipped: no cssm-bevy binary (build it with \`cargo build --profile ci -p cssm-bevy\` and set CSSM_BEVY_BIN)." >>"$out"
+  echo "Bevy: skipped: no cssm-bevy-demo binary (build it with \`cargo build --profile ci -p cssm-bevy-demo\` and set CSSM_BEVY_BIN)." >>"$out"
   echo >>"$out"
 fi
 chromium="$(command -v chromium || command -v chromium-browser || true)"

@@ -1,10 +1,12 @@
-//! Embeds the kit (`wgsl/*.wgsl` and `wgsl/VERSION`, two folders up: the crate is used as a path
-//! or git dependency of this repository) and the reflected layouts (`examples/web/layouts.json`).
+//! Embeds the kit (`wgsl/*.wgsl` and `wgsl/VERSION`) and the reflected layouts (`layouts.json`).
+//! In the repository both are symbolic links to the kit's own files (`../../wgsl`,
+//! `../../examples/web/layouts.json`), so a path dependency reads them there; `cargo package`
+//! copies what they point to into the crate, so the packaged crate carries its own copy.
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
 fn main() {
-    let root = PathBuf::from(std::env::var("CARGO_MANIFEST_DIR").unwrap()).join("../..");
+    let root = PathBuf::from(std::env::var("CARGO_MANIFEST_DIR").unwrap());
     let kit = root.join("wgsl");
     println!("cargo:rerun-if-changed={}", kit.display());
     let mut names: Vec<_> = std::fs::read_dir(&kit)
@@ -29,7 +31,7 @@ fn main() {
     code.push_str("];\n");
     for (constant, file) in [
         ("VERSION_FILE", kit.join("VERSION")),
-        ("LAYOUTS_JSON", root.join("examples/web/layouts.json")),
+        ("LAYOUTS_JSON", root.join("layouts.json")),
     ] {
         println!("cargo:rerun-if-changed={}", file.display());
         writeln!(

@@ -8,7 +8,7 @@
 //!   its functions are not `virtual` for naga_oil overrides), so the type changes; docs/engines.md
 //!   weighs the options;
 //! - every mesh whose material the mapping ([`crate::classify`]) sends to the kit gets a
-//!   [`KitCaster`] with its t and coverage and a `NotShadowCaster` (else Bevy's pass casts it
+//!   [`CssmKitCaster`] with its t and coverage and a `NotShadowCaster` (else Bevy's pass casts it
 //!   black), reclassified when its material changes.
 
 use std::collections::HashMap;
@@ -27,13 +27,15 @@ use crate::{
 #[reflect(Component)]
 pub struct CssmSource(pub Handle<StandardMaterial>);
 
-/// A translucent caster as the mapping classified it: what the caster pass draws.
-#[derive(Component, Clone, Copy, Debug)]
-pub(crate) struct KitCaster {
+/// A translucent caster as the plugin classified it (set by the plugin; read it to see what the
+/// caster pass draws): t (linear RGB) and coverage at the material's factors.
+#[derive(Component, Clone, Copy, Debug, Reflect)]
+#[reflect(Component)]
+pub struct CssmKitCaster {
     pub t: Vec3,
     pub alpha: f32,
     /// The plugin added the entity's `NotShadowCaster` (and takes it away with this).
-    pub added_not_shadow_caster: bool,
+    pub(crate) added_not_shadow_caster: bool,
 }
 
 /// One receiver per source material.
@@ -104,13 +106,13 @@ type CasterQuery = (
     Option<&'static MeshMaterial3d<StandardMaterial>>,
     Option<&'static MeshMaterial3d<CssmMaterial>>,
     Option<&'static CssmCaster>,
-    Option<&'static KitCaster>,
+    Option<&'static CssmKitCaster>,
     Has<NotShadowCaster>,
 );
 
 /// Classifies meshes whose material changed (or every mesh, on a frame where a material asset
 /// changed or loaded) and marks the kit's casters.
-#[allow(clippy::type_complexity)]
+#[allow(clippy::type_complexity, clippy::too_many_arguments)]
 pub(crate) fn mark_casters(
     mut commands: Commands,
     mut events: MessageReader<AssetEvent<StandardMaterial>>,
@@ -128,7 +130,8 @@ pub(crate) fn mark_casters(
             )>,
         ),
     >,
-    opted_out: Query<(Entity, &KitCaster), With<NotCssmCaster>>,
+    opted_out: Query<(Entity, &CssmKitCaster), With<NotCssmCaster>>,
+    mut opted_in: RemovedComponents<NotCssmCaster>,
     standard: Res<Assets<StandardMaterial>>,
     extended: Res<Assets<CssmMaterial>>,
 ) {
@@ -140,11 +143,13 @@ pub(crate) fn mark_casters(
                 | AssetEvent::LoadedWithDependencies { .. }
         )
     });
-    let entities: Vec<Entity> = if any_asset_changed {
+    let mut entities: Vec<Entity> = if any_asset_changed {
         all.iter().map(|q| q.0).collect()
     } else {
         changed.iter().map(|q| q.0).collect()
     };
+    // An opt-out taken away: the entity is classified again.
+    entities.extend(opted_in.read());
     for entity in entities {
         let Ok((entity, source, own, receiver, forced, marked, not_shadow)) = all.get(entity)
         else {
@@ -162,7 +167,7 @@ pub(crate) fn mark_casters(
         match class {
             CasterClass::Bevy => {
                 if let Some(m) = marked {
-                    entity.remove::<KitCaster>();
+                    entity.remove::<CssmKitCaster>();
                     if m.added_not_shadow_caster {
                         entity.remove::<NotShadowCaster>();
                     }
@@ -174,7 +179,7 @@ pub(crate) fn mark_casters(
                     _ => (Vec3::ONE, 0.0),
                 };
                 let added = marked.map_or(!not_shadow, |m| m.added_not_shadow_caster);
-                entity.insert(KitCaster {
+                entity.insert(CssmKitCaster {
                     t,
                     alpha,
                     added_not_shadow_caster: added,
@@ -188,7 +193,7 @@ pub(crate) fn mark_casters(
     // An opt-out added later: the entity goes back to Bevy's shadow pass.
     for (entity, marked) in &opted_out {
         let mut entity = commands.entity(entity);
-        entity.remove::<KitCaster>();
+        entity.remove::<CssmKitCaster>();
         if marked.added_not_shadow_caster {
             entity.remove::<NotShadowCaster>();
         }

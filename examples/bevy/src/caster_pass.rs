@@ -19,8 +19,9 @@ use bevy::render::renderer::{RenderContext, RenderDevice, RenderGraph, RenderQue
 use bevy::render::texture::GpuImage;
 use bevy::render::{Extract, ExtractSchedule, Render, RenderApp, RenderSystems};
 
-use crate::auto::KitCaster;
-use crate::{shaders, CssmSettings, CssmShadowMap, MAX_CASCADES};
+use crate::auto::CssmKitCaster;
+use crate::{shaders, CssmSettings, CssmShadowMap, SeedPerFrame, MAX_CASCADES};
+use bevy::render::camera::TemporalJitter;
 
 /// `CssmPass` of caster.wgsl.
 #[derive(ShaderType, Clone, Default)]
@@ -47,6 +48,8 @@ struct ExtractedCaster {
 /// What the pass draws this frame (render world).
 #[derive(Resource, Default)]
 struct CssmFrame {
+    /// The seed to draw with (the settings' own, advanced per frame as they say).
+    seed: u32,
     /// The cascades of the shadow-casting directional light for the 3D camera, in the kit's
     /// forward depth (at most [`MAX_CASCADES`]); empty: no such light or camera.
     light_from_world: Vec<Mat4>,
@@ -99,12 +102,24 @@ fn forward_depth(reverse_z: Mat4) -> Mat4 {
     ) * reverse_z
 }
 
+/// A 3D camera: whether it renders, and whether TAA jitters it.
+type CameraQuery = (Entity, &'static Camera, Has<TemporalJitter>);
+
 fn extract_casters(
     mut frame: ResMut<CssmFrame>,
     lights: Extract<Query<(&DirectionalLight, &Cascades)>>,
-    cameras: Extract<Query<(Entity, &Camera), With<Camera3d>>>,
-    casters: Extract<Query<(&Mesh3d, &GlobalTransform, &KitCaster, &InheritedVisibility)>>,
+    cameras: Extract<Query<CameraQuery, With<Camera3d>>>,
+    casters: Extract<
+        Query<(
+            &Mesh3d,
+            &GlobalTransform,
+            &CssmKitCaster,
+            &InheritedVisibility,
+        )>,
+    >,
+    settings: Extract<Option<Res<CssmSettings>>>,
     mut warned: Local<bool>,
+    mut frames: Local<u32>,
 ) {
     // The maps are drawn for the one directional light with shadow maps (the receivers find the
     // same light among Bevy's by its shadow flag) and the cascades of the first active 3D camera
@@ -114,11 +129,23 @@ fn extract_casters(
         .filter(|(l, _)| l.shadow_maps_enabled)
         .map(|(_, c)| c)
         .collect();
-    let active: Vec<Entity> = cameras
+    let active: Vec<(Entity, bool)> = cameras
         .iter()
-        .filter(|(_, c)| c.is_active)
-        .map(|(e, _)| e)
+        .filter(|(_, c, _)| c.is_active)
+        .map(|(e, _, jitter)| (e, jitter))
         .collect();
+    let settings = settings.as_deref().cloned().unwrap_or_default();
+    let advance = match settings.seed_per_frame {
+        SeedPerFrame::Always => true,
+        SeedPerFrame::Never => false,
+        SeedPerFrame::WithTemporalJitter => active.first().is_some_and(|(_, jitter)| *jitter),
+    };
+    *frames = frames.wrapping_add(1);
+    frame.seed = if advance {
+        settings.seed.wrapping_add(*frames)
+    } else {
+        settings.seed
+    };
     if (shadowed.len() > 1 || active.len() > 1) && !*warned {
         warn!(
             "cssm: {} shadow-casting directional lights and {} active 3D cameras; the plugin supports one of each and uses the first",
@@ -128,7 +155,7 @@ fn extract_casters(
         *warned = true;
     }
     frame.light_from_world.clear();
-    if let (Some(cascades), Some(camera)) = (shadowed.first(), active.first()) {
+    if let (Some(cascades), Some((camera, _))) = (shadowed.first(), active.first()) {
         if let Some(list) = cascades.cascades.get(camera) {
             frame.light_from_world.extend(
                 list.iter()
@@ -257,7 +284,7 @@ fn prepare_buffers(
     for light_from_world in &frame.light_from_world {
         let offset = buffers.passes.push(&PassUniform {
             light_from_world: *light_from_world,
-            seed: settings.seed,
+            seed: frame.seed,
             one_for_all: settings.one_for_all as u32,
             ..default()
         });

@@ -16,10 +16,7 @@
 mod auto;
 mod caster_pass;
 pub mod classify;
-pub mod demo;
-pub mod headless;
 mod receiver;
-pub mod scene_file;
 mod shaders;
 
 use bevy::asset::RenderAssetUsages;
@@ -28,9 +25,17 @@ use bevy::pbr::MaterialPlugin;
 use bevy::prelude::*;
 use bevy::render::extract_resource::{ExtractResource, ExtractResourcePlugin};
 use bevy::render::render_resource::{TextureFormat, TextureUsages};
+use bevy::render::renderer::RenderDevice;
+use bevy::render::RenderApp;
 
-pub use auto::CssmSource;
+pub use auto::{CssmKitCaster, CssmSource};
 pub use receiver::{CssmMaterial, CssmReceiver, CssmReceiverParams};
+
+/// The version of the WGSL kit the plugin's shaders are composed from (the crate's own version
+/// is the same).
+pub fn kit_version() -> &'static str {
+    cssm_kit::version()
+}
 
 /// The most cascades the kit draws for a light: Bevy's `MAX_CASCADES_PER_LIGHT` on native
 /// targets (bevy_pbr 0.19.1 src/render/light.rs:228; WebGL2 has 1).
@@ -78,8 +83,10 @@ pub fn glass(colour: LinearRgba) -> StandardMaterial {
 pub struct CssmSettings {
     /// The kit's shadows on (`false`: Bevy's lighting unchanged, the map still drawn).
     pub enabled: bool,
-    /// The stochastic test's seed: change it each frame when a history or TAA accumulates.
+    /// The stochastic test's seed (the first frame's, when it advances).
     pub seed: u32,
+    /// When the seed advances by one each frame, so that a history averages the noise away.
+    pub seed_per_frame: SeedPerFrame,
     /// One xi for the three channels (the kit's default: noise in brightness, not in hue).
     pub one_for_all: bool,
     /// The constant light-depth bias of the lookup (shadow_space.wgsl), in each cascade's own
@@ -93,10 +100,25 @@ impl Default for CssmSettings {
         Self {
             enabled: true,
             seed: 0,
+            seed_per_frame: SeedPerFrame::WithTemporalJitter,
             one_for_all: true,
             depth_bias: 1.0 / 1024.0,
         }
     }
+}
+
+/// When [`CssmSettings::seed`] advances by itself.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Reflect)]
+pub enum SeedPerFrame {
+    /// When the camera the maps are drawn for has Bevy's `TemporalJitter` (added by
+    /// `TemporalAntiAliasing`): TAA's history then averages the stochastic noise over frames.
+    /// Without a history a fixed seed keeps the noise still rather than flickering.
+    #[default]
+    WithTemporalJitter,
+    /// Every frame (your own history, e.g. the kit's `temporal_visibility.wgsl`).
+    Always,
+    /// Never: the seed is yours to set.
+    Never,
 }
 
 /// The coloured shadow maps the plugin draws, one per cascade (Rgba16Float, `size` squared):
@@ -129,46 +151,73 @@ impl Default for CssmPlugin {
 impl Plugin for CssmPlugin {
     fn build(&self, app: &mut App) {
         shaders::register(app);
-        let cascades = std::array::from_fn(|_| {
-            let mut map = Image::new_target_texture(
-                self.map_size,
-                self.map_size,
-                TextureFormat::Rgba16Float,
-                None,
-            );
-            map.asset_usage = RenderAssetUsages::RENDER_WORLD;
-            map.texture_descriptor.usage =
-                TextureUsages::RENDER_ATTACHMENT | TextureUsages::TEXTURE_BINDING;
-            app.world_mut().resource_mut::<Assets<Image>>().add(map)
-        });
-        app.insert_resource(CssmShadowMap {
-            cascades,
-            size: self.map_size,
-        })
-        .init_resource::<CssmSettings>()
-        .init_resource::<auto::Receivers>()
-        .register_type::<CssmSettings>()
-        .add_plugins((
-            MaterialPlugin::<CssmMaterial>::default(),
-            ExtractResourcePlugin::<CssmSettings>::default(),
-            ExtractResourcePlugin::<CssmShadowMap>::default(),
-        ))
-        .add_systems(
-            PostUpdate,
-            (auto::sync_receivers_to_sources, receiver::sync_receivers)
-                .chain()
-                .before(bevy::asset::AssetEventSystems),
-        )
-        .add_systems(PostUpdate, auto::mark_casters);
+        app.init_resource::<CssmSettings>()
+            .init_resource::<auto::Receivers>()
+            .register_type::<CssmSettings>()
+            .register_type::<CssmCaster>()
+            .register_type::<CssmKitCaster>()
+            .register_type::<CssmSource>()
+            .register_type::<NotCssmCaster>()
+            .register_type::<NotCssmReceiver>()
+            .add_plugins((
+                MaterialPlugin::<CssmMaterial>::default(),
+                ExtractResourcePlugin::<CssmSettings>::default(),
+                ExtractResourcePlugin::<CssmShadowMap>::default(),
+            ))
+            .add_systems(
+                PostUpdate,
+                (auto::sync_receivers_to_sources, receiver::sync_receivers)
+                    .chain()
+                    .before(bevy::asset::AssetEventSystems),
+            )
+            .add_systems(PostUpdate, auto::mark_casters);
         if self.auto_receivers {
             app.add_systems(PostUpdate, auto::make_receivers);
         }
         caster_pass::build(app);
     }
+
+    /// The maps are made here, once the render device (and its limits) exists.
+    fn finish(&self, app: &mut App) {
+        let limit = app
+            .get_sub_app(RenderApp)
+            .and_then(|r| r.world().get_resource::<RenderDevice>())
+            .map(|d| d.limits().max_texture_dimension_2d);
+        let size = map_size_within(self.map_size, limit);
+        let cascades = std::array::from_fn(|_| {
+            let mut map = Image::new_target_texture(size, size, TextureFormat::Rgba16Float, None);
+            map.asset_usage = RenderAssetUsages::RENDER_WORLD;
+            map.texture_descriptor.usage =
+                TextureUsages::RENDER_ATTACHMENT | TextureUsages::TEXTURE_BINDING;
+            app.world_mut().resource_mut::<Assets<Image>>().add(map)
+        });
+        app.insert_resource(CssmShadowMap { cascades, size });
+    }
+}
+
+/// `requested`, or the device's largest 2D texture where it is over that (with an error naming
+/// the limit: wgpu would refuse the texture and Bevy would panic without saying why); at least 1.
+fn map_size_within(requested: u32, limit: Option<u32>) -> u32 {
+    match limit {
+        Some(limit) if requested > limit => {
+            error!(
+                "cssm: CssmPlugin::map_size {requested} is over this device's max_texture_dimension_2d ({limit}); the coloured shadow maps are {limit} texels square"
+            );
+            limit
+        }
+        _ => requested.max(1),
+    }
 }
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn a_map_size_over_the_limit_is_the_limit() {
+        assert_eq!(super::map_size_within(1 << 20, Some(16384)), 16384);
+        assert_eq!(super::map_size_within(2048, Some(16384)), 2048);
+        assert_eq!(super::map_size_within(0, None), 1);
+    }
+
     #[test]
     fn the_plugin_carries_the_kits_version() {
         assert_eq!(

@@ -5,9 +5,8 @@
 // Enderton 2011 sec. 3.3-3.4, eq. 2-4) in the cascade Bevy's own lookup picks, blended with the
 // next across their overlap as Bevy blends. Bevy's own shadow (its opaque casters) stays in that
 // term, so the light reaching the receiver is Bevy's scalar shadow times the kit's colour.
-// requires: shadow_space.wgsl shadow_jitter.wgsl cssm2_lookup.wgsl
-// conventions: the kit's (shadow_space.wgsl); Bevy's cascades are reverse-Z, used here as w - z,
-//   as the caster pass wrote them. Forward shading only (a deferred pass has no hook for the term).
+// The lookup is cssm_bevy::visibility (visibility.wgsl), importable by a material of your own.
+// Forward shading only (a deferred pass has no hook for the term).
 
 #import bevy_pbr::{
     pbr_fragment::pbr_input_from_standard_material,
@@ -26,6 +25,7 @@
 #ifdef STANDARD_MATERIAL_CLEARCOAT
 #import bevy_pbr::lighting::LAYER_CLEARCOAT
 #endif
+#import cssm_bevy::visibility::{cssm_light, cssm_directional_visibility}
 
 struct CssmReceiverParams {
     // The kit's constant bias in light depth (shadow_space.wgsl), in each cascade's [0, 1] depth.
@@ -42,71 +42,6 @@ struct CssmReceiverParams {
 @group(#{MATERIAL_BIND_GROUP}) @binding(102) var cssm_cascade2: texture_2d<f32>;
 @group(#{MATERIAL_BIND_GROUP}) @binding(103) var cssm_cascade3: texture_2d<f32>;
 @group(#{MATERIAL_BIND_GROUP}) @binding(104) var<uniform> cssm_receiver: CssmReceiverParams;
-
-// The first shadow-casting directional light: the one the plugin draws the map for (it refuses
-// scenes with more than one). Bevy sorts its directional lights, those without shadows first
-// (bevy_pbr/src/render/light.rs), so it need not be light 0. n_directional_lights if none.
-fn cssm_light() -> u32 {
-    let n = view_bindings::lights.n_directional_lights;
-    for (var i = 0u; i < n; i++) {
-        if ((view_bindings::lights.directional_lights[i].flags
-                & mesh_view_types::DIRECTIONAL_LIGHT_FLAGS_SHADOWS_ENABLED_BIT) != 0u) {
-            return i;
-        }
-    }
-    return n;
-}
-
-// The kit's shadow coordinate of `world` in cascade k of light i: Bevy's reverse-Z cascade
-// matrix (bevy_light 0.19.1 cascade.rs) with its depth turned forward, z' = w - z.
-fn cssm_cascade_coord(i: u32, k: u32, world: vec4f) -> vec3f {
-    let c = view_bindings::lights.directional_lights[i].cascades[k].clip_from_world * world;
-    return shadow_coord_from_light_clip(vec4f(c.xy, c.w - c.z, c.w));
-}
-
-// The kit's visibility in cascade k. The lookup's footprint is the pixel's world-space steps
-// (taken once, in uniform control flow) carried into the cascade: exact, as its projection is
-// orthographic (affine).
-fn cssm_cascade_visibility(i: u32, k: u32, world: vec4f, dw_dx: vec3f, dw_dy: vec3f) -> vec3f {
-    let s = cssm_cascade_coord(i, k, world);
-    let ds_dx = cssm_cascade_coord(i, k, world + vec4f(dw_dx, 0.0)) - s;
-    let ds_dy = cssm_cascade_coord(i, k, world + vec4f(dw_dy, 0.0)) - s;
-    let g = shadow_depth_gradient(ds_dx, ds_dy);
-    let bias = cssm_receiver.depth_bias;
-    switch k {
-        case 0u: { return cssm2_visibility_grad(cssm_cascade0, s, ds_dx.xy, ds_dy.xy, g, bias); }
-        case 1u: { return cssm2_visibility_grad(cssm_cascade1, s, ds_dx.xy, ds_dy.xy, g, bias); }
-        case 2u: { return cssm2_visibility_grad(cssm_cascade2, s, ds_dx.xy, ds_dy.xy, g, bias); }
-        default: { return cssm2_visibility_grad(cssm_cascade3, s, ds_dx.xy, ds_dy.xy, g, bias); }
-    }
-}
-
-// Bevy's fetch_directional_shadow (bevy_pbr 0.19.1 shadows.wgsl:224) with the kit's visibility:
-// the cascade by view depth, mixed with the next one across Bevy's overlap.
-fn cssm_directional_visibility(i: u32, world: vec4f, dw_dx: vec3f, dw_dy: vec3f) -> vec3f {
-    let light = &view_bindings::lights.directional_lights[i];
-    let view_z = dot(vec4f(
-        view_bindings::view.view_from_world[0].z,
-        view_bindings::view.view_from_world[1].z,
-        view_bindings::view.view_from_world[2].z,
-        view_bindings::view.view_from_world[3].z
-    ), world);
-    let k = shadows::get_cascade_index(i, view_z);
-    if (k >= (*light).num_cascades) {
-        return vec3f(1.0);
-    }
-    var visibility = cssm_cascade_visibility(i, k, world, dw_dx, dw_dy);
-    let next = k + 1u;
-    if (next < (*light).num_cascades) {
-        let this_far = (*light).cascades[k].far_bound;
-        let next_near = (1.0 - (*light).cascades_overlap_proportion) * this_far;
-        if (-view_z >= next_near) {
-            visibility = mix(visibility, cssm_cascade_visibility(i, next, world, dw_dx, dw_dy),
-                (-view_z - next_near) / (this_far - next_near));
-        }
-    }
-    return visibility;
-}
 
 // Light `i`'s direct term as apply_pbr_lighting computes it (bevy_pbr/src/render/
 // pbr_functions.wgsl, 0.19.1: the same LightingInput, clearcoat and anisotropy included, then
@@ -177,7 +112,8 @@ fn fragment(in: VertexOutput, @builtin(front_facing) is_front: bool) -> Fragment
         out.color = apply_pbr_lighting(p);
         if (cssm_receiver.enabled != 0u && light < view_bindings::lights.n_directional_lights
                 && (p.flags & MESH_FLAGS_SHADOW_RECEIVER_BIT) != 0u) {
-            let visibility = cssm_directional_visibility(light, p.world_position, dw_dx, dw_dy);
+            let visibility = cssm_directional_visibility(light, p.world_position, dw_dx, dw_dy,
+                cssm_cascade0, cssm_cascade1, cssm_cascade2, cssm_cascade3, cssm_receiver.depth_bias);
             let direct = cssm_directional_term(p, light);
             out.color = vec4f(out.color.rgb + view_bindings::view.exposure * (visibility - 1.0) * direct,
                 out.color.a);

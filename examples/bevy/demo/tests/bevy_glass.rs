@@ -8,8 +8,8 @@
 //! shadow is Bevy's own and black in both frames (no ambient light).
 
 use bevy::prelude::*;
-use cssm_bevy::demo::{on_floor, BLUE, BOX_CENTRE, RED};
-use cssm_bevy::headless::{DemoApp, Frame};
+use cssm_bevy_demo::demo::{on_floor, BLUE, BOX_CENTRE, RED};
+use cssm_bevy_demo::headless::{DemoApp, Frame};
 
 const SEEDS: u32 = 16;
 /// Frames read back after a change before one is kept: a readback trails its frame by an

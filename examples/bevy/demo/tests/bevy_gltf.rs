@@ -15,16 +15,11 @@
 
 use std::path::PathBuf;
 
-use bevy::camera::{Hdr, RenderTarget};
-use bevy::core_pipeline::tonemapping::Tonemapping;
-use bevy::gltf::{GltfAssetLabel, GltfMaterialName};
-use bevy::light::{GlobalAmbientLight, NotShadowCaster};
+use bevy::gltf::GltfMaterialName;
 use bevy::prelude::*;
-use bevy::render::view::Msaa;
-use bevy::world_serialization::WorldAssetRoot;
 use cssm_bevy::classify::{classify, CasterClass};
-use cssm_bevy::headless::{DemoApp, Frame};
 use cssm_bevy::CssmSource;
+use cssm_bevy_demo::headless::{DemoApp, Frame};
 
 const WIDTH: u32 = 512;
 const HEIGHT: u32 = 288;
@@ -33,46 +28,7 @@ const SEEDS: u32 = 16;
 const SETTLE: u64 = 4;
 
 fn scenes() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../scenes")
-}
-
-/// The image the glTF's camera renders into.
-#[derive(Resource)]
-struct Target(Handle<Image>);
-
-/// A loaded camera or light the test has set up.
-#[derive(Component)]
-struct Configured;
-
-type NewCamera = (With<Camera3d>, Without<Configured>);
-
-/// What a user's game does for any shadow at all, not for the kit: a glTF light loads without
-/// shadows (bevy_gltf 0.19.1 loader/mod.rs:1760, `..Default::default()`). The camera goes to the
-/// test's image, linear (no tone mapping, no MSAA), on black, without ambient light.
-fn configure_loaded(
-    mut commands: Commands,
-    target: Res<Target>,
-    mut cameras: Query<(Entity, &mut Camera, &mut Projection), NewCamera>,
-    mut lights: Query<(Entity, &mut DirectionalLight), Without<Configured>>,
-) {
-    for (entity, mut camera, mut projection) in &mut cameras {
-        camera.clear_color = ClearColorConfig::Custom(Color::BLACK);
-        // Bevy 0.19.1's camera_system recomputes a camera's target size when the camera is added,
-        // its projection changes or its image changes, not when its RenderTarget does
-        // (bevy_render src/camera.rs:386): a camera re-targeted after it was added says so.
-        projection.set_changed();
-        commands.entity(entity).insert((
-            RenderTarget::Image(target.0.clone().into()),
-            Hdr,
-            Tonemapping::None,
-            Msaa::Off,
-            Configured,
-        ));
-    }
-    for (entity, mut light) in &mut lights {
-        light.shadow_maps_enabled = true;
-        commands.entity(entity).insert(Configured);
-    }
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../scenes")
 }
 
 /// The mean over a (2r + 1)^2 patch.
@@ -119,50 +75,15 @@ fn reference(scene: &cssm::scene::Scene, points: &[Point]) -> Vec<Vec3> {
         .collect()
 }
 
+/// gltf_panes with the plugin and nothing per entity: 5 of its 7 materials are glass.
 fn loaded_app() -> DemoApp {
-    let mut demo = DemoApp::with_world(
+    DemoApp::gltf(
         WIDTH,
         HEIGHT,
         2048,
-        Some(scenes().to_string_lossy().into_owned()),
-        |world, target| {
-            world.insert_resource(Target(target));
-            world.insert_resource(GlobalAmbientLight {
-                brightness: 0.0,
-                ..default()
-            });
-            let scene = world
-                .resource::<AssetServer>()
-                .load(GltfAssetLabel::Scene(0).from_asset("gltf_panes/gltf_panes.gltf"));
-            world.spawn(WorldAssetRoot(scene));
-        },
-    );
-    demo.app.add_systems(Update, configure_loaded);
-    // Loading: until the five translucent materials are the kit's casters and every mesh a
-    // receiver (the glTF has seven meshes: floor, fence and five of glass).
-    for _ in 0..600 {
-        demo.app.update();
-        let world = demo.app.world_mut();
-        let casters = world
-            .query_filtered::<(), (With<Mesh3d>, With<NotShadowCaster>)>()
-            .iter(world)
-            .count();
-        let receivers = world
-            .query_filtered::<(), (With<Mesh3d>, With<CssmSource>)>()
-            .iter(world)
-            .count();
-        let configured = world
-            .query_filtered::<(), (With<Camera3d>, With<Configured>)>()
-            .iter(world)
-            .count();
-        if casters == 5 && receivers == 7 && configured == 1 {
-            // A few frames more: the camera's new target and transform take effect.
-            demo.frame(SETTLE);
-            return demo;
-        }
-        std::thread::sleep(std::time::Duration::from_millis(10));
-    }
-    panic!("gltf_panes did not load into 5 kit casters and 7 receivers in 600 updates");
+        &scenes().join("gltf_panes/gltf_panes.gltf"),
+        Some(5),
+    )
 }
 
 /// The plugin's mapping (on the `StandardMaterial`s Bevy's loader built) gives each material the

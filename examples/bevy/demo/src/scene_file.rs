@@ -15,7 +15,7 @@ use bevy::render::view::Msaa;
 use cssm::scene::caster_class::CasterClass;
 use cssm::scene::{LightKind, Scene};
 
-use crate::CssmCaster;
+use cssm_bevy::CssmCaster;
 
 /// Illuminance of the scene's light per unit of its colour: with Bevy's default exposure a
 /// white diffuse floor facing it renders near 1.
@@ -89,7 +89,7 @@ pub fn spawn(
         let albedo = g(m.albedo);
         if m.caster_class() == CasterClass::Stochastic {
             let t = g(m.transmission);
-            let glass = crate::glass(LinearRgba::new(t.x, t.y, t.z, m.alpha));
+            let glass = cssm_bevy::glass(LinearRgba::new(t.x, t.y, t.z, m.alpha));
             commands.spawn((
                 Mesh3d(handle),
                 MeshMaterial3d(materials.add(glass)),

@@ -102,7 +102,7 @@ pub fn spawn(
         // (its lit face must stay lit).
         commands.spawn((
             Mesh3d(meshes.add(Plane3d::default().mesh().size(pane.size, pane.size))),
-            MeshMaterial3d(materials.add(crate::glass(pane.colour))),
+            MeshMaterial3d(materials.add(cssm_bevy::glass(pane.colour))),
             Transform::from_translation(pane.centre),
         ));
     }
