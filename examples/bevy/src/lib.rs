@@ -219,11 +219,13 @@ mod tests {
     }
 
     #[test]
-    fn the_plugin_carries_the_kits_version() {
-        assert_eq!(
-            env!("CARGO_PKG_VERSION"),
-            cssm_kit::version(),
-            "bump examples/bevy/Cargo.toml with wgsl/VERSION"
+    fn the_changelog_has_an_entry_for_this_version() {
+        let changelog = include_str!("../CHANGELOG.md");
+        let entry = format!("## {}", env!("CARGO_PKG_VERSION"));
+        assert!(
+            changelog.lines().any(|l| l == entry),
+            "examples/bevy/CHANGELOG.md has no `{entry}` entry: say what changed and how to migrate"
         );
+        assert_eq!(super::kit_version(), cssm_kit::version());
     }
 }
