@@ -61,6 +61,11 @@ pub(crate) fn make_receivers(
                 let Some(base) = standard.get(&source.0) else {
                     continue;
                 };
+                // Unlit surfaces receive no light, so no shadow: they keep their material.
+                if base.unlit {
+                    commands.entity(entity).insert(NotCssmReceiver);
+                    continue;
+                }
                 let r = materials.add(CssmReceiver::material(base.clone(), &map));
                 receivers.by_source.insert(source.id(), r.clone());
                 r
@@ -132,6 +137,7 @@ pub(crate) fn mark_casters(
     >,
     opted_out: Query<(Entity, &CssmKitCaster), With<NotCssmCaster>>,
     mut opted_in: RemovedComponents<NotCssmCaster>,
+    mut unforced: RemovedComponents<CssmCaster>,
     standard: Res<Assets<StandardMaterial>>,
     extended: Res<Assets<CssmMaterial>>,
 ) {
@@ -148,8 +154,9 @@ pub(crate) fn mark_casters(
     } else {
         changed.iter().map(|q| q.0).collect()
     };
-    // An opt-out taken away: the entity is classified again.
+    // An opt-out or an override taken away: the entity is classified again.
     entities.extend(opted_in.read());
+    entities.extend(unforced.read());
     for entity in entities {
         let Ok((entity, source, own, receiver, forced, marked, not_shadow)) = all.get(entity)
         else {

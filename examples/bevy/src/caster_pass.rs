@@ -15,13 +15,19 @@ use bevy::render::mesh::{RenderMesh, RenderMeshBufferInfo};
 use bevy::render::render_asset::RenderAssets;
 use bevy::render::render_resource::binding_types::uniform_buffer;
 use bevy::render::render_resource::*;
-use bevy::render::renderer::{RenderContext, RenderDevice, RenderGraph, RenderQueue};
+use bevy::render::renderer::{
+    RenderContext, RenderDevice, RenderGraph, RenderGraphSystems, RenderQueue,
+};
 use bevy::render::texture::GpuImage;
 use bevy::render::{Extract, ExtractSchedule, Render, RenderApp, RenderSystems};
 
 use crate::auto::CssmKitCaster;
+use crate::spot::{spot_light_from_world, write_light_table, ExtractedSpot, MAX_SPOTS};
 use crate::{shaders, CssmSettings, CssmShadowMap, SeedPerFrame, MAX_CASCADES};
+use bevy::camera::primitives::Aabb;
+use bevy::light::SpotLight;
 use bevy::render::camera::TemporalJitter;
+use bevy::render::sync_world::RenderEntity;
 
 /// `CssmPass` of caster.wgsl.
 #[derive(ShaderType, Clone, Default)]
@@ -50,11 +56,24 @@ struct ExtractedCaster {
 struct CssmFrame {
     /// The seed to draw with (the settings' own, advanced per frame as they say).
     seed: u32,
-    /// The cascades of the shadow-casting directional light for the 3D camera, in the kit's
-    /// forward depth (at most [`MAX_CASCADES`]); empty: no such light or camera.
-    light_from_world: Vec<Mat4>,
+    /// The maps to draw and each one's world to light clip space in the kit's forward depth:
+    /// the cascades of the shadow-casting directional light for the 3D camera (at most
+    /// [`MAX_CASCADES`]), then the spot lights (at most [`MAX_SPOTS`]).
+    passes: Vec<(Slot, Mat4)>,
     casters: Vec<ExtractedCaster>,
 }
+
+/// Which of [`CssmShadowMap`]'s maps a pass draws.
+#[derive(Clone, Copy, Debug)]
+enum Slot {
+    Cascade(usize),
+    Spot(usize),
+}
+
+/// The spot lights the kit casts for this frame (render world), in [`CssmShadowMap::spots`]'
+/// order: what the receivers' light table says.
+#[derive(Resource, Default)]
+pub(crate) struct ExtractedSpots(pub Vec<ExtractedSpot>);
 
 #[derive(Resource)]
 struct CasterPipeline {
@@ -79,6 +98,7 @@ pub fn build(app: &mut App) {
     };
     render_app
         .init_resource::<CssmFrame>()
+        .init_resource::<ExtractedSpots>()
         .init_resource::<CasterBuffers>()
         .add_systems(bevy::render::RenderStartup, init_pipeline)
         .add_systems(ExtractSchedule, extract_casters)
@@ -87,9 +107,16 @@ pub fn build(app: &mut App) {
             (
                 queue_pipelines.in_set(RenderSystems::Queue),
                 prepare_buffers.in_set(RenderSystems::PrepareBindGroups),
+                // After Bevy's prepare_lights (RenderSystems::CreateViews) numbered its lights.
+                write_light_table.in_set(RenderSystems::PrepareBindGroups),
             ),
         )
-        .add_systems(RenderGraph, caster_pass.before(camera_driver));
+        .add_systems(
+            RenderGraph,
+            caster_pass
+                .in_set(RenderGraphSystems::Render)
+                .before(camera_driver),
+        );
 }
 
 /// Bevy's cascades map near to 1 and far to 0; the kit's depth is 0 near, 1 far: z' = w - z.
@@ -105,20 +132,35 @@ fn forward_depth(reverse_z: Mat4) -> Mat4 {
 /// A 3D camera: whether it renders, and whether TAA jitters it.
 type CameraQuery = (Entity, &'static Camera, Has<TemporalJitter>);
 
+/// A kit caster: its mesh, transform, classification, visibility and bounds (for a spot's near
+/// plane).
+type CasterQuery = (
+    &'static Mesh3d,
+    &'static GlobalTransform,
+    &'static CssmKitCaster,
+    &'static InheritedVisibility,
+    Option<&'static Aabb>,
+);
+
+/// A spot light, with its render-world entity.
+type SpotQuery = (
+    &'static SpotLight,
+    &'static GlobalTransform,
+    &'static InheritedVisibility,
+    &'static RenderEntity,
+);
+
+#[allow(clippy::too_many_arguments)]
 fn extract_casters(
     mut frame: ResMut<CssmFrame>,
     lights: Extract<Query<(&DirectionalLight, &Cascades)>>,
     cameras: Extract<Query<CameraQuery, With<Camera3d>>>,
-    casters: Extract<
-        Query<(
-            &Mesh3d,
-            &GlobalTransform,
-            &CssmKitCaster,
-            &InheritedVisibility,
-        )>,
-    >,
+    casters: Extract<Query<CasterQuery>>,
+    spots: Extract<Query<SpotQuery>>,
+    mut extracted_spots: ResMut<ExtractedSpots>,
     settings: Extract<Option<Res<CssmSettings>>>,
     mut warned: Local<bool>,
+    mut warned_spots: Local<bool>,
     mut frames: Local<u32>,
 ) {
     // The maps are drawn for the one directional light with shadow maps (the receivers find the
@@ -154,18 +196,64 @@ fn extract_casters(
         );
         *warned = true;
     }
-    frame.light_from_world.clear();
+    frame.passes.clear();
     if let (Some(cascades), Some((camera, _))) = (shadowed.first(), active.first()) {
         if let Some(list) = cascades.cascades.get(camera) {
-            frame.light_from_world.extend(
+            frame.passes.extend(
                 list.iter()
                     .take(MAX_CASCADES)
-                    .map(|c| forward_depth(c.clip_from_world)),
+                    .enumerate()
+                    .map(|(k, c)| (Slot::Cascade(k), forward_depth(c.clip_from_world))),
             );
         }
     }
+    // Spot lights with shadows, the first MAX_SPOTS (Bevy's own order of query iteration).
+    let corners = || {
+        casters
+            .iter()
+            .filter_map(|(_, t, _, _, aabb)| aabb.map(|a| (t, a)))
+            .flat_map(|(t, a)| {
+                let (c, h) = (Vec3::from(a.center), Vec3::from(a.half_extents));
+                (0..8).map(move |i| {
+                    let s = Vec3::new(
+                        if i & 1 == 0 { -1.0 } else { 1.0 },
+                        if i & 2 == 0 { -1.0 } else { 1.0 },
+                        if i & 4 == 0 { -1.0 } else { 1.0 },
+                    );
+                    t.transform_point(c + s * h)
+                })
+            })
+    };
+    extracted_spots.0.clear();
+    let shadowed_spots: Vec<_> = spots
+        .iter()
+        .filter(|(s, _, visible, _)| s.shadow_maps_enabled && visible.get())
+        .collect();
+    if shadowed_spots.len() > MAX_SPOTS && !*warned_spots {
+        warn!(
+            "cssm: {} shadow-casting spot lights; the plugin casts for the first {MAX_SPOTS}",
+            shadowed_spots.len()
+        );
+        *warned_spots = true;
+    }
+    for (k, (spot, transform, _, render_entity)) in
+        shadowed_spots.into_iter().take(MAX_SPOTS).enumerate()
+    {
+        let light_from_world = spot_light_from_world(
+            transform.to_matrix(),
+            spot.outer_angle,
+            spot.range,
+            spot.shadow_map_near_z,
+            corners(),
+        );
+        frame.passes.push((Slot::Spot(k), light_from_world));
+        extracted_spots.0.push(ExtractedSpot {
+            render_entity: render_entity.id(),
+            light_from_world,
+        });
+    }
     frame.casters.clear();
-    for (mesh, transform, caster, visible) in &casters {
+    for (mesh, transform, caster, visible, _) in &casters {
         // Hidden glass casts nothing (Bevy's shadow pass skips hidden meshes too), nor does a
         // surface that blocks no light.
         if !visible.get() || caster.alpha <= 0.0 {
@@ -281,7 +369,7 @@ fn prepare_buffers(
     let buffers = &mut *buffers;
     buffers.passes.clear();
     buffers.pass_offsets.clear();
-    for light_from_world in &frame.light_from_world {
+    for (_, light_from_world) in &frame.passes {
         let offset = buffers.passes.push(&PassUniform {
             light_from_world: *light_from_world,
             seed: frame.seed,
@@ -290,7 +378,7 @@ fn prepare_buffers(
         });
         buffers.pass_offsets.push(offset);
     }
-    if frame.light_from_world.is_empty() {
+    if frame.passes.is_empty() {
         buffers.passes.push(&PassUniform::default());
     }
     buffers.passes.write_buffer(&device, &queue);
@@ -336,8 +424,12 @@ fn caster_pass(
     let (Some(map), Some(bind_group)) = (map, &buffers.bind_group) else {
         return;
     };
-    for (k, pass_offset) in buffers.pass_offsets.iter().enumerate() {
-        let Some(target) = images.get(&map.cascades[k]) else {
+    for ((slot, _), pass_offset) in frame.passes.iter().zip(&buffers.pass_offsets) {
+        let image = match slot {
+            Slot::Cascade(k) => &map.cascades[*k],
+            Slot::Spot(k) => &map.spots[*k],
+        };
+        let Some(target) = images.get(image) else {
             continue;
         };
         let mut pass = ctx

@@ -33,7 +33,7 @@ pub struct Rule {
 }
 
 /// The mapping, in the order its rows are tried (docs/engines.md prints it).
-pub const RULES: [Rule; 8] = [
+pub const RULES: [Rule; 9] = [
     Rule {
         name: "add",
         when: "`AlphaMode::Add` (adds light, blocks none)",
@@ -71,10 +71,16 @@ pub const RULES: [Rule; 8] = [
         alpha: "a",
     },
     Rule {
+        name: "textured",
+        when: "a `base_color_texture` on a row above but `override` (the caster pass reads no texture yet)",
+        t: "0",
+        alpha: "Bevy's shadow pass: a >= 0.05 per texel",
+    },
+    Rule {
         name: "cutout",
         when: "`AlphaMode::Mask(c)` or `AlphaToCoverage` (glTF `MASK`)",
         t: "0",
-        alpha: "Bevy's shadow pass: a >= c",
+        alpha: "Bevy's shadow pass: a >= c per texel (`AlphaToCoverage`: a >= 0.05)",
     },
     Rule {
         name: "opaque",
@@ -110,6 +116,17 @@ pub fn classify(
     if let Some(Some(o)) = forced {
         return (1, kit(Vec3::new(o.red, o.green, o.blue), o.alpha));
     }
+    // A texture's colour and alpha vary per texel and the caster pass reads factors only: Bevy's
+    // own pass, which alpha-tests the texture per texel (foliage and decals keep their cut-out
+    // shadows instead of casting their factor's colour).
+    let translucent = f > 0.0
+        || matches!(
+            material.alpha_mode,
+            AlphaMode::Blend | AlphaMode::Premultiplied | AlphaMode::Multiply
+        );
+    if translucent && material.base_color_texture.is_some() && forced.is_none() {
+        return (6, CasterClass::Bevy);
+    }
     if f > 0.0 {
         if material.thickness > 0.0 {
             // Beer-Lambert over the thickness, the whole crossing split evenly between the
@@ -132,8 +149,8 @@ pub fn classify(
         AlphaMode::Blend => (5, kit(base, a)),
         AlphaMode::Premultiplied => (5, kit(base / a.max(1e-4), a)),
         _ if forced.is_some() => (5, kit(base, a)),
-        AlphaMode::Mask(_) | AlphaMode::AlphaToCoverage => (6, CasterClass::Bevy),
-        _ => (7, CasterClass::Bevy),
+        AlphaMode::Mask(_) | AlphaMode::AlphaToCoverage => (7, CasterClass::Bevy),
+        _ => (8, CasterClass::Bevy),
     }
 }
 
@@ -209,9 +226,9 @@ mod tests {
             )
         );
         for (mode, row) in [
-            (AlphaMode::Mask(0.5), 6),
-            (AlphaMode::AlphaToCoverage, 6),
-            (AlphaMode::Opaque, 7),
+            (AlphaMode::Mask(0.5), 7),
+            (AlphaMode::AlphaToCoverage, 7),
+            (AlphaMode::Opaque, 8),
         ] {
             let m = StandardMaterial {
                 alpha_mode: mode,

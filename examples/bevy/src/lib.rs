@@ -5,7 +5,8 @@
 //! `StandardMaterial`s as they load (glTF scenes included; the mapping is [`classify::RULES`]),
 //! makes them `NotShadowCaster`s so that Bevy's shadow pass stops casting them black, draws them
 //! into one Rgba16Float map per cascade of the shadow-casting directional light (Bevy's own
-//! cascades, for the first active 3D camera), and makes every lit `StandardMaterial` a receiver
+//! cascades, for the first active 3D camera) and per shadow-casting spot light (two at most),
+//! and makes every lit `StandardMaterial` a receiver
 //! ([`CssmMaterial`], swapped in with the source kept in [`CssmSource`]) whose directional term
 //! is weighted by the kit's coloured visibility, with Bevy's cascade selection and blending.
 //! Opt out per entity with [`NotCssmCaster`] and [`NotCssmReceiver`]; force a caster's colour
@@ -18,18 +19,20 @@ mod caster_pass;
 pub mod classify;
 mod receiver;
 mod shaders;
+mod spot;
 
 use bevy::asset::RenderAssetUsages;
-use bevy::light::NotShadowCaster;
 use bevy::pbr::MaterialPlugin;
 use bevy::prelude::*;
 use bevy::render::extract_resource::{ExtractResource, ExtractResourcePlugin};
 use bevy::render::render_resource::{TextureFormat, TextureUsages};
 use bevy::render::renderer::RenderDevice;
+use bevy::render::storage::ShaderBuffer;
 use bevy::render::RenderApp;
 
 pub use auto::{CssmKitCaster, CssmSource};
 pub use receiver::{CssmMaterial, CssmReceiver, CssmReceiverParams};
+pub use spot::MAX_SPOTS;
 
 /// The version of the WGSL kit the plugin's shaders are composed from (the crate's own version
 /// is the same).
@@ -44,10 +47,10 @@ pub const MAX_CASCADES: usize = 4;
 /// Forces an entity to be a translucent caster of the kit (the plugin finds glass by itself:
 /// this is the override). `transmission` sets t (rgb) and coverage (a); `None` keeps the
 /// mapping's, or the base colour and its alpha where the mapping leaves the material to Bevy's
-/// pass. Requires [`NotShadowCaster`]: Bevy's shadow pass would otherwise cast it as opaque.
+/// pass. The plugin gives it a `NotShadowCaster` (Bevy's shadow pass would otherwise cast it as
+/// opaque) and takes that away with the `CssmCaster`.
 #[derive(Component, Clone, Copy, Debug, Default, Reflect)]
 #[reflect(Component)]
-#[require(NotShadowCaster)]
 pub struct CssmCaster {
     /// rgb: transmission, a: coverage; `None` reads the material's base colour.
     pub transmission: Option<LinearRgba>,
@@ -121,11 +124,15 @@ pub enum SeedPerFrame {
     Never,
 }
 
-/// The coloured shadow maps the plugin draws, one per cascade (Rgba16Float, `size` squared):
-/// the handles a [`CssmReceiver`] binds.
+/// The coloured shadow maps the plugin draws, one per cascade of the directional light and one
+/// per spot light (Rgba16Float, `size` squared), and the receivers' per-frame light table: the
+/// handles a [`CssmReceiver`] binds.
 #[derive(Resource, Clone, Debug, ExtractResource)]
 pub struct CssmShadowMap {
     pub cascades: [Handle<Image>; MAX_CASCADES],
+    pub spots: [Handle<Image>; MAX_SPOTS],
+    /// Each spot's projection and Bevy's index for it, written by the render world each frame.
+    pub lights: Handle<ShaderBuffer>,
     pub size: u32,
 }
 
@@ -184,14 +191,28 @@ impl Plugin for CssmPlugin {
             .and_then(|r| r.world().get_resource::<RenderDevice>())
             .map(|d| d.limits().max_texture_dimension_2d);
         let size = map_size_within(self.map_size, limit);
-        let cascades = std::array::from_fn(|_| {
+        let mut new_map = || {
             let mut map = Image::new_target_texture(size, size, TextureFormat::Rgba16Float, None);
             map.asset_usage = RenderAssetUsages::RENDER_WORLD;
             map.texture_descriptor.usage =
                 TextureUsages::RENDER_ATTACHMENT | TextureUsages::TEXTURE_BINDING;
             app.world_mut().resource_mut::<Assets<Image>>().add(map)
+        };
+        let cascades = std::array::from_fn(|_| new_map());
+        let spots = std::array::from_fn(|_| new_map());
+        let lights = app
+            .world_mut()
+            .resource_mut::<Assets<ShaderBuffer>>()
+            .add(ShaderBuffer::new(
+                &vec![0; spot::table_size()],
+                RenderAssetUsages::RENDER_WORLD,
+            ));
+        app.insert_resource(CssmShadowMap {
+            cascades,
+            spots,
+            lights,
+            size,
         });
-        app.insert_resource(CssmShadowMap { cascades, size });
     }
 }
 

@@ -4,6 +4,7 @@
 use bevy::pbr::{ExtendedMaterial, MaterialExtension};
 use bevy::prelude::*;
 use bevy::render::render_resource::{AsBindGroup, ShaderType};
+use bevy::render::storage::ShaderBuffer;
 use bevy::shader::ShaderRef;
 
 use crate::{shaders, CssmSettings, CssmShadowMap};
@@ -35,6 +36,14 @@ pub struct CssmReceiver {
     pub cascade3: Handle<Image>,
     #[uniform(104)]
     pub params: CssmReceiverParams,
+    /// Spot light k's map (`CssmShadowMap::spots`).
+    #[texture(105)]
+    pub spot0: Handle<Image>,
+    #[texture(106)]
+    pub spot1: Handle<Image>,
+    /// The per-frame light table (`CssmShadowMap::lights`).
+    #[storage(107, read_only)]
+    pub lights: Handle<ShaderBuffer>,
 }
 
 impl CssmReceiver {
@@ -42,12 +51,16 @@ impl CssmReceiver {
     /// [`CssmSettings`]).
     pub fn new(map: &CssmShadowMap) -> Self {
         let [cascade0, cascade1, cascade2, cascade3] = map.cascades.clone();
+        let [spot0, spot1] = map.spots.clone();
         Self {
             cascade0,
             cascade1,
             cascade2,
             cascade3,
             params: params(&CssmSettings::default()),
+            spot0,
+            spot1,
+            lights: map.lights.clone(),
         }
     }
 

@@ -7,27 +7,20 @@
 //! under both panes the product, 1 on the open floor and on the panes' own lit faces. The box's
 //! shadow is Bevy's own and black in both frames (no ambient light).
 
+mod common;
+
 use bevy::prelude::*;
+use common::mean_and_bound;
 use cssm_bevy_demo::demo::{on_floor, BLUE, BOX_CENTRE, RED};
 use cssm_bevy_demo::headless::{DemoApp, Frame};
 
-const SEEDS: u32 = 16;
-/// Frames read back after a change before one is kept: a readback trails its frame by an
-/// update, and a changed receiver material reaches the GPU an update later (measured: with 2,
-/// the first frame after enabling the kit still showed Bevy's lighting alone).
-const SETTLE: u64 = 4;
+use common::{SEEDS, SETTLE};
 /// Pixels either side of a region's centre (a 7 x 7 patch).
 const PATCH: i32 = 3;
 
+/// The mean over the 7 x 7 patch at `at`.
 fn patch(frame: &Frame, at: Vec2) -> Vec3 {
-    let mut sum = Vec3::ZERO;
-    for dy in -PATCH..=PATCH {
-        for dx in -PATCH..=PATCH {
-            let p = frame.at((at.x as i32 + dx) as u32, (at.y as i32 + dy) as u32);
-            sum += Vec3::new(p[0], p[1], p[2]);
-        }
-    }
-    sum / ((2 * PATCH + 1) * (2 * PATCH + 1)) as f32
+    common::patch(frame, at, PATCH)
 }
 
 struct Region {
@@ -115,17 +108,9 @@ fn bevy_glass_casts_coloured_shadows_that_multiply_where_panes_overlap() {
     }
     let mut failures = Vec::new();
     for (region, samples) in regions.iter().zip(&ratios) {
-        let n = samples.len() as f32;
-        let mean = samples.iter().copied().sum::<Vec3>() / n;
-        let var = samples
-            .iter()
-            .map(|s| (*s - mean) * (*s - mean))
-            .sum::<Vec3>()
-            / (n - 1.0);
-        let se = (var / n).powf(0.5);
         // 5 standard errors over the seeds, plus 0.02 because 16 seeds estimate the standard error
         // itself loosely (the three.js test's bound).
-        let bound = se * 5.0 + Vec3::splat(0.02);
+        let (mean, bound) = mean_and_bound(samples, 0.02);
         let ok = (mean - region.expected).abs().cmple(bound).all();
         eprintln!(
             "{:>26}: {mean:.3} expected {:.3} (bound {bound:.3}){}",

@@ -13,67 +13,15 @@
 //! cancels and the kit's visibility remains. The fence is Bevy's own (a cut-out): its holes and
 //! solid cells are read in the kit's frame against the open floor beside them.
 
-use std::path::PathBuf;
+mod common;
 
 use bevy::gltf::GltfMaterialName;
+use bevy::light::NotShadowCaster;
 use bevy::prelude::*;
+use common::*;
 use cssm_bevy::classify::{classify, CasterClass};
-use cssm_bevy::CssmSource;
-use cssm_bevy_demo::headless::{DemoApp, Frame};
-
-const WIDTH: u32 = 512;
-const HEIGHT: u32 = 288;
-const SEEDS: u32 = 16;
-/// Frames read back after a change before one is kept (tests/bevy_glass.rs says why).
-const SETTLE: u64 = 4;
-
-fn scenes() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../scenes")
-}
-
-/// The mean over a (2r + 1)^2 patch.
-fn patch(frame: &Frame, at: Vec2, r: i32) -> Vec3 {
-    let mut sum = Vec3::ZERO;
-    for dy in -r..=r {
-        for dx in -r..=r {
-            let p = frame.at((at.x as i32 + dx) as u32, (at.y as i32 + dy) as u32);
-            sum += Vec3::new(p[0], p[1], p[2]);
-        }
-    }
-    sum / ((2 * r + 1) * (2 * r + 1)) as f32
-}
-
-struct Point {
-    name: &'static str,
-    world: Vec3,
-    /// Pixels either side: 0 far away, where the floor is seen at a grazing angle.
-    radius: i32,
-}
-
-const fn point(name: &'static str, x: f32, z: f32, radius: i32) -> Point {
-    Point {
-        name,
-        world: Vec3::new(x, 0.0, z),
-        radius,
-    }
-}
-
-fn harness_scene() -> cssm::scene::Scene {
-    let path = scenes().join("gltf_panes/gltf_panes.toml");
-    cssm::scene::config::load(&path).unwrap_or_else(|e| panic!("{}: {e:#}", path.display()))
-}
-
-/// The harness's exact visibility at each point, from its own read of the glTF.
-fn reference(scene: &cssm::scene::Scene, points: &[Point]) -> Vec<Vec3> {
-    let reference = cssm::reference::Reference::new(scene);
-    points
-        .iter()
-        .map(|p| {
-            let v = reference.visibility(glam30::Vec3::from_array(p.world.to_array()));
-            Vec3::from_array(v.to_array())
-        })
-        .collect()
-}
+use cssm_bevy::{CssmKitCaster, CssmSource};
+use cssm_bevy_demo::headless::DemoApp;
 
 /// gltf_panes with the plugin and nothing per entity: 5 of its 7 materials are glass.
 fn loaded_app() -> DemoApp {
@@ -91,21 +39,24 @@ fn loaded_app() -> DemoApp {
 fn check_mapping(demo: &mut DemoApp, scene: &cssm::scene::Scene) {
     let world = demo.app.world_mut();
     let mut seen = Vec::new();
-    let mut query = world.query::<(&GltfMaterialName, &CssmSource)>();
-    let loaded: Vec<(String, StandardMaterial)> = query
+    let mut query = world.query::<(
+        &GltfMaterialName,
+        &CssmSource,
+        Option<&CssmKitCaster>,
+        Has<NotShadowCaster>,
+    )>();
+    let loaded: Vec<_> = query
         .iter(world)
-        .map(|(name, source)| {
+        .map(|(name, source, marked, not_shadow)| {
             let materials = world.resource::<Assets<StandardMaterial>>();
-            (
-                name.0.clone(),
-                materials
-                    .get(&source.0)
-                    .expect("a source is loaded")
-                    .clone(),
-            )
+            let material = materials
+                .get(&source.0)
+                .expect("a source is loaded")
+                .clone();
+            (name.0.clone(), material, marked.copied(), not_shadow)
         })
         .collect();
-    for (name, material) in loaded {
+    for (name, material, marked, not_shadow) in loaded {
         let harness = scene
             .materials
             .iter()
@@ -136,6 +87,22 @@ fn check_mapping(demo: &mut DemoApp, scene: &cssm::scene::Scene) {
             if ok { "" } else { "  DIFFERENT" }
         );
         assert!(ok, "{name}: the plugin's mapping and the harness's differ");
+        // And what the plugin attached to the entity says the same.
+        match class {
+            CasterClass::Kit { t, alpha } => {
+                let marked = marked.unwrap_or_else(|| panic!("{name} is marked a kit caster"));
+                assert_eq!(
+                    (marked.t, marked.alpha),
+                    (t, alpha),
+                    "{name}'s CssmKitCaster"
+                );
+                assert!(not_shadow, "{name} is out of Bevy's shadow pass");
+            }
+            _ => assert!(
+                marked.is_none() && !not_shadow,
+                "{name} stays in Bevy's shadow pass"
+            ),
+        }
         seen.push(name);
     }
     seen.sort();
@@ -151,7 +118,7 @@ fn check_mapping(demo: &mut DemoApp, scene: &cssm::scene::Scene) {
 fn a_loaded_gltf_casts_coloured_shadows_in_every_cascade_with_nothing_per_entity() {
     let mut demo = loaded_app();
     eprintln!("adapter: {}", demo.adapter());
-    let scene = harness_scene();
+    let scene = harness_scene(&scenes().join("gltf_panes/gltf_panes.toml"));
     check_mapping(&mut demo, &scene);
     let kit_points = [
         point("under the red transmission glass", -4.0, 0.2, 2),
@@ -170,21 +137,9 @@ fn a_loaded_gltf_casts_coloured_shadows_in_every_cascade_with_nothing_per_entity
         point("under a second fence hole", 5.5, 0.5, 1),
     ];
     let fence_open = point("open floor beside the fence", 3.0, 1.5, 1);
-    let mut pixel = |p: &Point| {
-        let at = demo
-            .pixel(p.world)
-            .unwrap_or_else(|| panic!("{} is in view", p.name));
-        let r = p.radius as f32 + 1.0;
-        assert!(
-            at.x >= r && at.y >= r && at.x < WIDTH as f32 - r && at.y < HEIGHT as f32 - r,
-            "{} at {at} is inside the image",
-            p.name
-        );
-        at
-    };
-    let kit_pixels: Vec<Vec2> = kit_points.iter().map(&mut pixel).collect();
-    let fence_pixels: Vec<Vec2> = fence.iter().map(&mut pixel).collect();
-    let fence_open_pixel = pixel(&fence_open);
+    let kit_pixels = pixels(&mut demo, &kit_points);
+    let fence_pixels = pixels(&mut demo, &fence);
+    let fence_open_pixel = pixels(&mut demo, std::slice::from_ref(&fence_open))[0];
     // The far pane's shadow lies past Bevy's second cascade (its default bounds, the light's own
     // CascadeShadowConfig): the plugin casts beyond cascade 0.
     {
@@ -208,45 +163,8 @@ fn a_loaded_gltf_casts_coloured_shadows_in_every_cascade_with_nothing_per_entity
         );
     }
 
-    demo.settings().enabled = false;
-    let bevy_only = demo.frame(SETTLE);
-    demo.settings().enabled = true;
-    let mut ratios = vec![Vec::new(); kit_points.len()];
-    let mut last = None;
-    for seed in 0..SEEDS {
-        demo.settings().seed = seed;
-        let frame = demo.frame(SETTLE);
-        for (i, (p, at)) in kit_points.iter().zip(&kit_pixels).enumerate() {
-            ratios[i].push(patch(&frame, *at, p.radius) / patch(&bevy_only, *at, p.radius));
-        }
-        last = Some(frame);
-    }
-    let kit = last.expect("frames were read");
-
-    let mut failures = Vec::new();
-    for ((p, samples), expected) in kit_points.iter().zip(&ratios).zip(&expected) {
-        let n = samples.len() as f32;
-        let mean = samples.iter().copied().sum::<Vec3>() / n;
-        let var = samples
-            .iter()
-            .map(|s| (*s - mean) * (*s - mean))
-            .sum::<Vec3>()
-            / (n - 1.0);
-        let se = (var / n).powf(0.5);
-        // 5 standard errors over the seeds, plus 0.03 for the 13-tap filter's reach over a
-        // pane's edge and 16 seeds estimating the standard error loosely (the three.js test's
-        // bound, tests/web/three.mjs).
-        let bound = se * 5.0 + Vec3::splat(0.03);
-        let ok = (mean - *expected).abs().cmple(bound).all();
-        eprintln!(
-            "{:>36}: {mean:.3} expected {expected:.3} (bound {bound:.3}){}",
-            p.name,
-            if ok { "" } else { "  FAIL" }
-        );
-        if !ok {
-            failures.push(p.name);
-        }
-    }
+    let (ratios, kit) = ratios(&mut demo, &kit_points, &kit_pixels);
+    let mut failures = off_reference(&kit_points, &ratios, &expected);
     // The fence is Bevy's own cut-out shadow, in the kit's frame too.
     let open = patch(&kit, fence_open_pixel, fence_open.radius);
     assert!(

@@ -27,7 +27,9 @@ struct CssmCasterDraw {
 struct CasterVarying {
     @builtin(position) position: vec4f,
     @location(0) world_position: vec3f,
-    @location(1) light_depth: f32,
+    // Light depth is affine in the map's screen space (z / w, orthographic or perspective), so it
+    // is interpolated linearly there, not perspective-corrected.
+    @location(1) @interpolate(linear) light_depth: f32,
 }
 
 @vertex

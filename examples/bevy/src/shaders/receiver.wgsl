@@ -25,7 +25,7 @@
 #ifdef STANDARD_MATERIAL_CLEARCOAT
 #import bevy_pbr::lighting::LAYER_CLEARCOAT
 #endif
-#import cssm_bevy::visibility::{cssm_light, cssm_directional_visibility}
+#import cssm_bevy::visibility::{cssm_light, cssm_directional_visibility, cssm_spot_visibility}
 
 struct CssmReceiverParams {
     // The kit's constant bias in light depth (shadow_space.wgsl), in each cascade's [0, 1] depth.
@@ -43,11 +43,31 @@ struct CssmReceiverParams {
 @group(#{MATERIAL_BIND_GROUP}) @binding(103) var cssm_cascade3: texture_2d<f32>;
 @group(#{MATERIAL_BIND_GROUP}) @binding(104) var<uniform> cssm_receiver: CssmReceiverParams;
 
-// Light `i`'s direct term as apply_pbr_lighting computes it (bevy_pbr/src/render/
-// pbr_functions.wgsl, 0.19.1: the same LightingInput, clearcoat and anisotropy included, then
-// directional_light times fetch_directional_shadow). Contact shadows and lightmapped diffuse
-// are not in it: those receivers keep Bevy's term where it differs (docs/engines.md).
-fn cssm_directional_term(p: PbrInput, i: u32) -> vec3f {
+// A spot light the plugin casts for (CssmShadowMap::lights, written each frame).
+struct CssmSpot {
+    light_from_world: mat4x4f,
+    // Bevy's index of the light in clustered_lights.data.
+    index: u32,
+    // 0: no light in this slot.
+    used: u32,
+    pad0: u32,
+    pad1: u32,
+}
+
+struct CssmLights {
+    spots: array<CssmSpot, 2>,
+}
+
+// Spot k's map, and the table.
+@group(#{MATERIAL_BIND_GROUP}) @binding(105) var cssm_spot0: texture_2d<f32>;
+@group(#{MATERIAL_BIND_GROUP}) @binding(106) var cssm_spot1: texture_2d<f32>;
+@group(#{MATERIAL_BIND_GROUP}) @binding(107) var<storage, read> cssm_lights: CssmLights;
+
+// The lighting input apply_pbr_lighting builds (bevy_pbr/src/render/pbr_functions.wgsl,
+// 0.19.1: the same LightingInput, clearcoat and anisotropy included). Contact shadows and
+// lightmapped diffuse are not in the terms below: those receivers keep Bevy's term where it
+// differs (docs/engines.md).
+fn cssm_lighting_input(p: PbrInput) -> lighting::LightingInput {
     let base = p.material.base_color.rgb;
     let metallic = p.material.metallic;
     let perceptual_roughness = p.material.perceptual_roughness;
@@ -80,6 +100,13 @@ fn cssm_directional_term(p: PbrInput, i: u32) -> vec3f {
     li.Ta = p.anisotropy_T;
     li.Ba = p.anisotropy_B;
 #endif
+    return li;
+}
+
+// Directional light `i`'s direct term as apply_pbr_lighting computes it: directional_light times
+// fetch_directional_shadow.
+fn cssm_directional_term(p: PbrInput, li: lighting::LightingInput, i: u32) -> vec3f {
+    var input = li;
     var shadow = 1.0;
     if ((p.flags & MESH_FLAGS_SHADOW_RECEIVER_BIT) != 0u) {
         let view_z = dot(vec4f(
@@ -91,7 +118,21 @@ fn cssm_directional_term(p: PbrInput, i: u32) -> vec3f {
         shadow = shadows::fetch_directional_shadow(i, p.world_position, p.world_normal, view_z,
             p.frag_coord.xy);
     }
-    return lighting::directional_light(i, &li, true) * shadow;
+    return lighting::directional_light(i, &input, true) * shadow;
+}
+
+// Spot light `id`'s (Bevy's clustered light index) direct term as apply_pbr_lighting computes
+// it: spot_light times fetch_spot_shadow.
+fn cssm_spot_term(p: PbrInput, li: lighting::LightingInput, id: u32) -> vec3f {
+    var input = li;
+    var shadow = 1.0;
+    if ((p.flags & MESH_FLAGS_SHADOW_RECEIVER_BIT) != 0u
+            && (view_bindings::clustered_lights.data[id].flags
+                & mesh_view_types::POINT_LIGHT_FLAGS_SHADOWS_ENABLED_BIT) != 0u) {
+        shadow = shadows::fetch_spot_shadow(id, p.world_position, p.world_normal,
+            view_bindings::clustered_lights.data[id].shadow_map_near_z, p.frag_coord.xy);
+    }
+    return lighting::spot_light(id, &input, true) * shadow;
 }
 
 @fragment
@@ -110,12 +151,31 @@ fn fragment(in: VertexOutput, @builtin(front_facing) is_front: bool) -> Fragment
         out.color = p.material.base_color;
     } else {
         out.color = apply_pbr_lighting(p);
-        if (cssm_receiver.enabled != 0u && light < view_bindings::lights.n_directional_lights
-                && (p.flags & MESH_FLAGS_SHADOW_RECEIVER_BIT) != 0u) {
-            let visibility = cssm_directional_visibility(light, p.world_position, dw_dx, dw_dy,
-                cssm_cascade0, cssm_cascade1, cssm_cascade2, cssm_cascade3, cssm_receiver.depth_bias);
-            let direct = cssm_directional_term(p, light);
-            out.color = vec4f(out.color.rgb + view_bindings::view.exposure * (visibility - 1.0) * direct,
+        if (cssm_receiver.enabled != 0u && (p.flags & MESH_FLAGS_SHADOW_RECEIVER_BIT) != 0u) {
+            let li = cssm_lighting_input(p);
+            let bias = cssm_receiver.depth_bias;
+            var change = vec3f(0.0);
+            if (light < view_bindings::lights.n_directional_lights) {
+                let visibility = cssm_directional_visibility(light, p.world_position, dw_dx, dw_dy,
+                    cssm_cascade0, cssm_cascade1, cssm_cascade2, cssm_cascade3, bias);
+                change += (visibility - 1.0) * cssm_directional_term(p, li, light);
+            }
+            // Each spot light the plugin casts for, its term reweighted likewise.
+            if (cssm_lights.spots[0].used != 0u) {
+                let spot = cssm_lights.spots[0];
+                let visibility = cssm_spot_visibility(spot.light_from_world, p.world_position,
+                    dw_dx, dw_dy, cssm_spot0, bias);
+                change += (visibility - 1.0) * cssm_spot_term(p, li, spot.index);
+            }
+            if (cssm_lights.spots[1].used != 0u) {
+                let spot = cssm_lights.spots[1];
+                let visibility = cssm_spot_visibility(spot.light_from_world, p.world_position,
+                    dw_dx, dw_dy, cssm_spot1, bias);
+                change += (visibility - 1.0) * cssm_spot_term(p, li, spot.index);
+            }
+            // Never below 0: where Bevy's own term is smaller than the rebuilt one (contact
+            // shadows, lightmapped diffuse: docs/engines.md), the change would overshoot it.
+            out.color = vec4f(max(out.color.rgb + view_bindings::view.exposure * change, vec3f(0.0)),
                 out.color.a);
         }
     }

@@ -54,6 +54,22 @@ fn cssm_cascade_visibility(i: u32, k: u32, world: vec4f, dw_dx: vec3f, dw_dy: ve
     }
 }
 
+// The kit's visibility of a spot light at `world`: its map drawn from light_from_world (the
+// plugin's perspective fit, forward depth). The footprint by finite steps of the world position
+// (its derivatives, taken by the caller in uniform control flow): first order in the projection.
+fn cssm_spot_visibility(light_from_world: mat4x4f, world: vec4f, dw_dx: vec3f, dw_dy: vec3f,
+        map: texture_2d<f32>, bias: f32) -> vec3f {
+    let c = light_from_world * world;
+    if (c.w <= 0.0) {
+        return vec3f(1.0);
+    }
+    let s = shadow_coord_from_light_clip(c);
+    let ds_dx = shadow_coord_from_light_clip(light_from_world * (world + vec4f(dw_dx, 0.0))) - s;
+    let ds_dy = shadow_coord_from_light_clip(light_from_world * (world + vec4f(dw_dy, 0.0))) - s;
+    return cssm2_visibility_grad(map, s, ds_dx.xy, ds_dy.xy, shadow_depth_gradient(ds_dx, ds_dy),
+        bias);
+}
+
 // The coloured visibility of light i at `world`: Bevy's fetch_directional_shadow (bevy_pbr
 // 0.19.1 shadows.wgsl:224) with the kit's lookup, the cascade by view depth, mixed with the next
 // one across Bevy's overlap. dw_dx, dw_dy: dpdx and dpdy of the world position, taken by the

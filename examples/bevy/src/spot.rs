@@ -1,0 +1,151 @@
+//! Spot lights: each shadow-casting `SpotLight` (up to [`MAX_SPOTS`]) gets a coloured map of its
+//! own, drawn from a perspective projection fitted to the kit's casters, and the receivers
+//! reweight that light's term (found among Bevy's clustered lights by its index) by the kit's
+//! visibility in it.
+//!
+//! Bevy's own spot shadow view is an infinite reverse-Z perspective (bevy_pbr 0.19.1
+//! src/render/light.rs, `create_spot_shadow_map`): its depth 1 - near / d leaves an Rgba16Float
+//! map a depth step of d^2 / near x 2^-11 (half a metre at 10 m for Bevy's near of 0.1 m), so the
+//! kit's map has its own near plane, just in front of the nearest caster, and its far plane at the
+//! light's range.
+
+use bevy::pbr::GlobalClusterableObjectMeta;
+use bevy::prelude::*;
+use bevy::render::render_asset::RenderAssets;
+use bevy::render::render_resource::{encase, ShaderSize, ShaderType};
+use bevy::render::renderer::RenderQueue;
+use bevy::render::storage::GpuShaderBuffer;
+
+use crate::CssmShadowMap;
+
+/// The most spot lights the kit casts for.
+pub const MAX_SPOTS: usize = 2;
+
+/// A spot light the kit casts for (render world).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct ExtractedSpot {
+    /// The light's render-world entity (Bevy's clustered-light table is keyed by it).
+    pub render_entity: Entity,
+    /// World to the kit's light clip space (forward depth, 0 near).
+    pub light_from_world: Mat4,
+}
+
+/// `CssmSpot` of receiver.wgsl (`active` is a WGSL reserved word: `used`).
+#[derive(ShaderType, Clone, Copy, Default)]
+pub(crate) struct GpuSpot {
+    light_from_world: Mat4,
+    /// Bevy's index of the light in `clustered_lights.data`.
+    index: u32,
+    /// 0: no light in this slot.
+    used: u32,
+    pad0: u32,
+    pad1: u32,
+}
+
+/// `CssmLights` of receiver.wgsl: the receivers' per-frame light table.
+#[derive(ShaderType, Clone, Copy, Default)]
+pub(crate) struct GpuLights {
+    spots: [GpuSpot; MAX_SPOTS],
+}
+
+/// The table's size in bytes (the storage buffer the plugin makes for it).
+pub(crate) fn table_size() -> usize {
+    GpuLights::SHADER_SIZE.get() as usize
+}
+
+/// The kit's projection for a spot at `world_from_light` (looking down its -Z, Bevy's forward)
+/// with half-angle `outer_angle` and `range`: near just in front of the nearest caster corner in
+/// front of the light (`corners`, world space), at least 1/1000 of the range and `min_near`.
+pub(crate) fn spot_light_from_world(
+    world_from_light: Mat4,
+    outer_angle: f32,
+    range: f32,
+    min_near: f32,
+    corners: impl Iterator<Item = Vec3>,
+) -> Mat4 {
+    let light_from_world = world_from_light.inverse();
+    let far = range.max(1e-3);
+    let floor = min_near.max(far * 1e-3);
+    let nearest = corners
+        .map(|p| -light_from_world.transform_point3(p).z)
+        .filter(|d| *d > floor)
+        .fold(f32::INFINITY, f32::min);
+    let near = if nearest.is_finite() {
+        (0.9 * nearest).clamp(floor, 0.5 * far)
+    } else {
+        floor
+    };
+    let fov = (2.0 * outer_angle).clamp(1e-3, std::f32::consts::PI - 1e-3);
+    Mat4::perspective_rh(fov, 1.0, near, far) * light_from_world
+}
+
+/// Writes the receivers' light table: each spot's projection and Bevy's index for it (known
+/// only once Bevy has prepared its lights this frame).
+pub(crate) fn write_light_table(
+    spots: Res<crate::caster_pass::ExtractedSpots>,
+    meta: Option<Res<GlobalClusterableObjectMeta>>,
+    map: Option<Res<CssmShadowMap>>,
+    buffers: Res<RenderAssets<GpuShaderBuffer>>,
+    queue: Res<RenderQueue>,
+) {
+    let (Some(meta), Some(map)) = (meta, map) else {
+        return;
+    };
+    let Some(buffer) = buffers.get(&map.lights) else {
+        return;
+    };
+    let mut table = GpuLights::default();
+    for (slot, spot) in table.spots.iter_mut().zip(&spots.0) {
+        let Some(index) = meta.entity_to_index.get(&spot.render_entity) else {
+            continue;
+        };
+        *slot = GpuSpot {
+            light_from_world: spot.light_from_world,
+            index: *index as u32,
+            used: 1,
+            ..default()
+        };
+    }
+    let mut bytes = encase::StorageBuffer::new(Vec::new());
+    bytes
+        .write(&table)
+        .expect("the light table encodes into a Vec");
+    queue.write_buffer(&buffer.buffer, 0, bytes.as_ref());
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_spots_near_plane_sits_in_front_of_its_nearest_caster() {
+        // A spot 12 m up looking down, a caster corner 10 m below it.
+        let world_from_light = Mat4::from_translation(Vec3::new(0.0, 12.0, 0.0))
+            * Mat4::from_rotation_x(-std::f32::consts::FRAC_PI_2);
+        let m = spot_light_from_world(
+            world_from_light,
+            0.6,
+            30.0,
+            0.1,
+            [Vec3::new(0.5, 2.0, 0.0), Vec3::new(0.0, 20.0, 0.0)].into_iter(),
+        );
+        let depth = |p: Vec3| {
+            let c = m * p.extend(1.0);
+            c.z / c.w
+        };
+        // Near at 0.9 x 10 m: the caster is in front of the far plane, behind the near one.
+        assert!(
+            (depth(Vec3::new(0.0, 3.0, 0.0)) - 0.0).abs() < 1e-4,
+            "near plane at 9 m"
+        );
+        assert!(
+            (depth(Vec3::new(0.0, -18.0, 0.0)) - 1.0).abs() < 1e-4,
+            "far plane at the range"
+        );
+        let caster = depth(Vec3::new(0.5, 2.0, 0.0));
+        assert!(caster > 0.0 && caster < 1.0, "{caster}");
+        // The straight-down axis lands on the map's centre.
+        let c = m * Vec4::new(0.0, 0.0, 0.0, 1.0);
+        assert!((c.x / c.w).abs() < 1e-5 && (c.y / c.w).abs() < 1e-5);
+    }
+}
