@@ -25,7 +25,9 @@ use bevy::render::view::Msaa;
 use bevy::world_serialization::WorldAssetRoot;
 
 use crate::demo;
-use cssm_bevy::{CssmKitCaster, CssmPlugin, CssmSettings, CssmSource, NotCssmCaster};
+use cssm_bevy::{
+    CssmKitCaster, CssmPlugin, CssmSettings, CssmSource, NotCssmCaster, NotCssmReceiver,
+};
 
 /// Linear HDR radiance, row-major from the top-left pixel.
 #[derive(Clone, Debug)]
@@ -82,6 +84,80 @@ fn configure_loaded(
         light.shadow_maps_enabled = true;
         commands.entity(entity).insert(Configured);
     }
+}
+
+/// A glTF without a camera (a model, not a scene: Khronos's samples) gets one framing its meshes,
+/// a shadow-casting sun if it has no light, and a floor under it to catch the shadows.
+fn frame_loaded_scene(world: &mut World) {
+    let (mut lo, mut hi) = (Vec3::splat(f32::MAX), Vec3::splat(f32::MIN));
+    let mut boxes = world.query::<(&bevy::camera::primitives::Aabb, &GlobalTransform)>();
+    for (aabb, transform) in boxes.iter(world) {
+        let (c, h) = (Vec3::from(aabb.center), Vec3::from(aabb.half_extents));
+        for i in 0..8 {
+            let s = Vec3::new(
+                if i & 1 == 0 { -1.0 } else { 1.0 },
+                if i & 2 == 0 { -1.0 } else { 1.0 },
+                if i & 4 == 0 { -1.0 } else { 1.0 },
+            );
+            let p = transform.transform_point(c + s * h);
+            lo = lo.min(p);
+            hi = hi.max(p);
+        }
+    }
+    if lo.x > hi.x {
+        return;
+    }
+    let centre = 0.5 * (lo + hi);
+    let radius = (0.5 * (hi - lo).length()).max(1e-3);
+    eprintln!(
+        "cssm-bevy-demo: the glTF has no camera: one framing its {radius:.2} m radius, a floor under it{}",
+        if world.query::<&DirectionalLight>().iter(world).next().is_none()
+            && world.query::<&SpotLight>().iter(world).next().is_none()
+        {
+            " and a sun"
+        } else {
+            ""
+        }
+    );
+    if world
+        .query::<&DirectionalLight>()
+        .iter(world)
+        .next()
+        .is_none()
+        && world.query::<&SpotLight>().iter(world).next().is_none()
+    {
+        world.spawn((
+            DirectionalLight {
+                illuminance: 3000.0,
+                shadow_maps_enabled: true,
+                ..default()
+            },
+            Transform::from_translation(centre + Vec3::new(0.5, 1.0, 0.3))
+                .looking_at(centre, Vec3::Y),
+        ));
+    }
+    let floor = {
+        let mut meshes = world.resource_mut::<Assets<Mesh>>();
+        meshes.add(Plane3d::default().mesh().size(8.0 * radius, 8.0 * radius))
+    };
+    let white = world
+        .resource_mut::<Assets<StandardMaterial>>()
+        .add(StandardMaterial {
+            base_color: Color::WHITE,
+            perceptual_roughness: 1.0,
+            reflectance: 0.0,
+            ..default()
+        });
+    world.spawn((
+        Mesh3d(floor),
+        MeshMaterial3d(white),
+        Transform::from_translation(Vec3::new(centre.x, lo.y, centre.z)),
+    ));
+    let eye = centre + Vec3::new(0.9, 0.6, 1.6).normalize() * radius * 2.6;
+    world.spawn((
+        Camera3d::default(),
+        Transform::from_translation(eye).looking_at(centre, Vec3::Y),
+    ));
 }
 
 #[derive(Default)]
@@ -290,7 +366,10 @@ impl DemoApp {
                 .iter(world)
                 .count();
             let unswapped = world
-                .query_filtered::<(), With<MeshMaterial3d<StandardMaterial>>>()
+                .query_filtered::<(), (
+                    With<MeshMaterial3d<StandardMaterial>>,
+                    Without<NotCssmReceiver>,
+                )>()
                 .iter(world)
                 .count();
             let receivers = world
@@ -301,11 +380,11 @@ impl DemoApp {
                 .query_filtered::<(), (With<Camera3d>, With<Configured>)>()
                 .iter(world)
                 .count();
-            if casters.is_none_or(|c| kit == c)
-                && receivers > 0
-                && unswapped == 0
-                && configured == 1
-            {
+            let loaded = receivers > 0 && unswapped == 0;
+            if loaded && world.query::<&Camera3d>().iter(world).next().is_none() {
+                frame_loaded_scene(world);
+            }
+            if casters.is_none_or(|c| kit == c) && loaded && configured == 1 {
                 // A few frames more: the camera's new target and transform take effect (and the
                 // swapped materials are classified).
                 demo.frame(4);

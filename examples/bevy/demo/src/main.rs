@@ -19,7 +19,9 @@ const USAGE: &str = "usage: cssm-bevy-demo [--gltf FILE.gltf | --scene FILE.toml
 
   (neither)          the demo scene: two coloured panes over a floor and an opaque box
   --gltf FILE        a glTF's default scene through Bevy's glTF loader, its own camera and lights
-                     (shadows turned on), nothing per entity: the plugin finds the glass
+                     (shadows turned on), nothing per entity: the plugin finds the glass; a file
+                     without a camera (a model) gets one framing it, a floor and, without a light,
+                     a sun
   --scene FILE       a harness scene file (scenes/*.toml: its OBJ or glTF, directional light, camera)
   --size WxH         image size (W a multiple of 32; default 512x384, a scene file's aspect at 512)
   --map N            each cascade's coloured map, N^2 texels (default 1024; a scene file's, at most 2048)
