@@ -22,7 +22,7 @@ use bevy::render::texture::GpuImage;
 use bevy::render::{Extract, ExtractSchedule, Render, RenderApp, RenderSystems};
 
 use crate::auto::CssmKitCaster;
-use crate::spot::{spot_light_from_world, write_light_table, ExtractedSpot, MAX_SPOTS};
+use crate::spot::{spots_to_cast, write_light_table, ExtractedSpot};
 use crate::{shaders, CssmSettings, CssmShadowMap, SeedPerFrame, MAX_CASCADES};
 use bevy::camera::primitives::Aabb;
 use bevy::light::SpotLight;
@@ -58,7 +58,7 @@ struct CssmFrame {
     seed: u32,
     /// The maps to draw and each one's world to light clip space in the kit's forward depth:
     /// the cascades of the shadow-casting directional light for the 3D camera (at most
-    /// [`MAX_CASCADES`]), then the spot lights (at most [`MAX_SPOTS`]).
+    /// [`MAX_CASCADES`]), then the spot lights (at most [`crate::MAX_SPOTS`]).
     passes: Vec<(Slot, Mat4)>,
     casters: Vec<ExtractedCaster>,
 }
@@ -207,51 +207,23 @@ fn extract_casters(
             );
         }
     }
-    // Spot lights with shadows, the first MAX_SPOTS (Bevy's own order of query iteration).
-    let corners = || {
-        casters
-            .iter()
-            .filter_map(|(_, t, _, _, aabb)| aabb.map(|a| (t, a)))
-            .flat_map(|(t, a)| {
-                let (c, h) = (Vec3::from(a.center), Vec3::from(a.half_extents));
-                (0..8).map(move |i| {
-                    let s = Vec3::new(
-                        if i & 1 == 0 { -1.0 } else { 1.0 },
-                        if i & 2 == 0 { -1.0 } else { 1.0 },
-                        if i & 4 == 0 { -1.0 } else { 1.0 },
-                    );
-                    t.transform_point(c + s * h)
-                })
-            })
-    };
-    extracted_spots.0.clear();
-    let shadowed_spots: Vec<_> = spots
+    // Spot lights with shadows, fitted to the casters' bounds.
+    let boxes: Vec<(Mat4, &Aabb)> = casters
         .iter()
-        .filter(|(s, _, visible, _)| s.shadow_maps_enabled && visible.get())
+        .filter_map(|(_, t, _, _, aabb)| aabb.map(|a| (t.to_matrix(), a)))
         .collect();
-    if shadowed_spots.len() > MAX_SPOTS && !*warned_spots {
-        warn!(
-            "cssm: {} shadow-casting spot lights; the plugin casts for the first {MAX_SPOTS}",
-            shadowed_spots.len()
-        );
-        *warned_spots = true;
-    }
-    for (k, (spot, transform, _, render_entity)) in
-        shadowed_spots.into_iter().take(MAX_SPOTS).enumerate()
-    {
-        let light_from_world = spot_light_from_world(
-            transform.to_matrix(),
-            spot.outer_angle,
-            spot.range,
-            spot.shadow_map_near_z,
-            corners(),
-        );
-        frame.passes.push((Slot::Spot(k), light_from_world));
-        extracted_spots.0.push(ExtractedSpot {
-            render_entity: render_entity.id(),
-            light_from_world,
-        });
-    }
+    extracted_spots.0 = spots_to_cast(
+        spots.iter().map(|(s, t, v, e)| (s, t, v.get(), e.id())),
+        boxes.iter().copied(),
+        &mut warned_spots,
+    );
+    frame.passes.extend(
+        extracted_spots
+            .0
+            .iter()
+            .enumerate()
+            .map(|(k, spot)| (Slot::Spot(k), spot.light_from_world)),
+    );
     frame.casters.clear();
     for (mesh, transform, caster, visible, _) in &casters {
         // Hidden glass casts nothing (Bevy's shadow pass skips hidden meshes too), nor does a

@@ -9,6 +9,7 @@
 //! kit's map has its own near plane, just in front of the nearest caster, and its far plane at the
 //! light's range.
 
+use bevy::camera::primitives::Aabb;
 use bevy::pbr::GlobalClusterableObjectMeta;
 use bevy::prelude::*;
 use bevy::render::render_asset::RenderAssets;
@@ -53,21 +54,66 @@ pub(crate) fn table_size() -> usize {
     GpuLights::SHADER_SIZE.get() as usize
 }
 
+/// The spot lights the kit casts for: the first [`MAX_SPOTS`] visible ones with shadows (in query
+/// order; more get one warning), each with its projection fitted to the casters' `boxes`
+/// (world from local, local bounds).
+pub(crate) fn spots_to_cast<'a>(
+    spots: impl Iterator<Item = (&'a SpotLight, &'a GlobalTransform, bool, Entity)>,
+    boxes: impl Iterator<Item = (Mat4, &'a Aabb)> + Clone,
+    warned: &mut bool,
+) -> Vec<ExtractedSpot> {
+    let shadowed: Vec<_> = spots
+        .filter(|(s, _, visible, _)| s.shadow_maps_enabled && *visible)
+        .collect();
+    if shadowed.len() > MAX_SPOTS && !*warned {
+        warn!(
+            "cssm: {} shadow-casting spot lights; the plugin casts for the first {MAX_SPOTS}",
+            shadowed.len()
+        );
+        *warned = true;
+    }
+    shadowed
+        .into_iter()
+        .take(MAX_SPOTS)
+        .map(|(spot, transform, _, render_entity)| ExtractedSpot {
+            render_entity,
+            light_from_world: spot_light_from_world(
+                transform.to_matrix(),
+                spot.outer_angle,
+                spot.range,
+                spot.shadow_map_near_z,
+                boxes.clone(),
+            ),
+        })
+        .collect()
+}
+
 /// The kit's projection for a spot at `world_from_light` (looking down its -Z, Bevy's forward)
-/// with half-angle `outer_angle` and `range`: near just in front of the nearest caster corner in
-/// front of the light (`corners`, world space), at least 1/1000 of the range and `min_near`.
-pub(crate) fn spot_light_from_world(
+/// with half-angle `outer_angle` and `range`: near just in front of the nearest point of the
+/// casters' boxes in front of the light, at least 1/1000 of the range and `min_near`.
+pub(crate) fn spot_light_from_world<'a>(
     world_from_light: Mat4,
     outer_angle: f32,
     range: f32,
     min_near: f32,
-    corners: impl Iterator<Item = Vec3>,
+    boxes: impl Iterator<Item = (Mat4, &'a Aabb)>,
 ) -> Mat4 {
     let light_from_world = world_from_light.inverse();
     let far = range.max(1e-3);
     let floor = min_near.max(far * 1e-3);
-    let nearest = corners
-        .map(|p| -light_from_world.transform_point3(p).z)
+    // A box's nearest depth along the light's axis: its centre's, less its half extents carried
+    // onto the axis (exact for the oriented box).
+    let nearest = boxes
+        .map(|(world_from_local, aabb)| {
+            let light_from_local = light_from_world * world_from_local;
+            let centre = light_from_local.transform_point3(aabb.center.into());
+            let reach = light_from_local
+                .row(2)
+                .truncate()
+                .abs()
+                .dot(aabb.half_extents.into());
+            -centre.z - reach
+        })
         .filter(|d| *d > floor)
         .fold(f32::INFINITY, f32::min);
     let near = if nearest.is_finite() {
@@ -119,15 +165,21 @@ mod tests {
 
     #[test]
     fn a_spots_near_plane_sits_in_front_of_its_nearest_caster() {
-        // A spot 12 m up looking down, a caster corner 10 m below it.
+        // A spot 12 m up looking down, a pane whose top is 10 m below it (a 1 m box centred 2.5
+        // m below the top, rotated and moved: its nearest point is what counts), and a box behind
+        // the light.
         let world_from_light = Mat4::from_translation(Vec3::new(0.0, 12.0, 0.0))
             * Mat4::from_rotation_x(-std::f32::consts::FRAC_PI_2);
+        let pane = Aabb::from_min_max(Vec3::new(-1.0, -3.0, -0.5), Vec3::new(1.0, -2.0, 0.5));
+        let pane_at = Mat4::from_translation(Vec3::new(0.5, 4.0, 0.0)) * Mat4::from_rotation_y(0.7);
+        let behind = Aabb::from_min_max(Vec3::splat(-1.0), Vec3::splat(1.0));
+        let behind_at = Mat4::from_translation(Vec3::new(0.0, 20.0, 0.0));
         let m = spot_light_from_world(
             world_from_light,
             0.6,
             30.0,
             0.1,
-            [Vec3::new(0.5, 2.0, 0.0), Vec3::new(0.0, 20.0, 0.0)].into_iter(),
+            [(pane_at, &pane), (behind_at, &behind)].into_iter(),
         );
         let depth = |p: Vec3| {
             let c = m * p.extend(1.0);

@@ -92,17 +92,12 @@ fn frame_loaded_scene(world: &mut World) {
     let (mut lo, mut hi) = (Vec3::splat(f32::MAX), Vec3::splat(f32::MIN));
     let mut boxes = world.query::<(&bevy::camera::primitives::Aabb, &GlobalTransform)>();
     for (aabb, transform) in boxes.iter(world) {
-        let (c, h) = (Vec3::from(aabb.center), Vec3::from(aabb.half_extents));
-        for i in 0..8 {
-            let s = Vec3::new(
-                if i & 1 == 0 { -1.0 } else { 1.0 },
-                if i & 2 == 0 { -1.0 } else { 1.0 },
-                if i & 4 == 0 { -1.0 } else { 1.0 },
-            );
-            let p = transform.transform_point(c + s * h);
-            lo = lo.min(p);
-            hi = hi.max(p);
-        }
+        // The box's world bounds: its centre moved, its half extents through |M|.
+        let m = transform.to_matrix();
+        let centre = m.transform_point3(aabb.center.into());
+        let half = bevy::math::Mat3::from_mat4(m).abs() * Vec3::from(aabb.half_extents);
+        lo = lo.min(centre - half);
+        hi = hi.max(centre + half);
     }
     if lo.x > hi.x {
         return;
