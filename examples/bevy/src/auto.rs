@@ -185,6 +185,11 @@ pub(crate) fn mark_casters(
                     CasterClass::Kit { t, alpha } => (t, alpha),
                     _ => (Vec3::ONE, 0.0),
                 };
+                // Unchanged (another material's event): left alone, so that nothing downstream
+                // sees it changed (the render world queues a changed caster again everywhere).
+                if marked.is_some_and(|m| m.t == t && m.alpha == alpha) && not_shadow {
+                    continue;
+                }
                 let added = marked.map_or(!not_shadow, |m| m.added_not_shadow_caster);
                 entity.insert(CssmKitCaster {
                     t,

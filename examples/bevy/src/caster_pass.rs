@@ -1,73 +1,72 @@
-//! The translucent caster pass: the kit's casters (the entities [`crate::auto`] marked) extracted
-//! with their meshes, transforms and transmissions, drawn each frame into each cascade's
-//! coloured map (cleared to 1.0, MIN-blended: the paper's CSSM2 steps 7-8) before any camera
-//! renders, from the shadow-casting directional light's cascades for the first active 3D camera
-//! (Bevy's reverse-Z matrices turned into the kit's forward depth).
+//! The translucent caster pass: which of Bevy's shadow views the kit draws into its coloured
+//! maps (each cascade of the shadow-casting directional light for the first active 3D camera,
+//! then each spot light of [`crate::spot`]), what it extracts (the settings, the seed, the
+//! casters' classifications) and where its systems run. The passes ([`crate::caster_draw`]) are
+//! recorded inside Bevy's `Core3d` runs right after its own early shadow passes: the indirect
+//! draw parameters that Bevy's GPU preprocessing wrote for the kit's phase are valid there (the
+//! late pass rewrites them, bevy_pbr 0.19.1 src/render/gpu_preprocess.rs:436-451).
 
-use std::collections::HashMap;
-
-use bevy::core_pipeline::schedule::camera_driver;
-use bevy::light::{Cascades, DirectionalLight};
-use bevy::mesh::{MeshVertexBufferLayoutRef, VertexBufferLayout};
+use bevy::core_pipeline::mip_generation::experimental::depth::early_downsample_depth;
+use bevy::core_pipeline::schedule::Core3d;
+use bevy::pbr::{
+    init_prepass_pipeline, per_view_shadow_pass, prepare_lights, shared_shadow_pass, LightEntity,
+    MeshPipeline, PrepassPipeline, EARLY_SHADOW_PASS,
+};
+use bevy::platform::collections::{HashMap, HashSet};
 use bevy::prelude::*;
-use bevy::render::mesh::allocator::MeshAllocator;
-use bevy::render::mesh::{RenderMesh, RenderMeshBufferInfo};
-use bevy::render::render_asset::RenderAssets;
+use bevy::render::batching::gpu_preprocessing::{GpuPreprocessingMode, GpuPreprocessingSupport};
+use bevy::render::camera::{DirtySpecializationSystems, DirtySpecializations};
+use bevy::render::render_phase::{
+    AddRenderCommand, BinnedRenderPhasePlugin, DrawFunctions, ViewBinnedRenderPhases,
+};
 use bevy::render::render_resource::binding_types::uniform_buffer;
 use bevy::render::render_resource::*;
-use bevy::render::renderer::{
-    RenderContext, RenderDevice, RenderGraph, RenderGraphSystems, RenderQueue,
+use bevy::render::sync_world::{MainEntity, MainEntityHashMap, RenderEntity};
+use bevy::render::view::{ExtractedView, NoIndirectDrawing};
+use bevy::render::{
+    Extract, ExtractSchedule, Render, RenderApp, RenderDebugFlags, RenderStartup, RenderSystems,
 };
-use bevy::render::texture::GpuImage;
-use bevy::render::{Extract, ExtractSchedule, Render, RenderApp, RenderSystems};
 
 use crate::auto::CssmKitCaster;
+use crate::caster_draw::{
+    draw_cascades, draw_spots, prepare_bind_group, prepare_uniforms, CasterBindGroup, DrawUniform,
+    PassUniform,
+};
+use crate::caster_phase::{
+    queue_casters, CasterPipeline, CssmCasterPhase, DrawCssmCaster, FreshCasterViews,
+    PendingCasterQueues,
+};
+use crate::light_views::CssmSpotFit;
 use crate::spot::{spots_to_cast, write_light_table, ExtractedSpot};
-use crate::{shaders, CssmSettings, CssmShadowMap, SeedPerFrame, MAX_CASCADES};
-use bevy::camera::primitives::Aabb;
+use crate::{CssmSettings, SeedPerFrame, MAX_CASCADES};
 use bevy::light::SpotLight;
 use bevy::render::camera::TemporalJitter;
-use bevy::render::sync_world::RenderEntity;
 
-/// `CssmPass` of caster.wgsl.
-#[derive(ShaderType, Clone, Default)]
-struct PassUniform {
-    light_from_world: Mat4,
-    seed: u32,
-    one_for_all: u32,
-    pad0: u32,
-    pad1: u32,
-}
-
-/// `CssmCasterDraw` of caster.wgsl.
-#[derive(ShaderType, Clone, Default)]
-struct DrawUniform {
-    world_from_local: Mat4,
-    transmission: Vec4,
-}
-
-struct ExtractedCaster {
-    mesh: AssetId<Mesh>,
-    draw: DrawUniform,
-}
-
-/// What the pass draws this frame (render world).
+/// What the kit draws this frame (render world).
 #[derive(Resource, Default)]
-struct CssmFrame {
+pub(crate) struct CssmFrame {
     /// The seed to draw with (the settings' own, advanced per frame as they say).
-    seed: u32,
-    /// The maps to draw and each one's world to light clip space in the kit's forward depth:
-    /// the cascades of the shadow-casting directional light for the 3D camera (at most
-    /// [`MAX_CASCADES`]), then the spot lights (at most [`crate::MAX_SPOTS`]).
-    passes: Vec<(Slot, Mat4)>,
-    casters: Vec<ExtractedCaster>,
+    pub seed: u32,
+    /// The shadow-casting directional light (render entity) and the 3D camera whose cascades
+    /// the kit draws.
+    pub directional: Option<(Entity, MainEntity)>,
 }
 
-/// Which of [`CssmShadowMap`]'s maps a pass draws.
-#[derive(Clone, Copy, Debug)]
-enum Slot {
+/// Which of [`CssmShadowMap`]'s maps a light view draws.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) enum Slot {
     Cascade(usize),
     Spot(usize),
+}
+
+/// On each of Bevy's light views that the kit draws (render world, this frame).
+#[derive(Component, Clone, Copy)]
+pub(crate) struct CssmLightView {
+    pub slot: Slot,
+    /// World to the kit's light clip space (forward depth).
+    pub light_from_world: Mat4,
+    /// This view's `CssmPass` in the pass buffer.
+    pub pass_offset: u32,
 }
 
 /// The spot lights the kit casts for this frame (render world), in [`CssmShadowMap::spots`]'
@@ -75,48 +74,130 @@ enum Slot {
 #[derive(Resource, Default)]
 pub(crate) struct ExtractedSpots(pub Vec<ExtractedSpot>);
 
-#[derive(Resource)]
-struct CasterPipeline {
-    layout: BindGroupLayoutDescriptor,
-    /// One pipeline per vertex layout of the casters' meshes (positions at location 0).
-    by_layout: HashMap<MeshVertexBufferLayoutRef, CachedRenderPipelineId>,
+/// The kit's casters (render world), kept across frames: each entity's slot in a table of the
+/// distinct transmissions (so instances of one glass share a slot, and a batch).
+#[derive(Resource, Default)]
+pub(crate) struct RenderCssmCasters {
+    pub slots: MainEntityHashMap<u32>,
+    /// rgb: transmission, a: coverage, per slot; with how many entities use each.
+    pub(crate) values: Vec<(Vec4, u32)>,
+    by_value: HashMap<[u32; 4], u32>,
+    free: Vec<u32>,
+    pub(crate) table_changed: bool,
 }
 
-#[derive(Resource, Default)]
-struct CasterBuffers {
-    /// One per cascade.
-    passes: DynamicUniformBuffer<PassUniform>,
-    pass_offsets: Vec<u32>,
-    draws: DynamicUniformBuffer<DrawUniform>,
-    offsets: Vec<u32>,
-    bind_group: Option<BindGroup>,
+impl RenderCssmCasters {
+    /// The transmission an entity casts now.
+    fn value_of(&self, entity: MainEntity) -> Option<Vec4> {
+        self.slots
+            .get(&entity)
+            .map(|slot| self.values[*slot as usize].0)
+    }
+
+    fn release(&mut self, entity: MainEntity) {
+        let Some(slot) = self.slots.remove(&entity) else {
+            return;
+        };
+        let (value, users) = &mut self.values[slot as usize];
+        *users -= 1;
+        if *users == 0 {
+            self.by_value.remove(&value.to_array().map(f32::to_bits));
+            self.free.push(slot);
+        }
+    }
+
+    fn assign(&mut self, entity: MainEntity, value: Vec4) {
+        let bits = value.to_array().map(f32::to_bits);
+        let slot = match self.by_value.get(&bits) {
+            Some(&slot) => slot,
+            None => {
+                let slot = match self.free.pop() {
+                    Some(slot) => {
+                        self.values[slot as usize] = (value, 0);
+                        slot
+                    }
+                    None => {
+                        self.values.push((value, 0));
+                        self.values.len() as u32 - 1
+                    }
+                };
+                self.by_value.insert(bits, slot);
+                self.table_changed = true;
+                slot
+            }
+        };
+        self.values[slot as usize].1 += 1;
+        self.slots.insert(entity, slot);
+    }
 }
 
 pub fn build(app: &mut App) {
+    app.add_plugins(
+        BinnedRenderPhasePlugin::<CssmCasterPhase, MeshPipeline>::new(RenderDebugFlags::default()),
+    );
     let Some(render_app) = app.get_sub_app_mut(RenderApp) else {
         return;
     };
     render_app
         .init_resource::<CssmFrame>()
         .init_resource::<ExtractedSpots>()
-        .init_resource::<CasterBuffers>()
-        .add_systems(bevy::render::RenderStartup, init_pipeline)
-        .add_systems(ExtractSchedule, extract_casters)
+        .init_resource::<RenderCssmCasters>()
+        .init_resource::<CasterBindGroup>()
+        .init_resource::<DrawFunctions<CssmCasterPhase>>()
+        .init_resource::<SpecializedMeshPipelines<CasterPipeline>>()
+        .init_resource::<PendingCasterQueues>()
+        .init_resource::<FreshCasterViews>()
+        .add_render_command::<CssmCasterPhase, DrawCssmCaster>()
+        .add_systems(RenderStartup, init_pipeline.after(init_prepass_pipeline))
+        .add_systems(
+            ExtractSchedule,
+            (
+                extract_frame,
+                extract_casters.in_set(DirtySpecializationSystems::CheckForChanges),
+            ),
+        )
         .add_systems(
             Render,
             (
-                queue_pipelines.in_set(RenderSystems::Queue),
-                prepare_buffers.in_set(RenderSystems::PrepareBindGroups),
+                prepare_light_views
+                    .in_set(RenderSystems::CreateViews)
+                    .after(prepare_lights),
+                queue_casters.in_set(RenderSystems::QueueMeshes),
+                (prepare_uniforms, prepare_bind_group)
+                    .chain()
+                    .in_set(RenderSystems::PrepareBindGroups),
                 // After Bevy's prepare_lights (RenderSystems::CreateViews) numbered its lights.
                 write_light_table.in_set(RenderSystems::PrepareBindGroups),
             ),
         )
         .add_systems(
-            RenderGraph,
-            caster_pass
-                .in_set(RenderGraphSystems::Render)
-                .before(camera_driver),
+            Core3d,
+            (
+                draw_cascades
+                    .after(per_view_shadow_pass::<EARLY_SHADOW_PASS>)
+                    .before(early_downsample_depth),
+                draw_spots
+                    .after(shared_shadow_pass::<EARLY_SHADOW_PASS>)
+                    .before(early_downsample_depth),
+            ),
         );
+}
+
+fn init_pipeline(mut commands: Commands, prepass: Res<PrepassPipeline>) {
+    let kit_layout = BindGroupLayoutDescriptor::new(
+        "cssm_caster",
+        &BindGroupLayoutEntries::sequential(
+            ShaderStages::VERTEX_FRAGMENT,
+            (
+                uniform_buffer::<PassUniform>(true),
+                uniform_buffer::<DrawUniform>(true),
+            ),
+        ),
+    );
+    commands.insert_resource(CasterPipeline {
+        prepass: prepass.clone(),
+        kit_layout,
+    });
 }
 
 /// Bevy's cascades map near to 1 and far to 0; the kit's depth is 0 near, 1 far: z' = w - z.
@@ -132,30 +213,21 @@ fn forward_depth(reverse_z: Mat4) -> Mat4 {
 /// A 3D camera: whether it renders, and whether TAA jitters it.
 type CameraQuery = (Entity, &'static Camera, Has<TemporalJitter>);
 
-/// A kit caster: its mesh, transform, classification, visibility and bounds (for a spot's near
-/// plane).
-type CasterQuery = (
-    &'static Mesh3d,
-    &'static GlobalTransform,
-    &'static CssmKitCaster,
-    &'static InheritedVisibility,
-    Option<&'static Aabb>,
-);
-
-/// A spot light, with its render-world entity.
+/// A spot light (visible in some camera's clusters, as Bevy extracts them), with its render-world
+/// entity and its nearest caster.
 type SpotQuery = (
     &'static SpotLight,
     &'static GlobalTransform,
-    &'static InheritedVisibility,
+    &'static ViewVisibility,
     &'static RenderEntity,
+    &'static CssmSpotFit,
 );
 
 #[allow(clippy::too_many_arguments)]
-fn extract_casters(
+fn extract_frame(
     mut frame: ResMut<CssmFrame>,
-    lights: Extract<Query<(&DirectionalLight, &Cascades)>>,
+    lights: Extract<Query<(&RenderEntity, &DirectionalLight)>>,
     cameras: Extract<Query<CameraQuery, With<Camera3d>>>,
-    casters: Extract<Query<CasterQuery>>,
     spots: Extract<Query<SpotQuery>>,
     mut extracted_spots: ResMut<ExtractedSpots>,
     settings: Extract<Option<Res<CssmSettings>>>,
@@ -166,10 +238,10 @@ fn extract_casters(
     // The maps are drawn for the one directional light with shadow maps (the receivers find the
     // same light among Bevy's by its shadow flag) and the cascades of the first active 3D camera
     // (Bevy also computes cascades for 2D cameras: the receivers read the 3D camera's).
-    let shadowed: Vec<&Cascades> = lights
+    let shadowed: Vec<Entity> = lights
         .iter()
-        .filter(|(l, _)| l.shadow_maps_enabled)
-        .map(|(_, c)| c)
+        .filter(|(_, l)| l.shadow_maps_enabled)
+        .map(|(e, _)| e.id())
         .collect();
     let active: Vec<(Entity, bool)> = cameras
         .iter()
@@ -196,266 +268,127 @@ fn extract_casters(
         );
         *warned = true;
     }
-    frame.passes.clear();
-    if let (Some(cascades), Some((camera, _))) = (shadowed.first(), active.first()) {
-        if let Some(list) = cascades.cascades.get(camera) {
-            frame.passes.extend(
-                list.iter()
-                    .take(MAX_CASCADES)
-                    .enumerate()
-                    .map(|(k, c)| (Slot::Cascade(k), forward_depth(c.clip_from_world))),
-            );
-        }
-    }
-    // Spot lights with shadows, fitted to the casters' bounds.
-    let boxes: Vec<(Mat4, &Aabb)> = casters
-        .iter()
-        .filter_map(|(_, t, _, _, aabb)| aabb.map(|a| (t.to_matrix(), a)))
-        .collect();
+    frame.directional = shadowed
+        .first()
+        .zip(active.first())
+        .map(|(light, (camera, _))| (*light, MainEntity::from(*camera)));
     extracted_spots.0 = spots_to_cast(
-        spots.iter().map(|(s, t, v, e)| (s, t, v.get(), e.id())),
-        boxes.iter().copied(),
+        spots
+            .iter()
+            .map(|(s, t, v, e, fit)| (s, t, v.get(), e.id(), fit.nearest)),
         &mut warned_spots,
     );
-    frame.passes.extend(
-        extracted_spots
-            .0
-            .iter()
-            .enumerate()
-            .map(|(k, spot)| (Slot::Spot(k), spot.light_from_world)),
-    );
-    frame.casters.clear();
-    for (mesh, transform, caster, visible, _) in &casters {
-        // Hidden glass casts nothing (Bevy's shadow pass skips hidden meshes too), nor does a
-        // surface that blocks no light.
-        if !visible.get() || caster.alpha <= 0.0 {
+}
+
+/// The kit casters' classifications, as they change. An entity whose classification changed
+/// (or that left the kit) goes into Bevy's `DirtySpecializations`, so that Bevy's `Shadow` phase
+/// and the kit's both take it out of their bins and queue it again where it now belongs (Bevy's
+/// `queue_shadows` checks the `NotShadowCaster` flag only when it queues).
+fn extract_casters(
+    mut casters: ResMut<RenderCssmCasters>,
+    changed: Extract<Query<(Entity, &CssmKitCaster), Changed<CssmKitCaster>>>,
+    mut removed: Extract<RemovedComponents<CssmKitCaster>>,
+    mut dirty: ResMut<DirtySpecializations>,
+) {
+    for entity in removed.read() {
+        let entity = MainEntity::from(entity);
+        casters.release(entity);
+        dirty.changed_renderables.insert(entity);
+    }
+    for (entity, caster) in &changed {
+        let entity = MainEntity::from(entity);
+        // A surface that blocks no light casts nothing.
+        let value = (caster.alpha > 0.0).then(|| caster.t.extend(caster.alpha));
+        if value.is_some() && casters.value_of(entity) == value {
             continue;
         }
-        frame.casters.push(ExtractedCaster {
-            mesh: mesh.id(),
-            draw: DrawUniform {
-                world_from_local: transform.to_matrix(),
-                transmission: caster.t.extend(caster.alpha),
-            },
-        });
-    }
-}
-
-fn init_pipeline(mut commands: Commands) {
-    let layout = BindGroupLayoutDescriptor::new(
-        "cssm_caster",
-        &BindGroupLayoutEntries::sequential(
-            ShaderStages::VERTEX_FRAGMENT,
-            (
-                uniform_buffer::<PassUniform>(true),
-                uniform_buffer::<DrawUniform>(true),
-            ),
-        ),
-    );
-    commands.insert_resource(CasterPipeline {
-        layout,
-        by_layout: HashMap::new(),
-    });
-}
-
-fn descriptor(
-    layout: &BindGroupLayoutDescriptor,
-    vertex: VertexBufferLayout,
-) -> RenderPipelineDescriptor {
-    // MIN over colour and alpha, factors One (WebGPU's Min ignores them, but they must be valid).
-    let min = BlendComponent {
-        src_factor: BlendFactor::One,
-        dst_factor: BlendFactor::One,
-        operation: BlendOperation::Min,
-    };
-    RenderPipelineDescriptor {
-        label: Some("cssm_translucent_casters".into()),
-        layout: vec![layout.clone()],
-        vertex: VertexState {
-            shader: shaders::CASTER,
-            shader_defs: vec![],
-            entry_point: Some("vertex".into()),
-            buffers: vec![vertex],
-        },
-        // Both faces: a pane is one sheet of glass whichever way the light crosses it.
-        primitive: PrimitiveState {
-            cull_mode: None,
-            ..default()
-        },
-        fragment: Some(FragmentState {
-            shader: shaders::CASTER,
-            shader_defs: vec![],
-            entry_point: Some("fragment".into()),
-            targets: vec![Some(ColorTargetState {
-                format: TextureFormat::Rgba16Float,
-                blend: Some(BlendState {
-                    color: min,
-                    alpha: min,
-                }),
-                write_mask: ColorWrites::ALL,
-            })],
-        }),
-        ..default()
-    }
-}
-
-fn queue_pipelines(
-    frame: Res<CssmFrame>,
-    meshes: Res<RenderAssets<RenderMesh>>,
-    cache: Res<PipelineCache>,
-    mut pipeline: ResMut<CasterPipeline>,
-) {
-    for caster in &frame.casters {
-        let Some(mesh) = meshes.get(caster.mesh) else {
-            continue;
-        };
-        if pipeline.by_layout.contains_key(&mesh.layout) {
-            continue;
+        casters.release(entity);
+        if let Some(value) = value {
+            casters.assign(entity, value);
         }
-        let vertex = match mesh
-            .layout
-            .0
-            .get_layout(&[Mesh::ATTRIBUTE_POSITION.at_shader_location(0)])
-        {
-            Ok(v) => v,
-            Err(e) => {
-                error!("cssm: a caster's mesh has no positions: {e}");
-                continue;
-            }
-        };
-        let id = cache.queue_render_pipeline(descriptor(&pipeline.layout, vertex));
-        pipeline.by_layout.insert(mesh.layout.clone(), id);
+        dirty.changed_renderables.insert(entity);
     }
 }
 
-fn prepare_buffers(
-    frame: Res<CssmFrame>,
-    settings: Option<Res<CssmSettings>>,
-    pipeline: Res<CasterPipeline>,
-    cache: Res<PipelineCache>,
-    device: Res<RenderDevice>,
-    queue: Res<RenderQueue>,
-    mut buffers: ResMut<CasterBuffers>,
-) {
-    let settings = settings.map(|s| s.clone()).unwrap_or_default();
-    let buffers = &mut *buffers;
-    buffers.passes.clear();
-    buffers.pass_offsets.clear();
-    for (_, light_from_world) in &frame.passes {
-        let offset = buffers.passes.push(&PassUniform {
-            light_from_world: *light_from_world,
-            seed: frame.seed,
-            one_for_all: settings.one_for_all as u32,
-            ..default()
-        });
-        buffers.pass_offsets.push(offset);
-    }
-    if frame.passes.is_empty() {
-        buffers.passes.push(&PassUniform::default());
-    }
-    buffers.passes.write_buffer(&device, &queue);
-    buffers.draws.clear();
-    buffers.offsets.clear();
-    for caster in &frame.casters {
-        let offset = buffers.draws.push(&caster.draw);
-        buffers.offsets.push(offset);
-    }
-    // A dynamic buffer needs one element for its binding even when nothing is drawn.
-    if frame.casters.is_empty() {
-        buffers.draws.push(&DrawUniform::default());
-    }
-    buffers.draws.write_buffer(&device, &queue);
-    let (Some(pass), Some(draws)) = (buffers.passes.binding(), buffers.draws.binding()) else {
-        buffers.bind_group = None;
-        return;
-    };
-    buffers.bind_group = Some(device.create_bind_group(
-        "cssm_caster",
-        &cache.get_bind_group_layout(&pipeline.layout),
-        &BindGroupEntries::sequential((pass, draws)),
-    ));
-}
+/// One of Bevy's light views, whether it draws without indirect parameters, and whether the
+/// kit drew it last frame.
+type LightViewQuery = (
+    Entity,
+    &'static ExtractedView,
+    &'static LightEntity,
+    Has<NoIndirectDrawing>,
+    Option<&'static mut CssmLightView>,
+);
 
+/// Marks the light views the kit draws this frame and gives each a phase (after Bevy's
+/// prepare_lights made the views; the phase's preprocessing mode is Bevy's for the view).
 #[allow(clippy::too_many_arguments)]
-fn caster_pass(
-    mut ctx: RenderContext,
+fn prepare_light_views(
+    mut commands: Commands,
     frame: Res<CssmFrame>,
-    map: Option<Res<CssmShadowMap>>,
-    images: Res<RenderAssets<GpuImage>>,
-    meshes: Res<RenderAssets<RenderMesh>>,
-    allocator: Res<MeshAllocator>,
-    pipeline: Res<CasterPipeline>,
-    cache: Res<PipelineCache>,
-    buffers: Res<CasterBuffers>,
-    settings: Option<Res<CssmSettings>>,
+    spots: Res<ExtractedSpots>,
+    mut views: Query<LightViewQuery>,
+    gpu_preprocessing: Res<GpuPreprocessingSupport>,
+    mut phases: ResMut<ViewBinnedRenderPhases<CssmCasterPhase>>,
+    mut fresh: ResMut<FreshCasterViews>,
+    mut live: Local<HashSet<bevy::render::view::RetainedViewEntity>>,
 ) {
-    // Off: no pass at all (the receivers ignore the map), so the kit costs nothing.
-    if settings.is_some_and(|s| !s.enabled) {
-        return;
-    }
-    let (Some(map), Some(bind_group)) = (map, &buffers.bind_group) else {
-        return;
-    };
-    for ((slot, _), pass_offset) in frame.passes.iter().zip(&buffers.pass_offsets) {
-        let image = match slot {
-            Slot::Cascade(k) => &map.cascades[*k],
-            Slot::Spot(k) => &map.spots[*k],
+    live.clear();
+    fresh.clear();
+    for (entity, view, light, no_indirect, marked) in &mut views {
+        let drawn = match *light {
+            LightEntity::Directional {
+                light_entity,
+                cascade_index,
+            } => frame
+                .directional
+                .filter(|(light, camera)| {
+                    *light == light_entity
+                        && view.retained_view_entity.auxiliary_entity == *camera
+                        && cascade_index < MAX_CASCADES
+                })
+                .and(view.clip_from_world)
+                .map(|clip| (Slot::Cascade(cascade_index), forward_depth(clip))),
+            LightEntity::Spot { light_entity } => spots
+                .0
+                .iter()
+                .position(|s| s.render_entity == light_entity)
+                .map(|k| (Slot::Spot(k), spots.0[k].light_from_world)),
+            LightEntity::Point { .. } => None,
         };
-        let Some(target) = images.get(image) else {
+        let Some((slot, light_from_world)) = drawn else {
+            if marked.is_some() {
+                commands.entity(entity).remove::<CssmLightView>();
+            }
             continue;
         };
-        let mut pass = ctx
-            .command_encoder()
-            .begin_render_pass(&RenderPassDescriptor {
-                label: Some("cssm_translucent_casters"),
-                color_attachments: &[Some(RenderPassColorAttachment {
-                    view: &target.texture_view,
-                    depth_slice: None,
-                    resolve_target: None,
-                    ops: Operations {
-                        // The kit's maps start at the far plane: no occluder in any channel.
-                        load: LoadOp::Clear(LinearRgba::WHITE.into()),
-                        store: StoreOp::Store,
-                    },
-                })],
-                ..default()
-            });
-        for (caster, offset) in frame.casters.iter().zip(&buffers.offsets) {
-            let Some(mesh) = meshes.get(caster.mesh) else {
-                continue;
-            };
-            let Some(render_pipeline) = pipeline
-                .by_layout
-                .get(&mesh.layout)
-                .and_then(|id| cache.get_render_pipeline(*id))
-            else {
-                continue;
-            };
-            let Some(vertices) = allocator.mesh_vertex_slice(&caster.mesh) else {
-                continue;
-            };
-            pass.set_pipeline(render_pipeline);
-            pass.set_bind_group(0, bind_group, &[*pass_offset, *offset]);
-            pass.set_vertex_buffer(0, *vertices.buffer.slice(..));
-            match &mesh.buffer_info {
-                RenderMeshBufferInfo::Indexed {
-                    count,
-                    index_format,
-                } => {
-                    let Some(indices) = allocator.mesh_index_slice(&caster.mesh) else {
-                        continue;
-                    };
-                    pass.set_index_buffer(*indices.buffer.slice(..), *index_format);
-                    pass.draw_indexed(
-                        indices.range.start..indices.range.start + count,
-                        vertices.range.start as i32,
-                        0..1,
-                    );
-                }
-                RenderMeshBufferInfo::NonIndexed => pass.draw(vertices.range.clone(), 0..1),
+        // Bevy keeps its light views across frames: the mark is updated in place.
+        match marked {
+            Some(mut marked) => {
+                marked.slot = slot;
+                marked.light_from_world = light_from_world;
+            }
+            None => {
+                commands.entity(entity).insert(CssmLightView {
+                    slot,
+                    light_from_world,
+                    pass_offset: 0,
+                });
             }
         }
+        let rve = view.retained_view_entity;
+        let mode = if no_indirect {
+            gpu_preprocessing.min(GpuPreprocessingMode::PreprocessingOnly)
+        } else {
+            gpu_preprocessing.max_supported_mode
+        };
+        if !phases.contains_key(&rve) {
+            fresh.insert(rve);
+        }
+        phases.prepare_for_new_frame(rve, mode);
+        live.insert(rve);
     }
+    phases.retain(|rve, _| live.contains(rve));
 }
 
 #[cfg(test)]
@@ -485,5 +418,25 @@ mod tests {
             "casters between the light and the near plane stay in front"
         );
         assert_eq!((forward * Vec4::new(0.3, -0.2, -2.0, 1.0)).x, 0.3);
+    }
+
+    #[test]
+    fn instances_of_one_glass_share_a_slot_and_a_freed_slot_is_reused() {
+        let mut casters = RenderCssmCasters::default();
+        let red = Vec4::new(1.0, 0.2, 0.2, 0.8);
+        let (a, b, c) = (
+            MainEntity::from(Entity::from_raw_u32(1).unwrap()),
+            MainEntity::from(Entity::from_raw_u32(2).unwrap()),
+            MainEntity::from(Entity::from_raw_u32(3).unwrap()),
+        );
+        casters.assign(a, red);
+        casters.assign(b, red);
+        assert_eq!(casters.slots[&a], casters.slots[&b]);
+        assert_eq!(casters.values.len(), 1);
+        casters.release(a);
+        casters.release(b);
+        casters.assign(c, Vec4::ONE);
+        assert_eq!(casters.values.len(), 1, "the freed slot is reused");
+        assert_eq!(casters.values[casters.slots[&c] as usize].0, Vec4::ONE);
     }
 }

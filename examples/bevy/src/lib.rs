@@ -15,8 +15,11 @@
 //! Every shader is composed from the kit's files by the `cssm-kit` crate, never copied.
 
 mod auto;
+mod caster_draw;
 mod caster_pass;
+mod caster_phase;
 pub mod classify;
+mod light_views;
 mod receiver;
 mod shaders;
 mod spot;
@@ -31,6 +34,8 @@ use bevy::render::storage::ShaderBuffer;
 use bevy::render::RenderApp;
 
 pub use auto::{CssmKitCaster, CssmSource};
+pub use caster_phase::{CasterBatchSetKey, CasterBinKey, CssmCasterPhase};
+pub use light_views::CssmSpotFit;
 pub use receiver::{CssmMaterial, CssmReceiver, CssmReceiverParams};
 pub use spot::MAX_SPOTS;
 
@@ -166,6 +171,8 @@ impl Plugin for CssmPlugin {
             .register_type::<CssmSource>()
             .register_type::<NotCssmCaster>()
             .register_type::<NotCssmReceiver>()
+            .register_type::<CssmSpotFit>()
+            .register_required_components::<bevy::light::SpotLight, CssmSpotFit>()
             .add_plugins((
                 MaterialPlugin::<CssmMaterial>::default(),
                 ExtractResourcePlugin::<CssmSettings>::default(),
@@ -177,7 +184,13 @@ impl Plugin for CssmPlugin {
                     .chain()
                     .before(bevy::asset::AssetEventSystems),
             )
-            .add_systems(PostUpdate, auto::mark_casters);
+            .add_systems(PostUpdate, auto::mark_casters)
+            .add_systems(
+                PostUpdate,
+                light_views::add_casters_to_light_views
+                    .after(bevy::light::SimulationLightSystems::CheckLightVisibility)
+                    .before(bevy::camera::visibility::VisibilitySystems::MarkNewlyHiddenEntitiesInvisible),
+            );
         if self.auto_receivers {
             app.add_systems(PostUpdate, auto::make_receivers);
         }

@@ -9,7 +9,6 @@
 //! kit's map has its own near plane, just in front of the nearest caster, and its far plane at the
 //! light's range.
 
-use bevy::camera::primitives::Aabb;
 use bevy::pbr::GlobalClusterableObjectMeta;
 use bevy::prelude::*;
 use bevy::render::render_asset::RenderAssets;
@@ -55,15 +54,13 @@ pub(crate) fn table_size() -> usize {
 }
 
 /// The spot lights the kit casts for: the first [`MAX_SPOTS`] visible ones with shadows (in query
-/// order; more get one warning), each with its projection fitted to the casters' `boxes`
-/// (world from local, local bounds).
+/// order; more get one warning), each with its projection fitted to its nearest caster.
 pub(crate) fn spots_to_cast<'a>(
-    spots: impl Iterator<Item = (&'a SpotLight, &'a GlobalTransform, bool, Entity)>,
-    boxes: impl Iterator<Item = (Mat4, &'a Aabb)> + Clone,
+    spots: impl Iterator<Item = (&'a SpotLight, &'a GlobalTransform, bool, Entity, f32)>,
     warned: &mut bool,
 ) -> Vec<ExtractedSpot> {
     let shadowed: Vec<_> = spots
-        .filter(|(s, _, visible, _)| s.shadow_maps_enabled && *visible)
+        .filter(|(s, _, visible, _, _)| s.shadow_maps_enabled && *visible)
         .collect();
     if shadowed.len() > MAX_SPOTS && !*warned {
         warn!(
@@ -75,54 +72,39 @@ pub(crate) fn spots_to_cast<'a>(
     shadowed
         .into_iter()
         .take(MAX_SPOTS)
-        .map(|(spot, transform, _, render_entity)| ExtractedSpot {
-            render_entity,
-            light_from_world: spot_light_from_world(
-                transform.to_matrix(),
-                spot.outer_angle,
-                spot.range,
-                spot.shadow_map_near_z,
-                boxes.clone(),
-            ),
-        })
+        .map(
+            |(spot, transform, _, render_entity, nearest)| ExtractedSpot {
+                render_entity,
+                light_from_world: spot_light_from_world(transform.to_matrix(), spot, nearest),
+            },
+        )
         .collect()
 }
 
-/// The kit's projection for a spot at `world_from_light` (looking down its -Z, Bevy's forward)
-/// with half-angle `outer_angle` and `range`: near just in front of the nearest point of the
-/// casters' boxes in front of the light, at least 1/1000 of the range and `min_near`.
-pub(crate) fn spot_light_from_world<'a>(
+/// The nearest the kit's near plane comes to a spot light: Bevy's `shadow_map_near_z`, and at
+/// least 1/1000 of the range.
+pub(crate) fn near_floor(spot: &SpotLight) -> f32 {
+    spot.shadow_map_near_z.max(spot.range.max(1e-3) * 1e-3)
+}
+
+/// The kit's projection for a spot at `world_from_light` (looking down its -Z, Bevy's forward):
+/// a perspective of twice the outer angle out to the light's range, its near plane just in front
+/// of `nearest` (the depth along the axis of the nearest caster beyond [`near_floor`],
+/// [`crate::light_views`]; infinite for none).
+pub(crate) fn spot_light_from_world(
     world_from_light: Mat4,
-    outer_angle: f32,
-    range: f32,
-    min_near: f32,
-    boxes: impl Iterator<Item = (Mat4, &'a Aabb)>,
+    spot: &SpotLight,
+    nearest: f32,
 ) -> Mat4 {
-    let light_from_world = world_from_light.inverse();
-    let far = range.max(1e-3);
-    let floor = min_near.max(far * 1e-3);
-    // A box's nearest depth along the light's axis: its centre's, less its half extents carried
-    // onto the axis (exact for the oriented box).
-    let nearest = boxes
-        .map(|(world_from_local, aabb)| {
-            let light_from_local = light_from_world * world_from_local;
-            let centre = light_from_local.transform_point3(aabb.center.into());
-            let reach = light_from_local
-                .row(2)
-                .truncate()
-                .abs()
-                .dot(aabb.half_extents.into());
-            -centre.z - reach
-        })
-        .filter(|d| *d > floor)
-        .fold(f32::INFINITY, f32::min);
+    let far = spot.range.max(1e-3);
+    let floor = near_floor(spot);
     let near = if nearest.is_finite() {
         (0.9 * nearest).clamp(floor, 0.5 * far)
     } else {
         floor
     };
-    let fov = (2.0 * outer_angle).clamp(1e-3, std::f32::consts::PI - 1e-3);
-    Mat4::perspective_rh(fov, 1.0, near, far) * light_from_world
+    let fov = (2.0 * spot.outer_angle).clamp(1e-3, std::f32::consts::PI - 1e-3);
+    Mat4::perspective_rh(fov, 1.0, near, far) * world_from_light.inverse()
 }
 
 /// Writes the receivers' light table: each spot's projection and Bevy's index for it (known
@@ -162,25 +144,31 @@ pub(crate) fn write_light_table(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::light_views::nearest_depth;
+    use bevy::camera::primitives::Aabb;
 
     #[test]
     fn a_spots_near_plane_sits_in_front_of_its_nearest_caster() {
         // A spot 12 m up looking down, a pane whose top is 10 m below it (a 1 m box centred 2.5
         // m below the top, rotated and moved: its nearest point is what counts), and a box behind
-        // the light.
+        // the light (its depth is below the floor: it does not count).
         let world_from_light = Mat4::from_translation(Vec3::new(0.0, 12.0, 0.0))
             * Mat4::from_rotation_x(-std::f32::consts::FRAC_PI_2);
+        let light_from_world = world_from_light.inverse();
         let pane = Aabb::from_min_max(Vec3::new(-1.0, -3.0, -0.5), Vec3::new(1.0, -2.0, 0.5));
         let pane_at = Mat4::from_translation(Vec3::new(0.5, 4.0, 0.0)) * Mat4::from_rotation_y(0.7);
         let behind = Aabb::from_min_max(Vec3::splat(-1.0), Vec3::splat(1.0));
         let behind_at = Mat4::from_translation(Vec3::new(0.0, 20.0, 0.0));
-        let m = spot_light_from_world(
-            world_from_light,
-            0.6,
-            30.0,
-            0.1,
-            [(pane_at, &pane), (behind_at, &behind)].into_iter(),
-        );
+        let spot = SpotLight {
+            outer_angle: 0.6,
+            range: 30.0,
+            shadow_map_near_z: 0.1,
+            ..default()
+        };
+        let pane_depth = nearest_depth(light_from_world, pane_at, &pane);
+        assert!((pane_depth - 10.0).abs() < 1e-4, "{pane_depth}");
+        assert!(nearest_depth(light_from_world, behind_at, &behind) < near_floor(&spot));
+        let m = spot_light_from_world(world_from_light, &spot, pane_depth);
         let depth = |p: Vec3| {
             let c = m * p.extend(1.0);
             c.z / c.w
@@ -199,5 +187,9 @@ mod tests {
         // The straight-down axis lands on the map's centre.
         let c = m * Vec4::new(0.0, 0.0, 0.0, 1.0);
         assert!((c.x / c.w).abs() < 1e-5 && (c.y / c.w).abs() < 1e-5);
+        // No caster: the near plane at the floor.
+        let bare = spot_light_from_world(world_from_light, &spot, f32::INFINITY);
+        let c = bare * Vec4::new(0.0, 12.0 - near_floor(&spot), 0.0, 1.0);
+        assert!((c.z / c.w).abs() < 1e-4);
     }
 }

@@ -58,16 +58,48 @@ pub fn spawn(
     materials: &mut Assets<StandardMaterial>,
     target: Option<Handle<Image>>,
 ) {
-    commands.insert_resource(GlobalAmbientLight {
-        brightness: 0.0,
-        ..default()
-    });
-    let matte = |c: Color| StandardMaterial {
+    spawn_stage(commands, meshes, materials, target);
+    commands.spawn((
+        Mesh3d(meshes.add(Cuboid::from_size(BOX_SIZE))),
+        MeshMaterial3d(materials.add(matte(Color::srgb(0.8, 0.8, 0.8)))),
+        Transform::from_translation(BOX_CENTRE),
+    ));
+    for pane in [RED, BLUE] {
+        // Bevy's glass: its colour is the transmission, its alpha the coverage (the mapping's
+        // `blend` row). Nothing per entity: the plugin finds it a caster (and a
+        // NotShadowCaster, so Bevy's shadow pass no longer casts it as opaque) and a receiver
+        // (its lit face must stay lit).
+        commands.spawn((
+            Mesh3d(meshes.add(Plane3d::default().mesh().size(pane.size, pane.size))),
+            MeshMaterial3d(materials.add(cssm_bevy::glass(pane.colour))),
+            Transform::from_translation(pane.centre),
+        ));
+    }
+}
+
+/// A matte surface of colour `c`.
+pub fn matte(c: Color) -> StandardMaterial {
+    StandardMaterial {
         base_color: c,
         perceptual_roughness: 1.0,
         reflectance: 0.0,
         ..default()
-    };
+    }
+}
+
+/// The demo's stage without its casters: no ambient light, the 8 m floor, the light (towards
+/// [`TO_LIGHT`]) and the camera (at [`CAMERA`], rendering into `target`; None: the primary
+/// window).
+pub fn spawn_stage(
+    commands: &mut Commands,
+    meshes: &mut Assets<Mesh>,
+    materials: &mut Assets<StandardMaterial>,
+    target: Option<Handle<Image>>,
+) {
+    commands.insert_resource(GlobalAmbientLight {
+        brightness: 0.0,
+        ..default()
+    });
     // The floor has a clearcoat and an anisotropic base layer, so that the receiver's shader
     // variants for those layers compile and run in the test (on this rough floor they change
     // the ratios by under 0.01, inside the test's bound).
@@ -91,22 +123,6 @@ pub fn spawn(
         MeshMaterial3d(materials.add(floor)),
     ));
     commands.spawn((
-        Mesh3d(meshes.add(Cuboid::from_size(BOX_SIZE))),
-        MeshMaterial3d(materials.add(matte(Color::srgb(0.8, 0.8, 0.8)))),
-        Transform::from_translation(BOX_CENTRE),
-    ));
-    for pane in [RED, BLUE] {
-        // Bevy's glass: its colour is the transmission, its alpha the coverage (the mapping's
-        // `blend` row). Nothing per entity: the plugin finds it a caster (and a
-        // NotShadowCaster, so Bevy's shadow pass no longer casts it as opaque) and a receiver
-        // (its lit face must stay lit).
-        commands.spawn((
-            Mesh3d(meshes.add(Plane3d::default().mesh().size(pane.size, pane.size))),
-            MeshMaterial3d(materials.add(cssm_bevy::glass(pane.colour))),
-            Transform::from_translation(pane.centre),
-        ));
-    }
-    commands.spawn((
         DirectionalLight {
             illuminance: 4000.0,
             shadow_maps_enabled: true,
@@ -128,4 +144,51 @@ pub fn spawn(
     if let Some(target) = target {
         camera.insert(RenderTarget::Image(target.into()));
     }
+}
+
+/// The instanced field: `side` x `side` glass squares, one mesh and one material (Bevy batches
+/// them as instances), [`FIELD_PANE`] wide at a pitch of [`FIELD_PITCH`], centred over the
+/// floor at [`FIELD_HEIGHT`]: above the camera, so that none is in its view (each one's shadow is
+/// the kit's only through the light's views).
+pub const FIELD_PITCH: f32 = 0.5;
+pub const FIELD_PANE: Pane = Pane {
+    centre: Vec3::new(0.0, FIELD_HEIGHT, 0.0),
+    size: 0.3,
+    colour: LinearRgba::new(0.3, 0.8, 0.4, 0.8),
+};
+pub const FIELD_HEIGHT: f32 = 6.0;
+
+/// The centre of the field's square (i, j), 0 <= i, j < side.
+pub fn field_centre(side: u32, i: u32, j: u32) -> Vec3 {
+    let offset = 0.5 * (side as f32 - 1.0) * FIELD_PITCH;
+    Vec3::new(
+        i as f32 * FIELD_PITCH - offset,
+        FIELD_HEIGHT,
+        j as f32 * FIELD_PITCH - offset,
+    )
+}
+
+/// Spawns the field (see [`FIELD_PITCH`]).
+pub fn spawn_field(
+    commands: &mut Commands,
+    meshes: &mut Assets<Mesh>,
+    materials: &mut Assets<StandardMaterial>,
+    side: u32,
+) {
+    let mesh = meshes.add(
+        Plane3d::default()
+            .mesh()
+            .size(FIELD_PANE.size, FIELD_PANE.size),
+    );
+    let material = materials.add(cssm_bevy::glass(FIELD_PANE.colour));
+    let panes: Vec<_> = (0..side * side)
+        .map(|k| {
+            (
+                Mesh3d(mesh.clone()),
+                MeshMaterial3d(material.clone()),
+                Transform::from_translation(field_centre(side, k % side, k / side)),
+            )
+        })
+        .collect();
+    commands.spawn_batch(panes);
 }

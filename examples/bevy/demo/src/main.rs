@@ -6,6 +6,7 @@
 //! cargo run --profile ci -p cssm-bevy-demo -- out/bevy.png                    # the demo scene
 //! cargo run --profile ci -p cssm-bevy-demo -- --gltf scenes/gltf_panes/gltf_panes.gltf --size 1280x720 out/panes.png
 //! cargo run --profile ci -p cssm-bevy-demo -- --scene scenes/shared/sibenik.toml out/sibenik.png
+//! cargo run --profile ci -p cssm-bevy-demo -- --instances 10000 --size 1280x720 out/field.png
 //! ```
 
 use std::path::Path;
@@ -15,7 +16,7 @@ use bevy::render::renderer::RenderDevice;
 use bevy::render::RenderApp;
 use cssm_bevy_demo::headless::{DemoApp, Frame};
 
-const USAGE: &str = "usage: cssm-bevy-demo [--gltf FILE.gltf | --scene FILE.toml] [--size WxH] [--map N] [--frames N] [OUT.png]
+const USAGE: &str = "usage: cssm-bevy-demo [--gltf FILE.gltf | --scene FILE.toml | --instances N] [--size WxH] [--map N] [--frames N] [OUT.png]
 
   (neither)          the demo scene: two coloured panes over a floor and an opaque box
   --gltf FILE        a glTF's default scene through Bevy's glTF loader, its own camera and lights
@@ -23,6 +24,9 @@ const USAGE: &str = "usage: cssm-bevy-demo [--gltf FILE.gltf | --scene FILE.toml
                      without a camera (a model) gets one framing it, a floor and, without a light,
                      a sun
   --scene FILE       a harness scene file (scenes/*.toml: its OBJ or glTF, directional light, camera)
+  --instances N      the demo's floor under N glass squares (N a square number: one mesh, one
+                     material, instanced by Bevy) above the camera, out of its view; reports the
+                     peak resident memory too
   --size WxH         image size (W a multiple of 32; default 512x384, a scene file's aspect at 512)
   --map N            each cascade's coloured map, N^2 texels (default 1024; a scene file's, at most 2048)
   --frames N         frames per timed block (default 40; 4 blocks, the kit's and Bevy's alternating)
@@ -31,6 +35,7 @@ const USAGE: &str = "usage: cssm-bevy-demo [--gltf FILE.gltf | --scene FILE.toml
 struct Options {
     gltf: Option<String>,
     scene: Option<String>,
+    instances: Option<u32>,
     size: Option<(u32, u32)>,
     map: Option<u32>,
     frames: usize,
@@ -46,6 +51,7 @@ fn options() -> Options {
     let mut o = Options {
         gltf: None,
         scene: None,
+        instances: None,
         size: None,
         map: None,
         frames: 40,
@@ -65,6 +71,20 @@ fn options() -> Options {
             }
             "--gltf" => o.gltf = Some(value("--gltf")),
             "--scene" => o.scene = Some(value("--scene")),
+            "--instances" => {
+                let v = value("--instances");
+                let side = v
+                    .parse::<u32>()
+                    .ok()
+                    .map(|n| ((n as f64).sqrt().round() as u32, n))
+                    .filter(|(side, n)| *n > 0 && side * side == *n);
+                match side {
+                    Some((side, _)) => o.instances = Some(side),
+                    None => fail(&format!(
+                        "--instances {v}: want a positive square number (the squares stand in a square grid)"
+                    )),
+                }
+            }
             "--size" => {
                 let v = value("--size");
                 let parsed = v
@@ -93,8 +113,13 @@ fn options() -> Options {
             _ => positional.push(a),
         }
     }
-    if o.gltf.is_some() && o.scene.is_some() {
-        fail("--gltf and --scene are two scenes: give one");
+    if [o.gltf.is_some(), o.scene.is_some(), o.instances.is_some()]
+        .iter()
+        .filter(|x| **x)
+        .count()
+        > 1
+    {
+        fail("--gltf, --scene and --instances are three scenes: give one");
     }
     match positional.len() {
         0 => {}
@@ -131,6 +156,13 @@ fn main() {
             cssm_bevy_demo::scene_file::spawn(&scene, c, m, mat, target)
         });
         (demo, path.clone())
+    } else if let Some(side) = o.instances {
+        let (w, h) = o.size.unwrap_or((512, 384));
+        let demo = DemoApp::with_scene(w, h, o.map.unwrap_or(1024), |c, m, mat, target| {
+            cssm_bevy_demo::demo::spawn_stage(c, m, mat, Some(target));
+            cssm_bevy_demo::demo::spawn_field(c, m, mat, side);
+        });
+        (demo, format!("{} glass instances", side * side))
     } else {
         let (w, h) = o.size.unwrap_or((512, 384));
         (
@@ -200,6 +232,18 @@ fn main() {
         demo.height,
         kit / bevy
     );
+    if let Some(peak) = peak_resident_memory() {
+        println!("peak resident memory: {peak} (the whole process: Bevy, lavapipe's GPU memory and the harness)");
+    }
+}
+
+/// VmHWM of /proc/self/status (Linux), as it says it (e.g. "812345 kB").
+fn peak_resident_memory() -> Option<String> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    status
+        .lines()
+        .find_map(|l| l.strip_prefix("VmHWM:"))
+        .map(|v| v.trim().to_string())
 }
 
 fn save(frame: &Frame, path: &str) {

@@ -75,7 +75,10 @@ pub fn pixels(demo: &mut DemoApp, points: &[Point]) -> Vec<Vec2> {
                 .unwrap_or_else(|| panic!("{} is in view", p.name));
             let r = p.radius as f32 + 1.0;
             assert!(
-                at.x >= r && at.y >= r && at.x < WIDTH as f32 - r && at.y < HEIGHT as f32 - r,
+                at.x >= r
+                    && at.y >= r
+                    && at.x < demo.width as f32 - r
+                    && at.y < demo.height as f32 - r,
                 "{} at {at} is inside the image",
                 p.name
             );
