@@ -115,9 +115,7 @@ pub(crate) fn add_casters_to_light_views(
             {
                 // A surface that blocks no light casts nothing; an out-of-range level of detail
                 // neither (as Bevy's own test).
-                if caster.alpha <= 0.0
-                    || !inherited.get()
-                    || !light_layers.intersects(layers.unwrap_or_default())
+                if !casts_into(caster, inherited, layers, light_layers)
                     || (has_range
                         && ranges
                             .as_ref()
@@ -144,11 +142,7 @@ pub(crate) fn add_casters_to_light_views(
                 }
             }
             if added {
-                // The render world diffs these lists by binary search: they stay sorted.
-                for list in lists.iter_mut() {
-                    list.entities.sort_unstable();
-                    list.entities.dedup();
-                }
+                lists.iter_mut().for_each(keep_sorted);
             }
         }
     }
@@ -179,10 +173,7 @@ pub(crate) fn add_casters_to_light_views(
                 _,
             ) in &mut casters
             {
-                if caster.alpha <= 0.0
-                    || !inherited.get()
-                    || !light_layers.intersects(layers.unwrap_or_default())
-                {
+                if !casts_into(caster, inherited, layers, light_layers) {
                     continue;
                 }
                 let affine = caster_at.affine();
@@ -206,14 +197,30 @@ pub(crate) fn add_casters_to_light_views(
                 }
             }
             if added {
-                visible.entities.sort_unstable();
-                visible.entities.dedup();
+                keep_sorted(&mut visible);
             }
         }
         if fit.nearest != nearest {
             fit.nearest = nearest;
         }
     }
+}
+
+/// Whether a kit caster casts into a light's views at all: it blocks some light (coverage above
+/// 0; an additive surface blocks none), it is visible, and it shares a render layer with the light.
+fn casts_into(
+    caster: &CssmKitCaster,
+    inherited: &InheritedVisibility,
+    layers: Option<&RenderLayers>,
+    light_layers: &RenderLayers,
+) -> bool {
+    caster.alpha > 0.0 && inherited.get() && light_layers.intersects(layers.unwrap_or_default())
+}
+
+/// The render world diffs the visible lists by binary search: they stay sorted, without repeats.
+fn keep_sorted(list: &mut VisibleMeshEntities) {
+    list.entities.sort_unstable();
+    list.entities.dedup();
 }
 
 /// A box's nearest depth along a light's axis (its -Z): its centre's, less its half extents
