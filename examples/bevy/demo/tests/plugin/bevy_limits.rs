@@ -8,6 +8,7 @@ use cssm_bevy_demo::headless::DemoApp;
 
 #[test]
 fn a_map_size_over_the_device_limit_becomes_the_limit() {
+    let _app = crate::common::one_app_at_a_time();
     // A device that holds 2D textures up to 4096 texels (the adapter's own limit is larger, and
     // four maps at it would take gigabytes of lavapipe's memory).
     let mut demo = DemoApp::with_texture_limit(64, 48, 1 << 20, 4096);

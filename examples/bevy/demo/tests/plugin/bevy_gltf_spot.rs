@@ -7,10 +7,8 @@
 //! spot's and the sun's radiance there without the kit's shadows (Bevy's frames with one light
 //! and with both), each V the exact reference for that light.
 
-mod common;
-
+use crate::common::*;
 use bevy::prelude::*;
-use common::*;
 use cssm_bevy_demo::headless::DemoApp;
 
 /// The spot: 12 m above the panes, straight down (the three.js test's, probe.js).
@@ -41,6 +39,7 @@ fn spot_scene() -> cssm::scene::Scene {
 
 #[test]
 fn a_spot_light_casts_the_glass_colours_the_exact_reference_gives() {
+    let _app = crate::common::one_app_at_a_time();
     let mut demo = DemoApp::gltf(
         WIDTH,
         HEIGHT,
@@ -121,7 +120,7 @@ fn a_spot_light_casts_the_glass_colours_the_exact_reference_gives() {
             (s * *v_spot + d * *v_sun) / both
         })
         .collect();
-    let (both_ratios, _) = common::ratios(&mut demo, &points, &at);
+    let (both_ratios, _) = crate::common::ratios(&mut demo, &points, &at);
     eprintln!("spot and sun together:");
     failures.extend(off_reference(&points, &both_ratios, &combined));
     assert!(

@@ -1,9 +1,8 @@
-//! What the glTF tests share: the scene, floor points, the harness's exact reference at them, and
+//! What the tests share: the scene, floor points, the harness's exact reference at them, and
 //! the kit-on over kit-off ratio over seeds with its bound.
 
-#![allow(dead_code)]
-
 use std::path::{Path, PathBuf};
+use std::sync::{Mutex, MutexGuard};
 
 use bevy::prelude::*;
 use cssm_bevy_demo::headless::{DemoApp, Frame};
@@ -15,6 +14,17 @@ pub const SEEDS: u32 = 16;
 /// update, and a changed receiver material reaches the GPU an update later (measured: with 2,
 /// the first frame after enabling the kit still showed Bevy's lighting alone).
 pub const SETTLE: u64 = 4;
+
+/// Held by every test for its whole run, so that one Bevy app renders at a time, as when each
+/// test was its own binary: apps side by side would share 2 cores and lavapipe's memory (a glTF
+/// app's peak is several GB), and a test's frame times and settle counts assume the machine.
+pub fn one_app_at_a_time() -> MutexGuard<'static, ()> {
+    static ONE_APP: Mutex<()> = Mutex::new(());
+    // A failed test poisons the lock; the next test still runs, on a fresh app.
+    ONE_APP
+        .lock()
+        .unwrap_or_else(|poisoned| poisoned.into_inner())
+}
 
 pub fn scenes() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../scenes")

@@ -13,12 +13,10 @@
 //! cancels and the kit's visibility remains. The fence is Bevy's own (a cut-out): its holes and
 //! solid cells are read in the kit's frame against the open floor beside them.
 
-mod common;
-
+use crate::common::*;
 use bevy::gltf::GltfMaterialName;
 use bevy::light::NotShadowCaster;
 use bevy::prelude::*;
-use common::*;
 use cssm_bevy::classify::{classify, CasterClass};
 use cssm_bevy::{CssmKitCaster, CssmSource};
 use cssm_bevy_demo::headless::DemoApp;
@@ -116,6 +114,7 @@ fn check_mapping(demo: &mut DemoApp, scene: &cssm::scene::Scene) {
 
 #[test]
 fn a_loaded_gltf_casts_coloured_shadows_in_every_cascade_with_nothing_per_entity() {
+    let _app = crate::common::one_app_at_a_time();
     let mut demo = loaded_app();
     eprintln!("adapter: {}", demo.adapter());
     let scene = harness_scene(&scenes().join("gltf_panes/gltf_panes.toml"));

@@ -7,20 +7,18 @@
 //! under both panes the product, 1 on the open floor and on the panes' own lit faces. The box's
 //! shadow is Bevy's own and black in both frames (no ambient light).
 
-mod common;
-
+use crate::common::mean_and_bound;
 use bevy::prelude::*;
-use common::mean_and_bound;
 use cssm_bevy_demo::demo::{on_floor, BLUE, BOX_CENTRE, RED};
 use cssm_bevy_demo::headless::{DemoApp, Frame};
 
-use common::{SEEDS, SETTLE};
+use crate::common::{SEEDS, SETTLE};
 /// Pixels either side of a region's centre (a 7 x 7 patch).
 const PATCH: i32 = 3;
 
 /// The mean over the 7 x 7 patch at `at`.
 fn patch(frame: &Frame, at: Vec2) -> Vec3 {
-    common::patch(frame, at, PATCH)
+    crate::common::patch(frame, at, PATCH)
 }
 
 struct Region {
@@ -31,6 +29,7 @@ struct Region {
 
 #[test]
 fn bevy_glass_casts_coloured_shadows_that_multiply_where_panes_overlap() {
+    let _app = crate::common::one_app_at_a_time();
     let mut demo = DemoApp::new(256, 192, 1024);
     eprintln!("adapter: {}", demo.adapter());
     let regions = [

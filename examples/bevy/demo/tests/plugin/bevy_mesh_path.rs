@@ -9,14 +9,12 @@
 //! pane's transmittance 1 - alpha (1 - t) (the paper's eq. 1), 1 on open floor, within 5
 //! standard errors plus 0.03 (`common::off_reference`).
 
-mod common;
-
+use crate::common::{off_reference, patch, pixels, point, ratios, SETTLE};
 use bevy::asset::RenderAssetUsages;
 use bevy::camera::visibility::DynamicSkinnedMeshBounds;
 use bevy::mesh::skinning::{SkinnedMesh, SkinnedMeshInverseBindposes};
 use bevy::mesh::{Indices, PrimitiveTopology, VertexAttributeValues};
 use bevy::prelude::*;
-use common::{off_reference, patch, pixels, point, ratios, SETTLE};
 use cssm_bevy_demo::demo::{on_floor, spawn_stage, Pane};
 use cssm_bevy_demo::headless::DemoApp;
 
@@ -107,6 +105,7 @@ fn scene(world: &mut World, target: Handle<Image>) {
 
 #[test]
 fn a_skinned_pane_casts_where_its_joint_is_and_an_unseen_pane_still_casts() {
+    let _app = crate::common::one_app_at_a_time();
     let mut demo = DemoApp::with_world(WIDTH, HEIGHT, 1024, None, scene);
     eprintln!("adapter: {}", demo.adapter());
     let points = [

@@ -5,10 +5,8 @@
 //! kit-on over kit-off over seeds). The frame time and memory with them are the demo binary's
 //! `--instances` report (docs/engines.md), not timed here.
 
-mod common;
-
+use crate::common::{off_reference, patch, pixels, point, ratios};
 use bevy::prelude::*;
-use common::{off_reference, patch, pixels, point, ratios};
 use cssm_bevy_demo::demo::{
     field_centre, on_floor, spawn_field, spawn_stage, FIELD_PANE, FIELD_PITCH,
 };
@@ -20,6 +18,7 @@ const SIDE: u32 = 100;
 
 #[test]
 fn ten_thousand_glass_instances_out_of_view_cast_their_squares() {
+    let _app = crate::common::one_app_at_a_time();
     let mut demo = DemoApp::with_scene(
         WIDTH,
         HEIGHT,
