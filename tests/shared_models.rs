@@ -245,12 +245,19 @@ fn flight_helmet_gltf_loads_as_distributed_and_the_exact_map_beats_black_lenses(
         lenses.alpha_map.is_some(),
         "coverage from the base colour's alpha"
     );
+    // Their t is the base colour texture's rgb texel by texel (the BLEND row), not a mean.
+    let map = lenses
+        .transmission_map
+        .as_ref()
+        .expect("the lenses' t comes from their base colour texture");
+    assert!(map
+        .path
+        .to_string_lossy()
+        .ends_with("#/materials/5/transmission"));
+    assert_eq!(lenses.transmission, Vec3::ONE, "baseColorFactor is white");
     assert!(
-        scene
-            .warnings
-            .iter()
-            .any(|w| w.contains("/materials/5") && w.contains("mean")),
-        "the load says that the lenses' textured t is averaged: {:?}",
+        !scene.warnings.iter().any(|w| w.contains("/materials/5")),
+        "{:?}",
         scene.warnings
     );
     assert!(scene

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT OR Apache-2.0
 // caster_mesh.wgsl: pass (caster source) for triangle meshes with one translucency material per
-// draw: t and alpha from a uniform, alpha times a coverage texture.
+// draw: t and alpha from a uniform, alpha times a coverage texture, t times a transmission texture.
 // Paper: McGuire & Enderton 2011, sec. 3.1 ("transmission t and coverage alpha can vary across a
 //   texture map"), sec. 3.3 steps 4 and 8 (render all opaque / translucent surfaces).
 // requires: shadow_space.wgsl shadow_caster.wgsl shadow_pass_binding.wgsl translucency.wgsl
@@ -9,7 +9,10 @@
 //   the opaque depth pass of every method (Depth32Float cleared to 1.0, compare Less, depth write
 //   on). Cull none, so thin and single-sided casters cast.
 // conventions: see shadow_space.wgsl and shadow_caster.wgsl. caster_material may be the prefix of
-//   a larger block; alpha_map: coverage in .r (bind 1x1 white if none); material_sampler filters.
+//   a larger block; alpha_map: coverage in .r (bind 1x1 white if none); transmission_map: per-texel
+//   t in .rgb, linear (an sRGB format keeps dark glass precise), read at the coverage uv (bind 1x1
+//   white if none); material_sampler filters. Mips of transmission_map are coverage-weighted means
+//   of t, so that mip(alpha) * (1 - mip(t)) is the footprint's mean rho (eq. 1).
 
 struct CasterVaryings {
     @builtin(position) clip_position: vec4f,
@@ -21,6 +24,7 @@ struct CasterVaryings {
 @group(2) @binding(0) var<uniform> caster_material: CasterMaterial;
 @group(2) @binding(1) var alpha_map: texture_2d<f32>;
 @group(2) @binding(2) var material_sampler: sampler;
+@group(2) @binding(3) var transmission_map: texture_2d<f32>;
 
 @vertex
 fn vs_caster_mesh(v: CasterVertex) -> CasterVaryings {
@@ -43,9 +47,12 @@ fn caster_coverage_uv(in: CasterVaryings) -> vec2f {
     return in.uv * caster_material.coverage_transform.xy + caster_material.coverage_transform.zw;
 }
 
+// Sec. 3.1: "t and alpha can vary across a texture map".
 fn caster_translucency(in: CasterVaryings) -> CasterSample {
-    let coverage = caster_material.alpha * textureSample(alpha_map, material_sampler, caster_coverage_uv(in)).r;
-    return CasterSample(caster_material.transmission, coverage);
+    let uv = caster_coverage_uv(in);
+    let coverage = caster_material.alpha * textureSample(alpha_map, material_sampler, uv).r;
+    let transmission = caster_material.transmission * textureSample(transmission_map, material_sampler, uv).rgb;
+    return CasterSample(transmission, coverage);
 }
 
 // log2 of the coverage texture's texels per shadow-map texel (the mip level the sampler reads,

@@ -77,6 +77,7 @@ export class Cssm {
         { binding: 0, visibility: F, buffer: {} },
         { binding: 1, visibility: F, texture: {} },
         { binding: 2, visibility: F, sampler: {} },
+        { binding: 3, visibility: F, texture: {} },
       ],
     });
     const casterLayout = d.createPipelineLayout({ bindGroupLayouts: [this.passLayout, this.drawLayout, this.materialLayout] });
@@ -114,6 +115,8 @@ export class Cssm {
           { binding: 0, resource: { buffer: uniform(d, m) } },
           { binding: 1, resource: white.createView() },
           { binding: 2, resource: sampler },
+          // transmission_map: t does not vary over the board's panes.
+          { binding: 3, resource: white.createView() },
         ],
       });
     }

@@ -37,7 +37,7 @@ struct SurfaceVaryings {
 @group(2) @binding(0) var<uniform> material: SurfaceMaterial;
 @group(2) @binding(1) var alpha_map: texture_2d<f32>;
 @group(2) @binding(2) var material_sampler: sampler;
-@group(2) @binding(3) var albedo_map: texture_2d<f32>;
+@group(2) @binding(4) var albedo_map: texture_2d<f32>;
 
 @vertex
 fn vs_lit(v: CasterVertex) -> SurfaceVaryings {

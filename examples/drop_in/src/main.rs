@@ -279,7 +279,7 @@ pub fn render() -> Result<(u32, u32, Vec<[f32; 4]>)> {
     let white = device.create_texture_with_data(
         &queue,
         &wgpu::TextureDescriptor {
-            label: Some("no alpha map"),
+            label: Some("no alpha or transmission map"),
             size: extent(1),
             mip_level_count: 1,
             sample_count: 1,
@@ -304,6 +304,8 @@ pub fn render() -> Result<(u32, u32, Vec<[f32; 4]>)> {
                 entry(0, buffer.as_entire_binding()),
                 entry(1, wgpu::BindingResource::TextureView(&white_view)),
                 entry(2, wgpu::BindingResource::Sampler(&sampler)),
+                // transmission_map: t does not vary over a pane.
+                entry(3, wgpu::BindingResource::TextureView(&white_view)),
             ],
         )
     };

@@ -1,6 +1,6 @@
 //! `cssm materials`: what every material of a scene casts, as the loader maps it (MTL rules or
 //! the glTF mapping, docs/materials.md) and the per-material plan classifies it: one row per
-//! material with its caster class, t, alpha and coverage texture. `--json` is the form an engine
+//! material with its caster class, t, alpha and its coverage and transmission textures. `--json` is the form an engine
 //! integration's test compares its own mapping against (issue 27: one mapping for every engine).
 
 use std::path::PathBuf;
@@ -27,11 +27,14 @@ pub struct MaterialRow {
     pub name: String,
     /// "opaque", "cut-out" or "stochastic".
     pub class: String,
-    /// t per channel (for a textured t, the texture's coverage-weighted mean; see the warnings).
+    /// t per channel (for a textured t, its coverage-weighted mean: the transmission
+    /// texture's last mip level times the factor).
     pub transmission: [f32; 3],
     /// The scalar coverage; a coverage texture multiplies it per texel.
     pub alpha: f32,
     pub coverage_texture: Option<String>,
+    /// Per-texel t (caster_mesh.wgsl's transmission_map), where a texture makes t vary.
+    pub transmission_texture: Option<String>,
 }
 
 pub fn run(args: Args) -> Result<()> {
@@ -42,9 +45,13 @@ pub fn run(args: Args) -> Result<()> {
         .map(|m| MaterialRow {
             name: m.name.clone(),
             class: m.caster_class().label().to_string(),
-            transmission: m.transmission.to_array(),
+            transmission: m.mean_transmission().to_array(),
             alpha: m.alpha,
             coverage_texture: m.alpha_map.as_ref().map(|t| t.path.display().to_string()),
+            transmission_texture: m
+                .transmission_map
+                .as_ref()
+                .map(|t| t.path.display().to_string()),
         })
         .collect();
     for w in &scene.warnings {
@@ -54,18 +61,19 @@ pub fn run(args: Args) -> Result<()> {
         return options::print_json(&rows);
     }
     println!(
-        "{}: {}\n\n| material | class | t | alpha | coverage texture |\n|---|---|---|---|---|",
+        "{}: {}\n\n| material | class | t | alpha | coverage texture | transmission texture |\n|---|---|---|---|---|---|",
         scene.source.display(),
         scene::materials::summary(&scene.materials)
     );
     for r in &rows {
         let [x, y, z] = r.transmission;
         println!(
-            "| {} | {} | {x:.3}, {y:.3}, {z:.3} | {:.3} | {} |",
+            "| {} | {} | {x:.3}, {y:.3}, {z:.3} | {:.3} | {} | {} |",
             r.name,
             r.class,
             r.alpha,
-            r.coverage_texture.as_deref().unwrap_or("-")
+            r.coverage_texture.as_deref().unwrap_or("-"),
+            r.transmission_texture.as_deref().unwrap_or("-")
         );
     }
     Ok(())

@@ -2,6 +2,7 @@
 //! Mesa llvmpipe as the fallback), wgpu validation errors as Rust errors that name the pass,
 //! shader modules composed from the kit, readbacks and pass timing.
 
+pub mod materials;
 pub mod pass;
 pub mod resources;
 pub mod scene;

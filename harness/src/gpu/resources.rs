@@ -3,6 +3,7 @@
 use wgpu::util::DeviceExt as _;
 
 use super::GpuContext;
+use crate::scene::TextureImage;
 
 /// A uniform binding of a `T` block (`min_binding_size` from the Rust mirror's size, so a
 /// binding too small for the shader's struct is refused when the group is made, not read past).
@@ -114,4 +115,35 @@ pub fn texture_2d(
             view_formats: &[],
         })
     })
+}
+
+/// Uploads a texture with its whole mip chain.
+pub fn upload_texture(ctx: &GpuContext, image: &TextureImage) -> wgpu::TextureView {
+    let format = if image.srgb {
+        wgpu::TextureFormat::Rgba8UnormSrgb
+    } else {
+        wgpu::TextureFormat::Rgba8Unorm
+    };
+    let data: Vec<u8> = image.levels.concat();
+    ctx.device
+        .create_texture_with_data(
+            &ctx.queue,
+            &wgpu::TextureDescriptor {
+                label: Some(&image.path.display().to_string()),
+                size: wgpu::Extent3d {
+                    width: image.width,
+                    height: image.height,
+                    depth_or_array_layers: 1,
+                },
+                mip_level_count: image.levels.len() as u32,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format,
+                usage: wgpu::TextureUsages::TEXTURE_BINDING,
+                view_formats: &[],
+            },
+            wgpu::util::TextureDataOrder::LayerMajor,
+            &data,
+        )
+        .create_view(&Default::default())
 }

@@ -1,6 +1,7 @@
 //! The scene on the GPU: one vertex and one index buffer with a draw list split into opaque and
-//! translucent meshes and one material bind group per material, plus one instance buffer and bind
-//! group per particle system. Every method and the camera pass draw from this same upload.
+//! translucent meshes and one material bind group per material (materials.rs), plus one instance
+//! buffer and bind group per particle system. Every method and the camera pass draw from this
+//! same upload.
 
 use crate::scene::caster_class::CasterClass;
 use anyhow::Result;
@@ -8,12 +9,15 @@ use glam::Vec3;
 use wgpu::util::DeviceExt as _;
 
 use crate::gpu::resources::{
-    bind_group, sampler_entry, texture_entry, uniform_buffer, uniform_entry,
+    bind_group, sampler_entry, texture_entry, uniform_buffer, uniform_entry, upload_texture,
 };
 use crate::gpu::streams::ParticleInstance;
 use crate::gpu::GpuContext;
 use crate::kit::mirror::Mirror;
-use crate::scene::{Material, ParticleSystem, Scene, TextureImage, Vertex};
+use crate::scene::{Material, ParticleSystem, Scene, Vertex};
+
+pub use super::materials::MaterialUniforms;
+use super::materials::{self, material_bind_group, MaterialViews};
 
 /// One mesh's slice of the shared buffers.
 #[derive(Clone, Debug)]
@@ -42,32 +46,6 @@ impl Draw {
 #[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
 pub struct DrawUniforms {
     pub world_from_object: [[f32; 4]; 4],
-}
-
-/// Material uniform: `CasterMaterial` (translucency.wgsl) first, so casters bind a prefix of it,
-/// then what the camera pass reads (`SurfaceMaterial`, harness/wgsl/lit_surface.wgsl).
-#[repr(C)]
-#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
-pub struct MaterialUniforms {
-    pub transmission: [f32; 3],
-    pub alpha: f32,
-    pub coverage_transform: [f32; 4],
-    pub albedo: [f32; 4],
-    pub albedo_transform: [f32; 4],
-    pub specular: [f32; 4],
-}
-
-impl MaterialUniforms {
-    pub fn new(m: &Material) -> Self {
-        Self {
-            transmission: m.transmission.to_array(),
-            alpha: m.alpha,
-            coverage_transform: m.coverage_transform,
-            albedo: m.albedo.extend(1.0).to_array(),
-            albedo_transform: m.albedo_transform,
-            specular: m.specular.extend(m.shininess).to_array(),
-        }
-    }
 }
 
 /// `ParticleSystem` of particle_billboard.wgsl.
@@ -116,7 +94,7 @@ pub struct GpuScene {
     pub draws: Vec<Draw>,
     pub draw_layout: wgpu::BindGroupLayout,
     pub draw_bind_group: wgpu::BindGroup,
-    /// Bindings 0-3: uniform, alpha_map, material_sampler, albedo_map.
+    /// Bindings 0-4: uniform, alpha_map, material_sampler, transmission_map, albedo_map.
     pub material_layout: wgpu::BindGroupLayout,
     pub material_bind_groups: Vec<wgpu::BindGroup>,
     /// The scene's materials without their texels (those are on the GPU), for methods that
@@ -125,67 +103,8 @@ pub struct GpuScene {
     /// Bindings 0-2 of particle_bindings.wgsl.
     pub particle_layout: wgpu::BindGroupLayout,
     pub particles: Vec<GpuParticles>,
-    /// Per material: (alpha_map, albedo_map) views and its sampler, for methods that bind
-    /// other uniforms.
-    material_views: Vec<(wgpu::TextureView, wgpu::TextureView, wgpu::Sampler)>,
-}
-
-/// Uploads a texture with its whole mip chain.
-pub fn upload_texture(ctx: &GpuContext, image: &TextureImage) -> wgpu::TextureView {
-    let format = if image.srgb {
-        wgpu::TextureFormat::Rgba8UnormSrgb
-    } else {
-        wgpu::TextureFormat::Rgba8Unorm
-    };
-    let data: Vec<u8> = image.levels.concat();
-    ctx.device
-        .create_texture_with_data(
-            &ctx.queue,
-            &wgpu::TextureDescriptor {
-                label: Some(&image.path.display().to_string()),
-                size: wgpu::Extent3d {
-                    width: image.width,
-                    height: image.height,
-                    depth_or_array_layers: 1,
-                },
-                mip_level_count: image.levels.len() as u32,
-                sample_count: 1,
-                dimension: wgpu::TextureDimension::D2,
-                format,
-                usage: wgpu::TextureUsages::TEXTURE_BINDING,
-                view_formats: &[],
-            },
-            wgpu::util::TextureDataOrder::LayerMajor,
-            &data,
-        )
-        .create_view(&Default::default())
-}
-
-/// A 1x1 white texture (no coverage or albedo map).
-fn white(srgb: bool) -> TextureImage {
-    TextureImage::single(std::path::Path::new("1x1 white"), 1, 1, vec![255; 4], srgb)
-}
-
-/// Trilinear material sampling, repeating or clamped to the edge (`-clamp on`).
-fn material_sampler(ctx: &GpuContext, clamp: bool) -> wgpu::Sampler {
-    let address = if clamp {
-        wgpu::AddressMode::ClampToEdge
-    } else {
-        wgpu::AddressMode::Repeat
-    };
-    ctx.device.create_sampler(&wgpu::SamplerDescriptor {
-        label: Some(if clamp {
-            "material (clamp)"
-        } else {
-            "material"
-        }),
-        address_mode_u: address,
-        address_mode_v: address,
-        mag_filter: wgpu::FilterMode::Linear,
-        min_filter: wgpu::FilterMode::Linear,
-        mipmap_filter: wgpu::MipmapFilterMode::Linear,
-        ..Default::default()
-    })
+    /// Per material: its texture views and sampler, for methods that bind other uniforms.
+    material_views: Vec<MaterialViews>,
 }
 
 impl GpuScene {
@@ -258,45 +177,8 @@ impl GpuScene {
         );
 
         let fragment = wgpu::ShaderStages::FRAGMENT;
-        let material_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("material"),
-            entries: &[
-                uniform_entry::<MaterialUniforms>(0, fragment),
-                texture_entry(1, fragment, true, false),
-                sampler_entry(2, fragment, wgpu::SamplerBindingType::Filtering),
-                texture_entry(3, fragment, true, false),
-            ],
-        });
-        let (repeat, clamp) = (material_sampler(ctx, false), material_sampler(ctx, true));
-        let white_linear = upload_texture(ctx, &white(false));
-        let white_srgb = upload_texture(ctx, &white(true));
-        // One GPU texture per shared texture, however many materials name it.
-        let mut uploaded: std::collections::HashMap<*const TextureImage, wgpu::TextureView> =
-            std::collections::HashMap::new();
-        let mut view_of = |t: &std::sync::Arc<TextureImage>| {
-            uploaded
-                .entry(std::sync::Arc::as_ptr(t))
-                .or_insert_with(|| upload_texture(ctx, t))
-                .clone()
-        };
-        let material_views: Vec<_> = scene
-            .materials
-            .iter()
-            .map(|m| {
-                let alpha = m
-                    .alpha_map
-                    .as_ref()
-                    .map(&mut view_of)
-                    .unwrap_or_else(|| white_linear.clone());
-                let albedo = m
-                    .albedo_map
-                    .as_ref()
-                    .map(&mut view_of)
-                    .unwrap_or_else(|| white_srgb.clone());
-                let sampler = if m.clamp { &clamp } else { &repeat };
-                (alpha, albedo, sampler.clone())
-            })
-            .collect();
+        let material_layout = materials::layout(device);
+        let material_views = materials::views(ctx, scene);
         let material_bind_groups = scene
             .materials
             .iter()
@@ -349,6 +231,7 @@ impl GpuScene {
                 .map(|m| Material {
                     albedo_map: None,
                     alpha_map: None,
+                    transmission_map: None,
                     ..m.clone()
                 })
                 .collect(),
@@ -475,25 +358,4 @@ fn upload_particles(
         group,
         centroid,
     }
-}
-
-fn material_bind_group(
-    ctx: &GpuContext,
-    layout: &wgpu::BindGroupLayout,
-    label: &str,
-    uniform: &[u8],
-    (alpha, albedo, sampler): &(wgpu::TextureView, wgpu::TextureView, wgpu::Sampler),
-) -> wgpu::BindGroup {
-    let buffer = uniform_buffer(ctx, label, uniform);
-    bind_group(
-        &ctx.device,
-        label,
-        layout,
-        &[
-            buffer.as_entire_binding(),
-            wgpu::BindingResource::TextureView(alpha),
-            wgpu::BindingResource::Sampler(sampler),
-            wgpu::BindingResource::TextureView(albedo),
-        ],
-    )
 }

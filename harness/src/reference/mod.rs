@@ -1,6 +1,6 @@
 //! The exact reference: a CPU ray cast from each receiver point towards the light that multiplies
 //! 1 - rho = 1 - (1 - t) alpha over every caster it crosses (eq. 1 per layer, layers multiply),
-//! sampling coverage textures at the hit. It shares no code with the GPU methods (only the scene),
+//! sampling coverage and transmission textures at the hit. It shares no code with the GPU methods (only the scene),
 //! so it checks them independently; it is noise-free and exact up to texture filtering (level 0,
 //! bilinear, where the GPU's mips follow the light's footprint).
 //!
@@ -12,6 +12,8 @@ pub mod expected;
 
 use glam::{Vec2, Vec3};
 
+use std::sync::Arc;
+
 use crate::scene::{LightKind, Scene, TextureImage};
 use bvh::{Bvh, Triangle};
 
@@ -19,8 +21,12 @@ use bvh::{Bvh, Triangle};
 struct Caster {
     transmission: Vec3,
     alpha: f32,
-    /// Coverage texture (.r), its uv transform and clamping.
-    coverage: Option<(std::sync::Arc<TextureImage>, [f32; 4], bool)>,
+    /// Coverage (.r) and per-texel t (.rgb, multiplying `transmission`), read at
+    /// uv * transform.xy + transform.zw, repeating or clamped.
+    coverage: Option<Arc<TextureImage>>,
+    transmission_map: Option<Arc<TextureImage>>,
+    transform: [f32; 4],
+    clamp: bool,
 }
 
 pub struct Reference {
@@ -31,8 +37,9 @@ pub struct Reference {
     epsilon: f32,
 }
 
-/// Bilinear sample of channel 0 of level 0 at kit uv (v down), repeating or clamped.
-fn sample_r(t: &TextureImage, uv: Vec2, clamp: bool) -> f32 {
+/// Bilinear sample of level 0's rgb at kit uv (v down), repeating or clamped; sRGB texels are
+/// decoded before filtering, as the GPU filters an sRGB texture.
+fn sample(t: &TextureImage, uv: Vec2, clamp: bool) -> Vec3 {
     let (w, h) = (t.width as i64, t.height as i64);
     let x = uv.x * w as f32 - 0.5;
     let y = uv.y * h as f32 - 0.5;
@@ -44,7 +51,14 @@ fn sample_r(t: &TextureImage, uv: Vec2, clamp: bool) -> f32 {
         } else {
             (i.rem_euclid(w), j.rem_euclid(h))
         };
-        t.levels[0][((j * w + i) * 4) as usize] as f32 / 255.0
+        let p = &t.levels[0][((j * w + i) * 4) as usize..][..3];
+        Vec3::from_array(std::array::from_fn(|c| {
+            if t.srgb {
+                crate::scene::texture::srgb_to_linear(p[c])
+            } else {
+                p[c] as f32 / 255.0
+            }
+        }))
     };
     let (i, j) = (x0 as i64, y0 as i64);
     let top = at(i, j) * (1.0 - fx) + at(i + 1, j) * fx;
@@ -60,10 +74,10 @@ impl Reference {
             .map(|m| Caster {
                 transmission: m.transmission,
                 alpha: m.alpha,
-                coverage: m
-                    .alpha_map
-                    .clone()
-                    .map(|t| (t, m.coverage_transform, m.clamp)),
+                coverage: m.alpha_map.clone(),
+                transmission_map: m.transmission_map.clone(),
+                transform: m.coverage_transform,
+                clamp: m.clamp,
             })
             .collect();
         let mut triangles = Vec::new();
@@ -85,11 +99,10 @@ impl Reference {
                 casters.push(Caster {
                     transmission: p.transmission,
                     alpha: p.alpha,
-                    coverage: Some((
-                        std::sync::Arc::new(system.texture.clone()),
-                        [1.0, 1.0, 0.0, 0.0],
-                        true,
-                    )),
+                    coverage: Some(Arc::new(system.texture.clone())),
+                    transmission_map: None,
+                    transform: [1.0, 1.0, 0.0, 0.0],
+                    clamp: true,
                 });
                 // The light-facing quad of particle_billboard.wgsl (particle_basis).
                 let to_light = match scene.light.kind {
@@ -137,33 +150,38 @@ impl Reference {
     /// ray: what a lookup with a depth bias of that size sees.
     pub fn visibility_beyond(&self, p: Vec3, skip: f32) -> Vec3 {
         let (dir, t1) = self.towards_light(p);
-        // Every crossing: (distance, caster, coverage). A ray through an edge shared by two
+        // Every crossing: (distance, caster, coverage, t). A ray through an edge shared by two
         // triangles of one caster (a particle quad's diagonal, a mesh's seam) crosses it once.
-        let mut hits: Vec<(f32, u32, f32)> = Vec::new();
+        let mut hits: Vec<(f32, u32, f32, Vec3)> = Vec::new();
         let mut opaque = false;
         self.bvh
             .for_each_hit(p, dir, self.epsilon.max(skip), t1, |tri, t, u, v| {
                 let caster = &self.casters[tri.caster as usize];
+                let w = 1.0 - u - v;
+                let uv = Vec2::from(tri.uv[0]) * w
+                    + Vec2::from(tri.uv[1]) * u
+                    + Vec2::from(tri.uv[2]) * v;
+                let uv = uv * Vec2::new(caster.transform[0], caster.transform[1])
+                    + Vec2::new(caster.transform[2], caster.transform[3]);
                 let mut coverage = caster.alpha;
-                if let Some((texture, transform, clamp)) = &caster.coverage {
-                    let w = 1.0 - u - v;
-                    let uv = Vec2::from(tri.uv[0]) * w
-                        + Vec2::from(tri.uv[1]) * u
-                        + Vec2::from(tri.uv[2]) * v;
-                    let uv = uv * Vec2::new(transform[0], transform[1])
-                        + Vec2::new(transform[2], transform[3]);
-                    coverage *= sample_r(texture, uv, *clamp);
+                if let Some(texture) = &caster.coverage {
+                    coverage *= sample(texture, uv, caster.clamp).x;
+                }
+                let mut transmission = caster.transmission;
+                if let Some(texture) = &caster.transmission_map {
+                    transmission *= sample(texture, uv, caster.clamp);
                 }
                 let coverage = coverage.clamp(0.0, 1.0);
-                opaque |= coverage >= 1.0 && caster.transmission.max_element() <= 0.0;
-                hits.push((t, tri.caster, coverage));
+                let transmission = transmission.clamp(Vec3::ZERO, Vec3::ONE);
+                opaque |= coverage >= 1.0 && transmission.max_element() <= 0.0;
+                hits.push((t, tri.caster, coverage, transmission));
                 !opaque
             });
         if opaque {
             return Vec3::ZERO;
         }
         hits.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-        let same = |a: &(f32, u32, f32), b: &(f32, u32, f32)| {
+        let same = |a: &(f32, u32, f32, Vec3), b: &(f32, u32, f32, Vec3)| {
             a.1 == b.1 && (a.0 - b.0).abs() <= self.epsilon * 1e-2 * (1.0 + a.0.abs())
         };
         let mut through = Vec3::ONE;
@@ -171,8 +189,7 @@ impl Reference {
             if k > 0 && same(&hits[k - 1], hit) {
                 continue;
             }
-            let t = self.casters[hit.1 as usize].transmission;
-            let rho = (Vec3::ONE - t.clamp(Vec3::ZERO, Vec3::ONE)) * hit.2;
+            let rho = (Vec3::ONE - hit.3) * hit.2;
             through *= Vec3::ONE - rho;
         }
         through

@@ -168,6 +168,8 @@ pub fn resolve(
         transmission: t,
         alpha,
         alpha_map,
+        // MTL has no transmission texture.
+        transmission_map: None,
         coverage_transform,
         clamp: !clamps.is_empty() && clamps.iter().all(|&c| c),
         spectral_transmission: m.tf_spectral.clone(),
@@ -244,12 +246,15 @@ pub fn apply_override(
         material.spectral_transmission = None;
         material.alpha = 1.0;
         material.alpha_map = None;
+        material.transmission_map = None;
     }
     if let Some(t) = o.transmission {
         for v in t {
             unit("transmission", v)?;
         }
+        // One t for the whole material: a texture's t is replaced too.
         material.transmission = Vec3::from(t);
+        material.transmission_map = None;
         material.spectral_transmission = None;
     }
     if let Some(a) = o.alpha {
@@ -295,7 +300,7 @@ pub fn textures(materials: &[Material]) -> (usize, usize) {
     let mut bytes = 0;
     for t in materials
         .iter()
-        .flat_map(|m| [&m.albedo_map, &m.alpha_map])
+        .flat_map(|m| [&m.albedo_map, &m.alpha_map, &m.transmission_map])
         .flatten()
     {
         if seen.insert(std::sync::Arc::as_ptr(t)) {
@@ -317,6 +322,7 @@ impl Default for Material {
             transmission: Vec3::ZERO,
             alpha: 1.0,
             alpha_map: None,
+            transmission_map: None,
             coverage_transform: IDENTITY_UV,
             clamp: false,
             spectral_transmission: None,
@@ -352,6 +358,23 @@ impl Material {
             (true, false) => C::Coverage,
             (false, true) => C::Transmissive,
             (true, true) => C::Both,
+        }
+    }
+
+    /// The material's mean t: `transmission`, or with a transmission map, times the map's
+    /// coverage-weighted mean (its last mip level).
+    pub fn mean_transmission(&self) -> Vec3 {
+        match &self.transmission_map {
+            Some(map) => {
+                let last = map.levels.last().expect("a texture has a level");
+                let texel = Vec3::new(
+                    super::texture::srgb_to_linear(last[0]),
+                    super::texture::srgb_to_linear(last[1]),
+                    super::texture::srgb_to_linear(last[2]),
+                );
+                self.transmission * texel
+            }
+            None => self.transmission,
         }
     }
 

@@ -54,12 +54,17 @@ pub struct Material {
     /// Specular colour (MTL Ks) and exponent (Ns), for the camera pass's highlights.
     pub specular: Vec3,
     pub shininess: f32,
-    /// Transmission t per channel, in [0, 1].
+    /// Transmission t per channel, in [0, 1]; with a `transmission_map`, the factor its texels
+    /// multiply (the map holds the rest of t, `mean_transmission` the material's mean).
     pub transmission: Vec3,
     /// Coverage alpha (MTL d, or 1 - Tr), in [0, 1].
     pub alpha: f32,
     /// Coverage texture (map_d, or the albedo's alpha), multiplied with alpha; coverage in .r.
     pub alpha_map: Option<std::sync::Arc<TextureImage>>,
+    /// Per-texel t (.rgb, sRGB-encoded linear t; mips are coverage-weighted means, texture.rs),
+    /// multiplied with `transmission`, read at the coverage uv: a textured glTF `BLEND` or
+    /// transmission material (gltf/transmission_map.rs).
+    pub transmission_map: Option<std::sync::Arc<TextureImage>>,
     pub coverage_transform: [f32; 4],
     /// Textures clamp to the edge (`-clamp on`) instead of repeating.
     pub clamp: bool,

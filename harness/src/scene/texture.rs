@@ -89,6 +89,70 @@ pub fn color_texture(path: &Path, decoded: &Decoded) -> TextureImage {
     TextureImage::with_mips(path, w, h, decoded.image.to_rgba8().into_raw(), true)
 }
 
+/// A per-texel transmission texture: t in .rgb, sRGB-encoded (8 bits keep dark glass precise),
+/// alpha 255. Its mips are means of t weighted by each texel's `coverage`, so that a mip's
+/// alpha x (1 - t) is the footprint's mean rho (eq. 1; the coverage mips are plain means, rule
+/// 13): a hole lets the light through whatever its colour and weighs nothing. A block without
+/// coverage takes the plain mean. The last level is the material's coverage-weighted mean t.
+pub fn transmission_texture(
+    path: &Path,
+    (width, height): (u32, u32),
+    srgb_rgb: &[[u8; 3]],
+    coverage: &[f32],
+) -> TextureImage {
+    let mut levels: Vec<Vec<u8>> = vec![srgb_rgb
+        .iter()
+        .flat_map(|p| [p[0], p[1], p[2], 255])
+        .collect()];
+    let mut t: Vec<[f32; 3]> = srgb_rgb.iter().map(|p| p.map(srgb_to_linear)).collect();
+    let mut weight = coverage.to_vec();
+    let (mut w, mut h) = (width, height);
+    while w > 1 || h > 1 {
+        let (nw, nh) = ((w / 2).max(1), (h / 2).max(1));
+        let (mut next_t, mut next_weight) = (Vec::new(), Vec::new());
+        for y in 0..nh {
+            for x in 0..nw {
+                // Edge texels repeat for odd sizes, as `downsample`.
+                let at = |dx: u32, dy: u32| {
+                    ((2 * y + dy).min(h - 1) * w + (2 * x + dx).min(w - 1)) as usize
+                };
+                let block = [at(0, 0), at(1, 0), at(0, 1), at(1, 1)];
+                let sum: f32 = block.iter().map(|&i| weight[i]).sum();
+                let mean = std::array::from_fn(|c| {
+                    if sum > 0.0 {
+                        block.iter().map(|&i| weight[i] * t[i][c]).sum::<f32>() / sum
+                    } else {
+                        block.iter().map(|&i| t[i][c]).sum::<f32>() / 4.0
+                    }
+                });
+                next_t.push(mean);
+                next_weight.push(sum / 4.0);
+            }
+        }
+        levels.push(
+            next_t
+                .iter()
+                .flat_map(|p: &[f32; 3]| {
+                    [
+                        linear_to_srgb8(p[0]),
+                        linear_to_srgb8(p[1]),
+                        linear_to_srgb8(p[2]),
+                        255,
+                    ]
+                })
+                .collect(),
+        );
+        (t, weight, w, h) = (next_t, next_weight, nw, nh);
+    }
+    TextureImage {
+        path: path.to_path_buf(),
+        width,
+        height,
+        levels,
+        srgb: true,
+    }
+}
+
 pub fn srgb_to_linear(v: u8) -> f32 {
     let s = v as f32 / 255.0;
     if s <= 0.04045 {
@@ -98,7 +162,7 @@ pub fn srgb_to_linear(v: u8) -> f32 {
     }
 }
 
-fn linear_to_srgb8(x: f32) -> u8 {
+pub fn linear_to_srgb8(x: f32) -> u8 {
     (crate::plot::image_io::linear_to_srgb(x) * 255.0 + 0.5) as u8
 }
 

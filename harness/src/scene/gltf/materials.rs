@@ -12,6 +12,7 @@ use glam::{Affine2, Mat2, Vec2, Vec3, Vec4};
 
 use super::data::{self, at};
 use super::mapping::{self, AlphaMode, Inputs, Rule, Volume};
+use super::transmission_map::{self, TransmissionTexel};
 use crate::scene::materials::IDENTITY_UV;
 use crate::scene::texture::{self, Decoded};
 use crate::scene::{Material, TextureImage};
@@ -134,6 +135,7 @@ pub fn resolve_all(
         images_decoded: 0,
         textures_built: 0,
     };
+    let mut maps_built = 0;
     for m in doc.materials() {
         let i = m.index().unwrap_or(out.materials.len());
         let here = at(file, &format!("/materials/{i}"));
@@ -221,37 +223,51 @@ pub fn resolve_all(
                 (mapping::coverage(mode, factor.w * texel_alpha), None)
             }
         };
-        // t per texel is the factor times the texture's colour; the kit's caster_mesh.wgsl takes
-        // one t per material, so a textured t is the coverage-weighted mean over the texture.
-        let textured_t = matches!(
+        // t per texel (the mapping's `texel` at each texel) as a transmission map, where the
+        // base colour or transmission texture makes it vary.
+        let translucent = matches!(
             rule,
             Rule::Blend | Rule::ThinTransmission | Rule::VolumeTransmission
-        ) && (decoded.is_some()
-            || transmission
-                .as_ref()
-                .is_some_and(|t| t.transmission_texture().is_some()));
-        let mean_rgb = decoded
-            .as_ref()
-            .map(|d| mean_linear_rgb(d, |a| mapping::coverage(alpha_mode, factor.w * a)))
-            .unwrap_or(Vec3::ONE);
-        let mean_tr = match transmission.as_ref().and_then(|t| t.transmission_texture()) {
-            Some(info) => {
-                let d = images.decoded(&info.texture().source())?;
-                mean_red(&d)
-            }
-            None => 1.0,
-        };
-        let (t, _) = mapping::texel(
-            &inputs,
-            (factor.truncate() * mean_rgb).extend(factor.w),
-            mean_tr,
         );
-        if textured_t {
-            warnings.push(format!(
-                "{here}: material {name:?}: its transmission comes from a texture; the harness casts the texture's mean, t = ({:.3}, {:.3}, {:.3}) (per-texel t is not in the kit's caster_mesh.wgsl yet)",
-                t.x, t.y, t.z
-            ));
-        }
+        let transmission_info = transmission.as_ref().and_then(|t| t.transmission_texture());
+        let transmission_decoded = match &transmission_info {
+            Some(info) => Some(images.decoded(&info.texture().source())?),
+            None => None,
+        };
+        let texel = match (&transmission_info, &transmission_decoded) {
+            (Some(info), Some(d)) => {
+                // Its warnings are the base colour texture's, already given.
+                let mut scratch = Vec::new();
+                let base_space = match &base_info {
+                    Some(b) => transform(&here, b, &mut scratch),
+                    None => (IDENTITY_UV, None, 0),
+                };
+                if transform(&here, info, &mut scratch) == base_space {
+                    TransmissionTexel::Texture(d)
+                } else {
+                    let mean = mean_red(d);
+                    if translucent {
+                        warnings.push(format!(
+                            "{here}/extensions/KHR_materials_transmission/transmissionTexture: material {name:?}: its texture coordinates or transform differ from the base colour texture's; the harness casts its mean, {mean:.3}"
+                        ));
+                    }
+                    TransmissionTexel::Uniform(mean)
+                }
+            }
+            _ => TransmissionTexel::Uniform(1.0),
+        };
+        let map_name = file.with_file_name(format!(
+            "{}#/materials/{}/transmission",
+            file.file_name().unwrap_or_default().to_string_lossy(),
+            i
+        ));
+        let (t, transmission_map) = if translucent {
+            transmission_map::build(&map_name, &inputs, factor, decoded.as_deref(), texel)
+        } else {
+            (mapping::texel(&inputs, factor, 1.0).0, None)
+        };
+        let transmission_map = transmission_map.map(Arc::new);
+        maps_built += usize::from(transmission_map.is_some());
         let albedo_map = match &base_info {
             Some(info) => Some(images.texture(info, Use::Color)?),
             None => None,
@@ -277,6 +293,7 @@ pub fn resolve_all(
             transmission: t,
             alpha,
             alpha_map,
+            transmission_map,
             coverage_transform: kit_transform,
             clamp,
             spectral_transmission: None,
@@ -287,7 +304,7 @@ pub fn resolve_all(
         out.uv_bake.push(bake);
     }
     out.images_decoded = images.decoded.len();
-    out.textures_built = images.built.len();
+    out.textures_built = images.built.len() + maps_built;
     Ok(out)
 }
 
@@ -326,27 +343,6 @@ fn transform(
 fn mean_alpha(d: &Decoded) -> f32 {
     let a = d.alpha_coverage();
     a.iter().map(|&x| x as f32).sum::<f32>() / (255.0 * a.len().max(1) as f32)
-}
-
-/// The mean linear colour of level 0 weighted by each texel's coverage (`coverage` of its
-/// alpha, by the material's mode): the light a ray through the covered part sees on average.
-fn mean_linear_rgb(d: &Decoded, coverage: impl Fn(f32) -> f32) -> Vec3 {
-    let rgba = d.image.to_rgba8();
-    let (mut sum, mut weight) = (Vec3::ZERO, 0.0f32);
-    for p in rgba.pixels() {
-        let w = coverage(p[3] as f32 / 255.0);
-        sum += w * Vec3::new(
-            texture::srgb_to_linear(p[0]),
-            texture::srgb_to_linear(p[1]),
-            texture::srgb_to_linear(p[2]),
-        );
-        weight += w;
-    }
-    if weight > 0.0 {
-        sum / weight
-    } else {
-        Vec3::ONE
-    }
 }
 
 fn mean_red(d: &Decoded) -> f32 {

@@ -7,6 +7,7 @@
 pub mod data;
 pub mod mapping;
 pub mod materials;
+pub mod transmission_map;
 
 use std::path::Path;
 use std::time::Instant;

@@ -1,0 +1,162 @@
+//! Per-texel t (paper sec. 3.1: "transmission t and coverage alpha can vary across a texture
+//! map"): a glTF `BLEND` pane whose base colour texture has two colours casts each of them where
+//! its texels lie, t = factor x texel and alpha = factor x texel alpha (the mapping's `BLEND` row,
+//! docs/materials.md), through caster_mesh.wgsl's transmission map. The expected colours are
+//! computed here from the bytes the test writes, with its own sRGB decode; a material that cast
+//! one mean colour fails both points. The map's mips are coverage-weighted means of t
+//! (`transmission_texture`), checked on texels chosen by hand.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+
+use common::*;
+use cssm::reference::Reference;
+use cssm::scene::texture::transmission_texture;
+use glam::Vec3;
+
+const SEEDS: u32 = 16;
+/// The texture: 16 x 16, rows 0-7 (v < 0.5, the pane's z < 0) one colour, rows 8-15 the other.
+const SIDE: u32 = 16;
+const NEAR_ROWS: [u8; 4] = [230, 60, 40, 200];
+const FAR_ROWS: [u8; 4] = [40, 110, 230, 120];
+/// baseColorFactor: the texture's colour and alpha are multiplied by it.
+const FACTOR: [f32; 4] = [0.9, 0.95, 1.0, 0.8];
+
+/// IEC 61966-2-1's decode, written out here rather than taken from the harness.
+fn srgb(byte: u8) -> f32 {
+    let s = byte as f32 / 255.0;
+    if s <= 0.04045 {
+        s / 12.92
+    } else {
+        ((s + 0.055) / 1.055).powf(2.4)
+    }
+}
+
+/// 1 - alpha (1 - t) under one texel colour of the pane (eq. 1).
+fn under(texel: [u8; 4]) -> Vec3 {
+    let t = Vec3::new(
+        FACTOR[0] * srgb(texel[0]),
+        FACTOR[1] * srgb(texel[1]),
+        FACTOR[2] * srgb(texel[2]),
+    );
+    let alpha = FACTOR[3] * texel[3] as f32 / 255.0;
+    Vec3::ONE - alpha * (Vec3::ONE - t)
+}
+
+/// scenes/gltf_panes with its `BlueBlend` pane (2 m square at y = 2 over x, z in [-1, 1], uv =
+/// ((x + 1) / 2, (z + 1) / 2)) given the two-colour texture, clamped at its edges.
+fn two_colour_scene() -> PathBuf {
+    let src = repo().join("scenes/gltf_panes");
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("texel_transmission");
+    std::fs::create_dir_all(&dir).unwrap();
+    for f in ["gltf_panes.bin", "fence_checker.png", "gltf_panes.toml"] {
+        std::fs::copy(src.join(f), dir.join(f)).unwrap();
+    }
+    let mut json: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(src.join("gltf_panes.gltf")).unwrap()).unwrap();
+    let image = image::RgbaImage::from_fn(SIDE, SIDE, |_, y| {
+        image::Rgba(if y < SIDE / 2 { NEAR_ROWS } else { FAR_ROWS })
+    });
+    image.save(dir.join("two_colours.png")).unwrap();
+    let push = |json: &mut serde_json::Value, key: &str, v: serde_json::Value| {
+        let list = json[key].as_array_mut().unwrap();
+        list.push(v);
+        list.len() - 1
+    };
+    let img = push(
+        &mut json,
+        "images",
+        serde_json::json!({ "uri": "two_colours.png", "mimeType": "image/png" }),
+    );
+    let sampler = push(
+        &mut json,
+        "samplers",
+        serde_json::json!({ "magFilter": 9729, "minFilter": 9987, "wrapS": 33071, "wrapT": 33071 }),
+    );
+    let texture = push(
+        &mut json,
+        "textures",
+        serde_json::json!({ "sampler": sampler, "source": img }),
+    );
+    let blue = json["materials"]
+        .as_array_mut()
+        .unwrap()
+        .iter_mut()
+        .find(|m| m["name"] == "BlueBlend")
+        .unwrap();
+    blue["pbrMetallicRoughness"]["baseColorFactor"] = serde_json::json!(FACTOR);
+    blue["pbrMetallicRoughness"]["baseColorTexture"] = serde_json::json!({ "index": texture });
+    std::fs::write(
+        dir.join("gltf_panes.gltf"),
+        serde_json::to_vec_pretty(&json).unwrap(),
+    )
+    .unwrap();
+    dir.join("gltf_panes.toml")
+}
+
+/// Floor points under each half of the pane, clear of the green pane (x >= 0) and of the
+/// texels' boundary (z = 0) by more than CSSM2's filter footprint.
+fn cases() -> Vec<(&'static str, Vec3, Vec3)> {
+    vec![
+        (
+            "under the texture's near rows",
+            Vec3::new(-0.5, 0.0, -0.6),
+            under(NEAR_ROWS),
+        ),
+        (
+            "under the texture's far rows",
+            Vec3::new(-0.5, 0.0, 0.6),
+            under(FAR_ROWS),
+        ),
+    ]
+}
+
+#[test]
+fn a_two_colour_blend_texture_casts_each_colour_where_its_texels_lie() {
+    let scene = cssm::scene::config::load(&two_colour_scene()).unwrap_or_else(|e| panic!("{e:#}"));
+    let blue = material(&scene, "BlueBlend");
+    assert!(blue.transmission_map.is_some(), "t comes from the texture");
+    let cases = cases();
+    // The two halves differ by far more than any bound below: one mean colour fails both.
+    assert!((cases[0].2 - cases[1].2).abs().max_element() > 0.3);
+    let reference = Reference::new(&scene);
+    for (what, p, expected) in &cases {
+        let v = reference.visibility(*p);
+        assert!(
+            (v - *expected).abs().max_element() < 1e-4,
+            "{what}: reference {v}, expected {expected}"
+        );
+    }
+    let ctx = context();
+    let points: Vec<Vec3> = cases.iter().map(|c| c.1).collect();
+    let cssm2 = probe_up(&ctx, &scene, "cssm2", &points, SEEDS);
+    // The deep map has no noise; 2e-3 allows the GPU's filtering of 8-bit sRGB texels against
+    // the reference's f32 decode (measured 6e-4 on lavapipe), far below the halves' difference.
+    let deep = probe_up(&ctx, &scene, "deep", &points, 1);
+    for (i, (what, _, expected)) in cases.iter().enumerate() {
+        assert_expected(&cssm2, i, *expected, what);
+        assert_within(&deep, i, *expected, 2e-3, what);
+    }
+}
+
+#[test]
+fn transmission_mips_weigh_each_texel_by_its_coverage() {
+    // A 2 x 1 texture: a clear texel (t = 1) with coverage 0.5 beside a black one (t = 0) with
+    // coverage 0.25. Level 1's t is (0.5 x 1 + 0.25 x 0) / 0.75 = 2/3: alpha 0.375 x (1 - 2/3) =
+    // 0.125, the mean of the texels' rho (0 and 0.25). A plain mean (t = 0.5) would give 0.1875.
+    let map = transmission_texture(
+        Path::new("two texels"),
+        (2, 1),
+        &[[255; 3], [0; 3]],
+        &[0.5, 0.25],
+    );
+    assert_eq!(map.levels.len(), 2);
+    assert_eq!(&map.levels[0], &[255, 255, 255, 255, 0, 0, 0, 255]);
+    let t = srgb(map.levels[1][0]);
+    assert!((t - 2.0 / 3.0).abs() < 3e-3, "level 1 t {t}");
+    // No coverage at all: the plain mean (every texel lets all light through anyway).
+    let bare = transmission_texture(Path::new("bare"), (2, 1), &[[255; 3], [0; 3]], &[0.0, 0.0]);
+    let t = srgb(bare.levels[1][0]);
+    assert!((t - 0.5).abs() < 3e-3, "level 1 t {t}");
+}
