@@ -251,6 +251,7 @@ fn flight_helmet_gltf_loads_as_distributed_and_the_exact_map_beats_black_lenses(
         .as_ref()
         .expect("the lenses' t comes from their base colour texture");
     assert!(map
+        .texture
         .path
         .to_string_lossy()
         .ends_with("#/materials/5/transmission"));

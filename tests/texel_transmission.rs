@@ -4,7 +4,9 @@
 //! docs/materials.md), through caster_mesh.wgsl's transmission map. The expected colours are
 //! computed here from the bytes the test writes, with its own sRGB decode; a material that cast
 //! one mean colour fails both points. The map's mips are coverage-weighted means of t
-//! (`transmission_texture`), checked on texels chosen by hand.
+//! (`transmission_texture`), checked on texels chosen by hand. A thin transmission pane with a
+//! `transmissionTexture` and no base colour texture casts f x texel x base per texel (the
+//! transmission row; the map's grid is that texture's).
 
 mod common;
 
@@ -44,11 +46,17 @@ fn under(texel: [u8; 4]) -> Vec3 {
     Vec3::ONE - alpha * (Vec3::ONE - t)
 }
 
-/// scenes/gltf_panes with its `BlueBlend` pane (2 m square at y = 2 over x, z in [-1, 1], uv =
-/// ((x + 1) / 2, (z + 1) / 2)) given the two-colour texture, clamped at its edges.
-fn two_colour_scene() -> PathBuf {
+/// scenes/gltf_panes in `folder` with a 16 x 16 two-colour texture (`near` rows, then `far`),
+/// clamped at its edges, given by `attach(material, texture index)` to the material `name`.
+fn scene_with_texture(
+    folder: &str,
+    name: &str,
+    near: [u8; 4],
+    far: [u8; 4],
+    attach: impl Fn(&mut serde_json::Value, usize),
+) -> PathBuf {
     let src = repo().join("scenes/gltf_panes");
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("texel_transmission");
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(folder);
     std::fs::create_dir_all(&dir).unwrap();
     for f in ["gltf_panes.bin", "fence_checker.png", "gltf_panes.toml"] {
         std::fs::copy(src.join(f), dir.join(f)).unwrap();
@@ -56,7 +64,7 @@ fn two_colour_scene() -> PathBuf {
     let mut json: serde_json::Value =
         serde_json::from_slice(&std::fs::read(src.join("gltf_panes.gltf")).unwrap()).unwrap();
     let image = image::RgbaImage::from_fn(SIDE, SIDE, |_, y| {
-        image::Rgba(if y < SIDE / 2 { NEAR_ROWS } else { FAR_ROWS })
+        image::Rgba(if y < SIDE / 2 { near } else { far })
     });
     image.save(dir.join("two_colours.png")).unwrap();
     let push = |json: &mut serde_json::Value, key: &str, v: serde_json::Value| {
@@ -79,20 +87,34 @@ fn two_colour_scene() -> PathBuf {
         "textures",
         serde_json::json!({ "sampler": sampler, "source": img }),
     );
-    let blue = json["materials"]
+    let material = json["materials"]
         .as_array_mut()
         .unwrap()
         .iter_mut()
-        .find(|m| m["name"] == "BlueBlend")
+        .find(|m| m["name"] == name)
         .unwrap();
-    blue["pbrMetallicRoughness"]["baseColorFactor"] = serde_json::json!(FACTOR);
-    blue["pbrMetallicRoughness"]["baseColorTexture"] = serde_json::json!({ "index": texture });
+    attach(material, texture);
     std::fs::write(
         dir.join("gltf_panes.gltf"),
         serde_json::to_vec_pretty(&json).unwrap(),
     )
     .unwrap();
     dir.join("gltf_panes.toml")
+}
+
+/// The `BlueBlend` pane (2 m square at y = 2 over x, z in [-1, 1], uv = ((x + 1) / 2,
+/// (z + 1) / 2)) given the two-colour base colour texture.
+fn two_colour_scene() -> PathBuf {
+    scene_with_texture(
+        "texel_blend",
+        "BlueBlend",
+        NEAR_ROWS,
+        FAR_ROWS,
+        |m, texture| {
+            m["pbrMetallicRoughness"]["baseColorFactor"] = serde_json::json!(FACTOR);
+            m["pbrMetallicRoughness"]["baseColorTexture"] = serde_json::json!({ "index": texture });
+        },
+    )
 }
 
 /// Floor points under each half of the pane, clear of the green pane (x >= 0) and of the
@@ -159,4 +181,60 @@ fn transmission_mips_weigh_each_texel_by_its_coverage() {
     let bare = transmission_texture(Path::new("bare"), (2, 1), &[[255; 3], [0; 3]], &[0.0, 0.0]);
     let t = srgb(bare.levels[1][0]);
     assert!((t - 0.5).abs() < 3e-3, "level 1 t {t}");
+}
+
+/// The red transmission pane (centred at x = -4, uv = ((x + 5) / 2, (z + 1) / 2); base colour
+/// factor (0.9, 0.3, 0.2), transmissionFactor 1, no base colour texture) given a
+/// `transmissionTexture` whose red channel is 255 in the near rows and 64 in the far ones.
+#[test]
+fn a_transmission_texture_casts_its_texels_without_a_base_colour_texture() {
+    let (near, far) = ([255, 0, 0, 255], [64, 0, 0, 255]);
+    let path = scene_with_texture(
+        "texel_transmission_texture",
+        "RedGlass",
+        near,
+        far,
+        |m, texture| {
+            m["extensions"]["KHR_materials_transmission"]["transmissionTexture"] =
+                serde_json::json!({ "index": texture });
+        },
+    );
+    let scene = cssm::scene::config::load(&path).unwrap_or_else(|e| panic!("{e:#}"));
+    let red = material(&scene, "RedGlass");
+    let map = red
+        .transmission_map
+        .as_ref()
+        .expect("t comes from the texture");
+    assert!(red.clamp, "the transmission texture's sampler clamps");
+    // Thin transmission, OPAQUE: alpha 1, t = f x texture red (data, linear) x base.
+    let base = Vec3::new(0.9, 0.3, 0.2);
+    let expect = |r: u8| base * (r as f32 / 255.0);
+    assert!((red.mean_transmission() - base * map.mean).length() < 1e-6);
+    let cases = [
+        (
+            "under the near rows",
+            Vec3::new(-4.5, 0.0, -0.6),
+            expect(near[0]),
+        ),
+        (
+            "under the far rows",
+            Vec3::new(-4.5, 0.0, 0.6),
+            expect(far[0]),
+        ),
+    ];
+    let reference = Reference::new(&scene);
+    // The map stores t / base as sRGB bytes: 64 / 255 comes back within an 8-bit step.
+    for (what, p, expected) in &cases {
+        let v = reference.visibility(*p);
+        assert!(
+            (v - *expected).abs().max_element() < 2e-3,
+            "{what}: reference {v}, expected {expected}"
+        );
+    }
+    let ctx = context();
+    let points: Vec<Vec3> = cases.iter().map(|c| c.1).collect();
+    let deep = probe_up(&ctx, &scene, "deep", &points, 1);
+    for (i, (what, _, expected)) in cases.iter().enumerate() {
+        assert_within(&deep, i, *expected, 3e-3, what);
+    }
 }

@@ -12,7 +12,7 @@
 //   a larger block; alpha_map: coverage in .r (bind 1x1 white if none); transmission_map: per-texel
 //   t in .rgb, linear (an sRGB format keeps dark glass precise), read at the coverage uv (bind 1x1
 //   white if none); material_sampler filters. Mips of transmission_map are coverage-weighted means
-//   of t, so that mip(alpha) * (1 - mip(t)) is the footprint's mean rho (eq. 1).
+//   of t, so that at each level's texel centres mip(alpha) * (1 - mip(t)) is the mean rho (eq. 1).
 
 struct CasterVaryings {
     @builtin(position) clip_position: vec4f,

@@ -34,6 +34,6 @@ fn fs_lit_reflect(in: SurfaceVaryings) -> @location(0) vec4f {
 fn fs_lit_transmit(in: SurfaceVaryings) -> @location(0) vec4f {
     let coverage = surface_coverage(in.uv);
     let fresnel = surface_fresnel(dot(surface_normal(in), normalize(view.camera_position.xyz - in.world_position)));
-    let t = clamp(material.caster.transmission, vec3f(0.0), vec3f(1.0)) * (1.0 - fresnel);
+    let t = surface_transmission(in.uv) * (1.0 - fresnel);
     return vec4f(vec3f(1.0 - coverage) + coverage * t, 1.0);
 }

@@ -6,9 +6,9 @@
 //   some other algorithm for rendering translucent surfaces"), appendix (eye-ray blending).
 // requires: shadow_space.wgsl translucency.wgsl shadow_caster.wgsl shadow_receiver.wgsl
 // conventions: see shadow_space.wgsl and shadow_receiver.wgsl; vertex stream as
-//   shadow_caster.wgsl. alpha_map: coverage in .r; albedo_map: sRGB colour; material_sampler
-//   filters. Radiance is linear. surface_point takes derivatives and samples textures: call it
-//   first, in uniform control flow.
+//   shadow_caster.wgsl. alpha_map: coverage in .r; transmission_map: t over the factor in .rgb
+//   (caster_mesh.wgsl's); albedo_map: sRGB colour; material_sampler filters. Radiance is linear.
+//   surface_point takes derivatives and samples textures: call it first, in uniform control flow.
 
 struct SurfaceMaterial {
     caster: CasterMaterial,
@@ -37,6 +37,7 @@ struct SurfaceVaryings {
 @group(2) @binding(0) var<uniform> material: SurfaceMaterial;
 @group(2) @binding(1) var alpha_map: texture_2d<f32>;
 @group(2) @binding(2) var material_sampler: sampler;
+@group(2) @binding(3) var transmission_map: texture_2d<f32>;
 @group(2) @binding(4) var albedo_map: texture_2d<f32>;
 
 @vertex
@@ -54,6 +55,13 @@ fn vs_lit(v: CasterVertex) -> SurfaceVaryings {
 fn surface_coverage(uv: vec2f) -> f32 {
     let t = material.caster.coverage_transform;
     return clamp(material.caster.alpha * textureSample(alpha_map, material_sampler, uv * t.xy + t.zw).r, 0.0, 1.0);
+}
+
+// t at uv: the factor times the transmission map, read as caster_mesh.wgsl reads it.
+fn surface_transmission(uv: vec2f) -> vec3f {
+    let t = material.caster.coverage_transform;
+    let texel = textureSample(transmission_map, material_sampler, uv * t.xy + t.zw).rgb;
+    return clamp(material.caster.transmission * texel, vec3f(0.0), vec3f(1.0));
 }
 
 // What a receiver point needs for shading, in uniform control flow (derivatives and samples).

@@ -30,6 +30,9 @@ pub struct MaterialRow {
     /// t per channel (for a textured t, its coverage-weighted mean: the transmission
     /// texture's last mip level times the factor).
     pub transmission: [f32; 3],
+    /// What the caster pass's uniform gets (`CasterMaterial.transmission`): t with white
+    /// textures, which the transmission texture multiplies; `transmission` without one.
+    pub transmission_factor: [f32; 3],
     /// The scalar coverage; a coverage texture multiplies it per texel.
     pub alpha: f32,
     pub coverage_texture: Option<String>,
@@ -46,12 +49,13 @@ pub fn run(args: Args) -> Result<()> {
             name: m.name.clone(),
             class: m.caster_class().label().to_string(),
             transmission: m.mean_transmission().to_array(),
+            transmission_factor: m.transmission.to_array(),
             alpha: m.alpha,
             coverage_texture: m.alpha_map.as_ref().map(|t| t.path.display().to_string()),
             transmission_texture: m
                 .transmission_map
                 .as_ref()
-                .map(|t| t.path.display().to_string()),
+                .map(|t| t.texture.path.display().to_string()),
         })
         .collect();
     for w in &scene.warnings {

@@ -80,7 +80,10 @@ pub fn views(ctx: &GpuContext, scene: &Scene) -> Vec<MaterialViews> {
         .iter()
         .map(|m| MaterialViews {
             alpha: view_of(&m.alpha_map, &white_linear),
-            transmission: view_of(&m.transmission_map, &white_srgb),
+            transmission: view_of(
+                &m.transmission_map.as_ref().map(|t| t.texture.clone()),
+                &white_srgb,
+            ),
             albedo: view_of(&m.albedo_map, &white_srgb),
             sampler: if m.clamp { &clamp } else { &repeat }.clone(),
         })

@@ -75,7 +75,7 @@ impl Reference {
                 transmission: m.transmission,
                 alpha: m.alpha,
                 coverage: m.alpha_map.clone(),
-                transmission_map: m.transmission_map.clone(),
+                transmission_map: m.transmission_map.as_ref().map(|t| t.texture.clone()),
                 transform: m.coverage_transform,
                 clamp: m.clamp,
             })

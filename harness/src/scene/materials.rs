@@ -300,7 +300,13 @@ pub fn textures(materials: &[Material]) -> (usize, usize) {
     let mut bytes = 0;
     for t in materials
         .iter()
-        .flat_map(|m| [&m.albedo_map, &m.alpha_map, &m.transmission_map])
+        .flat_map(|m| {
+            [
+                m.albedo_map.as_ref(),
+                m.alpha_map.as_ref(),
+                m.transmission_map.as_ref().map(|t| &t.texture),
+            ]
+        })
         .flatten()
     {
         if seen.insert(std::sync::Arc::as_ptr(t)) {
@@ -362,18 +368,10 @@ impl Material {
     }
 
     /// The material's mean t: `transmission`, or with a transmission map, times the map's
-    /// coverage-weighted mean (its last mip level).
+    /// coverage-weighted mean.
     pub fn mean_transmission(&self) -> Vec3 {
         match &self.transmission_map {
-            Some(map) => {
-                let last = map.levels.last().expect("a texture has a level");
-                let texel = Vec3::new(
-                    super::texture::srgb_to_linear(last[0]),
-                    super::texture::srgb_to_linear(last[1]),
-                    super::texture::srgb_to_linear(last[2]),
-                );
-                self.transmission * texel
-            }
+            Some(map) => self.transmission * map.mean,
             None => self.transmission,
         }
     }

@@ -41,6 +41,15 @@ pub struct TextureImage {
     pub srgb: bool,
 }
 
+/// Per-texel t over a material's factor: the texture caster_mesh.wgsl binds as transmission_map
+/// (.rgb, sRGB-encoded linear t; mips are coverage-weighted means, texture.rs) and its mean.
+#[derive(Clone, Debug)]
+pub struct TransmissionMap {
+    pub texture: std::sync::Arc<TextureImage>,
+    /// The coverage-weighted mean of level 0's decoded texels, in f32.
+    pub mean: Vec3,
+}
+
 /// Translucency and reflectance of a surface (paper sec. 3.1), after the MTL conventions of
 /// materials.rs.
 #[derive(Clone, Debug)]
@@ -61,10 +70,9 @@ pub struct Material {
     pub alpha: f32,
     /// Coverage texture (map_d, or the albedo's alpha), multiplied with alpha; coverage in .r.
     pub alpha_map: Option<std::sync::Arc<TextureImage>>,
-    /// Per-texel t (.rgb, sRGB-encoded linear t; mips are coverage-weighted means, texture.rs),
-    /// multiplied with `transmission`, read at the coverage uv: a textured glTF `BLEND` or
-    /// transmission material (gltf/transmission_map.rs).
-    pub transmission_map: Option<std::sync::Arc<TextureImage>>,
+    /// Per-texel t multiplied with `transmission`, read at the coverage uv: a textured glTF
+    /// `BLEND` or transmission material (gltf/transmission_map.rs).
+    pub transmission_map: Option<TransmissionMap>,
     pub coverage_transform: [f32; 4],
     /// Textures clamp to the edge (`-clamp on`) instead of repeating.
     pub clamp: bool,

@@ -93,7 +93,7 @@ pub fn color_texture(path: &Path, decoded: &Decoded) -> TextureImage {
 /// alpha 255. Its mips are means of t weighted by each texel's `coverage`, so that a mip's
 /// alpha x (1 - t) is the footprint's mean rho (eq. 1; the coverage mips are plain means, rule
 /// 13): a hole lets the light through whatever its colour and weighs nothing. A block without
-/// coverage takes the plain mean. The last level is the material's coverage-weighted mean t.
+/// coverage takes the plain mean.
 pub fn transmission_texture(
     path: &Path,
     (width, height): (u32, u32),

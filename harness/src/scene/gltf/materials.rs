@@ -266,13 +266,19 @@ pub fn resolve_all(
         } else {
             (mapping::texel(&inputs, factor, 1.0).0, None)
         };
-        let transmission_map = transmission_map.map(Arc::new);
         maps_built += usize::from(transmission_map.is_some());
         let albedo_map = match &base_info {
             Some(info) => Some(images.texture(info, Use::Color)?),
             None => None,
         };
-        let clamp = base_info.as_ref().is_some_and(|info| {
+        // The sampler of the texture whose grid the coverage uv reads: the base colour's, else a
+        // transmission texture that made the map.
+        let grid_info = match (&base_info, &transmission_map) {
+            (Some(info), _) => Some(info),
+            (None, Some(_)) => transmission_info.as_ref(),
+            (None, None) => None,
+        };
+        let clamp = grid_info.is_some_and(|info| {
             let s = info.texture().sampler();
             use gltf::texture::WrappingMode::ClampToEdge;
             let (u, v) = (s.wrap_s(), s.wrap_t());

@@ -10,7 +10,7 @@ use glam::{Vec3, Vec4};
 
 use super::mapping::{self, Inputs};
 use crate::scene::texture::{self, Decoded};
-use crate::scene::TextureImage;
+use crate::scene::TransmissionMap;
 
 /// Where the transmission texture's red channel comes from.
 pub enum TransmissionTexel<'a> {
@@ -30,7 +30,7 @@ pub fn build(
     factor: Vec4,
     base: Option<&Decoded>,
     transmission: TransmissionTexel,
-) -> (Vec3, Option<TextureImage>) {
+) -> (Vec3, Option<TransmissionMap>) {
     let uniform = match transmission {
         TransmissionTexel::Uniform(v) => v,
         TransmissionTexel::Texture(_) => 1.0,
@@ -82,8 +82,22 @@ pub fn build(
     if rgb.iter().all(|p| *p == [255; 3]) {
         return (t_factor, None);
     }
+    // The mean of what the map holds (its decoded bytes), weighted by coverage.
+    let weight: f32 = coverage.iter().sum();
+    let decoded = rgb
+        .iter()
+        .map(|p| Vec3::from_array(p.map(texture::srgb_to_linear)));
+    let mean = if weight > 0.0 {
+        decoded.zip(&coverage).map(|(t, &c)| c * t).sum::<Vec3>() / weight
+    } else {
+        decoded.sum::<Vec3>() / rgb.len() as f32
+    };
+    let texture = texture::transmission_texture(path, (w, h), &rgb, &coverage);
     (
         t_factor,
-        Some(texture::transmission_texture(path, (w, h), &rgb, &coverage)),
+        Some(TransmissionMap {
+            texture: std::sync::Arc::new(texture),
+            mean,
+        }),
     )
 }
