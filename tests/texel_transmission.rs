@@ -46,13 +46,19 @@ fn under(texel: [u8; 4]) -> Vec3 {
     Vec3::ONE - alpha * (Vec3::ONE - t)
 }
 
-/// scenes/gltf_panes in `folder` with a 16 x 16 two-colour texture (`near` rows, then `far`),
-/// clamped at its edges, given by `attach(material, texture index)` to the material `name`.
+/// A 16 x 16 texture: `near` in rows 0-7, `far` in rows 8-15.
+fn two_rows(near: [u8; 4], far: [u8; 4]) -> image::RgbaImage {
+    image::RgbaImage::from_fn(SIDE, SIDE, |_, y| {
+        image::Rgba(if y < SIDE / 2 { near } else { far })
+    })
+}
+
+/// scenes/gltf_panes in `folder` with `image` as a texture clamped at its edges, given by
+/// `attach(material, texture index)` to the material `name`.
 fn scene_with_texture(
     folder: &str,
     name: &str,
-    near: [u8; 4],
-    far: [u8; 4],
+    image: image::RgbaImage,
     attach: impl Fn(&mut serde_json::Value, usize),
 ) -> PathBuf {
     let src = repo().join("scenes/gltf_panes");
@@ -63,10 +69,7 @@ fn scene_with_texture(
     }
     let mut json: serde_json::Value =
         serde_json::from_slice(&std::fs::read(src.join("gltf_panes.gltf")).unwrap()).unwrap();
-    let image = image::RgbaImage::from_fn(SIDE, SIDE, |_, y| {
-        image::Rgba(if y < SIDE / 2 { near } else { far })
-    });
-    image.save(dir.join("two_colours.png")).unwrap();
+    image.save(dir.join("texture.png")).unwrap();
     let push = |json: &mut serde_json::Value, key: &str, v: serde_json::Value| {
         let list = json[key].as_array_mut().unwrap();
         list.push(v);
@@ -75,7 +78,7 @@ fn scene_with_texture(
     let img = push(
         &mut json,
         "images",
-        serde_json::json!({ "uri": "two_colours.png", "mimeType": "image/png" }),
+        serde_json::json!({ "uri": "texture.png", "mimeType": "image/png" }),
     );
     let sampler = push(
         &mut json,
@@ -108,8 +111,7 @@ fn two_colour_scene() -> PathBuf {
     scene_with_texture(
         "texel_blend",
         "BlueBlend",
-        NEAR_ROWS,
-        FAR_ROWS,
+        two_rows(NEAR_ROWS, FAR_ROWS),
         |m, texture| {
             m["pbrMetallicRoughness"]["baseColorFactor"] = serde_json::json!(FACTOR);
             m["pbrMetallicRoughness"]["baseColorTexture"] = serde_json::json!({ "index": texture });
@@ -192,8 +194,7 @@ fn a_transmission_texture_casts_its_texels_without_a_base_colour_texture() {
     let path = scene_with_texture(
         "texel_transmission_texture",
         "RedGlass",
-        near,
-        far,
+        two_rows(near, far),
         |m, texture| {
             m["extensions"]["KHR_materials_transmission"]["transmissionTexture"] =
                 serde_json::json!({ "index": texture });
@@ -236,5 +237,35 @@ fn a_transmission_texture_casts_its_texels_without_a_base_colour_texture() {
     let deep = probe_up(&ctx, &scene, "deep", &points, 1);
     for (i, (what, _, expected)) in cases.iter().enumerate() {
         assert_within(&deep, i, *expected, 3e-3, what);
+    }
+}
+
+/// Where the map is coarser than the texture the caster pass reads a mip, and there the map's
+/// coverage weighting decides: a 512 x 512 checker of covered green-glass texels (t = GLASS)
+/// and holes (alpha 0, rgb black) on the `BlueBlend` pane, about 6 texels per shadow-map texel
+/// (2 m over 512 texels against the 2048^2 map's 2.4 cm), casts its area mean
+/// 1 - 0.5 (1 - GLASS) (eq. 1 averaged over the texels). Mips that averaged t plainly would mix
+/// the holes' black in (t = GLASS / 2 at alpha 0.5: 0.35 less in green), far outside the bounds.
+#[test]
+fn a_texture_finer_than_the_map_casts_its_area_mean_through_the_weighted_mips() {
+    const GLASS: [u8; 4] = [60, 230, 90, 255];
+    let checker = image::RgbaImage::from_fn(512, 512, |x, y| {
+        image::Rgba(if (x + y) % 2 == 0 { GLASS } else { [0; 4] })
+    });
+    let path = scene_with_texture("texel_mips", "BlueBlend", checker, |m, texture| {
+        m["pbrMetallicRoughness"]["baseColorFactor"] = serde_json::json!([1.0, 1.0, 1.0, 1.0]);
+        m["pbrMetallicRoughness"]["baseColorTexture"] = serde_json::json!({ "index": texture });
+    });
+    let scene = cssm::scene::config::load(&path).unwrap_or_else(|e| panic!("{e:#}"));
+    let t = Vec3::new(srgb(GLASS[0]), srgb(GLASS[1]), srgb(GLASS[2]));
+    let expected = Vec3::ONE - 0.5 * (Vec3::ONE - t);
+    let points = [Vec3::new(-0.5, 0.0, -0.5), Vec3::new(-0.5, 0.0, 0.5)];
+    let ctx = context();
+    let cssm2 = probe_up(&ctx, &scene, "cssm2", &points, SEEDS);
+    // Deterministic; 0.01 allows the 8-bit mips and trilinear filtering of two textures.
+    let deep = probe_up(&ctx, &scene, "deep", &points, 1);
+    for i in 0..points.len() {
+        assert_expected(&cssm2, i, expected, "CSSM2 under the checker");
+        assert_within(&deep, i, expected, 0.01, "deep under the checker");
     }
 }
