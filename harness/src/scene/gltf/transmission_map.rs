@@ -1,5 +1,5 @@
 //! A glTF material's per-texel t (the mapping's `texel` at every texel of its base colour
-//! texture, or of its transmission texture when it has no base colour texture) as the kit's
+//! texture or its transmission texture, whichever is finer) as the kit's
 //! transmission map: caster_mesh.wgsl casts `transmission` x the map's .rgb, so the map holds t
 //! over its value with white textures (the factor), and where t is linear in the texture
 //! (`BLEND`, thin transmission) its level 0 is the texture's own sRGB bytes, exact.
@@ -17,8 +17,8 @@ pub enum TransmissionTexel<'a> {
     /// One value for every texel: 1 without a texture, or a texture's mean where its uv space
     /// is not the base colour texture's.
     Uniform(f32),
-    /// A texture read at the same uv as the base colour texture (nearest texel where its size
-    /// differs).
+    /// A texture read at the same uv as the base colour texture (nearest texel where the sizes
+    /// differ).
     Texture(&'a Decoded),
 }
 
@@ -36,21 +36,33 @@ pub fn build(
         TransmissionTexel::Texture(_) => 1.0,
     };
     let (t_factor, _) = mapping::texel(inputs, factor, uniform);
-    let grid = match (base, &transmission) {
-        (Some(d), _) | (None, &TransmissionTexel::Texture(d)) => d,
-        (None, TransmissionTexel::Uniform(_)) => return (t_factor, None),
+    // The map's grid: the finer of the two textures (by texel count), the other read at the
+    // nearest texel to the same uv.
+    let red = match transmission {
+        TransmissionTexel::Texture(d) => Some(d),
+        TransmissionTexel::Uniform(_) => None,
+    };
+    let texels = |d: &Decoded| d.size().0 as u64 * d.size().1 as u64;
+    let grid = match (base, red) {
+        (Some(b), Some(r)) if texels(r) > texels(b) => r,
+        (Some(d), _) | (None, Some(d)) => d,
+        (None, None) => return (t_factor, None),
     };
     let (w, h) = grid.size();
-    let base_rgba = base.map(|d| d.image.to_rgba8());
-    let red = match transmission {
-        TransmissionTexel::Texture(d) => Some((d.size(), d.image.to_rgba8())),
-        TransmissionTexel::Uniform(_) => None,
+    let base_rgba = base.map(|d| (d.size(), d.image.to_rgba8()));
+    let red = red.map(|d| (d.size(), d.image.to_rgba8()));
+    // Texel (x, y) of the grid in a texture of `size`: the nearest to the same uv.
+    let nearest = |(x, y): (u32, u32), (tw, th): (u32, u32)| {
+        let at =
+            |i: u32, n: u32, m: u32| (((i as f32 + 0.5) / n as f32 * m as f32) as u32).min(m - 1);
+        (at(x, w, tw), at(y, h, th))
     };
     let (mut rgb, mut coverage) = (Vec::new(), Vec::new());
     for y in 0..h {
         for x in 0..w {
-            let texel = base_rgba.as_ref().map_or(Vec4::ONE, |b| {
-                let p = b.get_pixel(x, y);
+            let texel = base_rgba.as_ref().map_or(Vec4::ONE, |(size, b)| {
+                let (i, j) = nearest((x, y), *size);
+                let p = b.get_pixel(i, j);
                 Vec4::new(
                     texture::srgb_to_linear(p[0]),
                     texture::srgb_to_linear(p[1]),
@@ -58,11 +70,9 @@ pub fn build(
                     p[3] as f32 / 255.0,
                 )
             });
-            let tr = red.as_ref().map_or(uniform, |((tw, th), r)| {
-                let at = |i: u32, n: u32, m: u32| {
-                    (((i as f32 + 0.5) / n as f32 * m as f32) as u32).min(m - 1)
-                };
-                r.get_pixel(at(x, w, *tw), at(y, h, *th))[0] as f32 / 255.0
+            let tr = red.as_ref().map_or(uniform, |(size, r)| {
+                let (i, j) = nearest((x, y), *size);
+                r.get_pixel(i, j)[0] as f32 / 255.0
             });
             let base_colour = factor * texel;
             let (t, _) = mapping::texel(inputs, base_colour, tr);
@@ -78,9 +88,11 @@ pub fn build(
             coverage.push(mapping::coverage(inputs.alpha_mode, base_colour.w));
         }
     }
-    // A texture that leaves t as its factor everywhere (white rgb, alpha alone varying) is no map.
-    if rgb.iter().all(|p| *p == [255; 3]) {
-        return (t_factor, None);
+    // A map with one value everywhere (white rgb with alpha alone varying, or a flat colour) is
+    // folded into the factor: no texture to bind or sample.
+    if rgb.iter().all(|p| *p == rgb[0]) {
+        let flat = Vec3::from_array(rgb[0].map(texture::srgb_to_linear));
+        return (t_factor * flat, None);
     }
     // The mean of what the map holds (its decoded bytes), weighted by coverage.
     let weight: f32 = coverage.iter().sum();
