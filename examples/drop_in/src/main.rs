@@ -304,7 +304,6 @@ pub fn render() -> Result<(u32, u32, Vec<[f32; 4]>)> {
                 entry(0, buffer.as_entire_binding()),
                 entry(1, wgpu::BindingResource::TextureView(&white_view)),
                 entry(2, wgpu::BindingResource::Sampler(&sampler)),
-                // transmission_map: t does not vary over a pane.
                 entry(3, wgpu::BindingResource::TextureView(&white_view)),
             ],
         )

@@ -27,8 +27,8 @@ pub struct MaterialRow {
     pub name: String,
     /// "opaque", "cut-out" or "stochastic".
     pub class: String,
-    /// t per channel (for a textured t, its coverage-weighted mean: the transmission
-    /// texture's last mip level times the factor).
+    /// t per channel (for a textured t, its coverage-weighted mean over the transmission
+    /// map's level 0 times the factor: `Material::mean_transmission`).
     pub transmission: [f32; 3],
     /// What the caster pass's uniform gets (`CasterMaterial.transmission`): t with white
     /// textures, which the transmission texture multiplies; `transmission` without one.
